@@ -1,0 +1,63 @@
+// Estimator: validate and convert the array with the GIL held, release it around the C++ call.
+#include <pybind11/complex.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "array_policy.hpp"
+#include "dsrsic/estimator.hpp"
+
+namespace py = pybind11;
+using namespace dsrsic;
+using dsrsic_bindings::CArray;
+
+namespace {
+
+template <class T>
+Result estimate_typed(const Estimator& est, const py::array& x, int n_targets) {
+  CArray<T> a = CArray<T>::ensure(x);
+  if (!a) throw py::type_error("X: cannot convert to a complex array");
+  const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0), a.shape(1));
+  py::gil_scoped_release release;
+  return est.estimate(view, n_targets);
+}
+
+}  // namespace
+
+void bind_estimator(py::module_& m) {
+  py::class_<TargetEstimate>(m, "TargetEstimate")
+      .def_readonly("theta0_deg", &TargetEstimate::theta0_deg)
+      .def_readonly("omega_e", &TargetEstimate::omega_e)
+      .def_readonly("v_r", &TargetEstimate::v_r)
+      .def_readonly("a_r", &TargetEstimate::a_r)
+      .def_readonly("amplitude", &TargetEstimate::amplitude)
+      .def_readonly("residual_energy", &TargetEstimate::residual_energy)
+      .def_readonly("peak", &TargetEstimate::peak)
+      .def_readonly("beam_theta_deg", &TargetEstimate::beam_theta_deg)
+      .def_readonly("grid_index", &TargetEstimate::grid_index)
+      .def_readonly("refine_status", &TargetEstimate::refine_status)
+      .def_readonly("refine_iterations", &TargetEstimate::refine_iterations);
+  py::class_<Result>(m, "Result")
+      .def_readonly("targets", &Result::targets)
+      .def_readonly("decimation", &Result::decimation)
+      .def_readonly("input_energy", &Result::input_energy)
+      .def_readonly("residual_energy", &Result::residual_energy)
+      .def_readonly("status", &Result::status);
+  py::class_<Estimator>(m, "Estimator")
+      .def(py::init<const Ula&, const Sampling&, const SearchGrid&, const Options&>(), py::arg("ula"),
+           py::arg("sampling"), py::arg("grid"), py::arg("options"))
+      .def(
+          "estimate",
+          [](const Estimator& est, const py::array& x, int n_targets) {
+            dsrsic_bindings::check_numeric(x, "X", 2, "of shape (sensors, snapshots)");
+            if (dsrsic_bindings::is_complex64(x)) return estimate_typed<float>(est, x, n_targets);
+            return estimate_typed<double>(est, x, n_targets);
+          },
+          py::arg("X"), py::arg("n_targets"))
+      .def_property_readonly("decimation", &Estimator::decimation)
+      .def_property_readonly("beam_angles_deg", &Estimator::beam_angles_deg)
+      .def_property_readonly("ula", &Estimator::ula)
+      .def_property_readonly("sampling", &Estimator::sampling)
+      .def_property_readonly("grid", &Estimator::grid)
+      .def_property_readonly("options", &Estimator::options);
+}

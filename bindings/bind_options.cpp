@@ -1,0 +1,31 @@
+// Options (the single source of defaults) and the Search / RefineStatus enums.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "dsrsic/options.hpp"
+#include "dsrsic/result.hpp"
+
+namespace py = pybind11;
+using namespace dsrsic;
+
+void bind_options(py::module_& m) {
+  py::enum_<Search>(m, "Search")
+      .value("decomposed", Search::Decomposed)
+      .value("direct4d", Search::Direct4D);
+  py::enum_<RefineStatus>(m, "RefineStatus")
+      .value("not_refined", RefineStatus::NotRefined)
+      .value("converged", RefineStatus::Converged)
+      .value("max_iterations", RefineStatus::MaxIterationsReached);
+  py::class_<Options>(m, "Options", "Estimator options; defaults are those of the C++ struct.")
+      .def(py::init<>())
+      .def_readwrite("beam_spacing_deg", &Options::beam_spacing_deg)
+      .def_readwrite("refine", &Options::refine)
+      .def_readwrite("backfit_cycles", &Options::backfit_cycles)
+      .def_readwrite("decimation", &Options::decimation)
+      .def_readwrite("max_decimation_loss_db", &Options::max_decimation_loss_db)
+      .def_readwrite("max_refine_iterations", &Options::max_refine_iterations)
+      .def_readwrite("refine_step_tol", &Options::refine_step_tol)
+      .def_readwrite("search", &Options::search)
+      .def_readwrite("n_threads", &Options::n_threads)
+      .def("validate", &Options::validate);
+}

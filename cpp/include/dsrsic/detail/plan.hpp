@@ -1,0 +1,56 @@
+// Data-independent tables of an Estimator (built once by its constructor) and the phase of an atom on the
+// working time axis t_j = t0 + j dt (docs/algorithm.md sections 1-2).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dsrsic/geometry.hpp"
+#include "dsrsic/grid.hpp"
+#include "dsrsic/options.hpp"
+#include "dsrsic/types.hpp"
+#include "dsrsic/detail/phasor.hpp"
+
+namespace dsrsic::detail {
+
+/// Parameters in direction-cosine space: u = (s0 = sin theta0, omega_e, v_r, a_r).
+using Params = std::array<double, 4>;
+
+struct Plan {
+  Ula ula;
+  Sampling sampling;
+  SearchGrid grid;
+  Options options;
+
+  int n_sensors = 0;     // M
+  int n_snapshots = 0;   // K
+  int decimation = 1;    // D
+  int n_work = 0;        // K' = K / D
+  double k0 = 0.0;       // 2 pi / lambda
+  double t0 = 0.0;       // first working time stamp (D-1)/(2 fs)
+  double dt = 0.0;       // working sample period D / fs
+  int n_threads = 1;
+
+  std::vector<double> s_grid, w_grid, v_grid, a_grid;  // sin(theta0), omega_e, v_r, a_r points
+  std::vector<double> beam_deg;                         // Step-1 beam angles
+  Params lower{}, upper{};                              // refinement box
+
+  CMatrix beam_conj;          // (N_b, M): conj(w_b[m]) = exp(+i k0 m d sin theta_b) / M   (Eq. 20)
+  CMatrix steer;              // (N_theta, M): exp(+i k0 m d s_i)                          (Eq. 28)
+  CMatrix chirp;              // (N_a, K'): exp(+i k0 a t_j^2 / 2)                         (Eq. 25)
+  Eigen::MatrixXcd doppler;   // (K', N_v): exp(+i k0 v t_j), empty if above the memory budget
+
+  Plan(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, const Options& options);
+
+  double time(int j) const { return t0 + dt * j; }
+  /// Conjugate atom phase psi_m(t_j; u) of sensor m as a quadratic in j.
+  QuadPhase phase(const Params& u, int m) const;
+  /// Params of the coarse grid point (i_theta, i_omega, i_v, i_a).
+  Params grid_params(const std::array<int, 4>& index) const;
+  /// Full-rate amplitude from the working-domain LS amplitude (Dirichlet gain of the block sums).
+  std::complex<double> full_rate_amplitude(std::complex<double> alpha_work, const Params& u) const;
+};
+
+}  // namespace dsrsic::detail

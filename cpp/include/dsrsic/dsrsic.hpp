@@ -1,0 +1,12 @@
+// Umbrella header of the dsrsic library: dynamic DOA estimation by D-SR-SIC.
+#pragma once
+
+#include "dsrsic/atoms.hpp"
+#include "dsrsic/estimator.hpp"
+#include "dsrsic/geometry.hpp"
+#include "dsrsic/grid.hpp"
+#include "dsrsic/options.hpp"
+#include "dsrsic/result.hpp"
+#include "dsrsic/simulate.hpp"
+#include "dsrsic/types.hpp"
+#include "dsrsic/version.hpp"

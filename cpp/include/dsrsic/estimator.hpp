@@ -1,0 +1,48 @@
+// The D-SR-SIC estimator (paper Algorithm 1), plan style: construct once, call estimate() many times.
+// estimate() is const and thread-safe; all data-independent tables (beam weights, steering phasors,
+// chirps, Doppler phasors) are built by the constructor. The algorithm is documented in
+// docs/algorithm.md; equation numbers refer to the paper.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "dsrsic/geometry.hpp"
+#include "dsrsic/grid.hpp"
+#include "dsrsic/options.hpp"
+#include "dsrsic/result.hpp"
+#include "dsrsic/types.hpp"
+
+namespace dsrsic {
+
+namespace detail {
+struct Plan;
+}
+
+class Estimator {
+ public:
+  Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid = SearchGrid{},
+            const Options& options = Options{});
+
+  /// Extracts n_targets targets (0 <= n_targets <= M * K') from one CPI of shape (M, K).
+  Result estimate(const Eigen::Ref<const CMatrix>& x, int n_targets) const;
+  /// complex64 input: decimated straight into double precision, no full-size double copy.
+  Result estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const;
+
+  const Ula& ula() const;
+  const Sampling& sampling() const;
+  const SearchGrid& grid() const;
+  const Options& options() const;
+  int decimation() const;                      ///< block-sum factor D in use
+  std::vector<double> beam_angles_deg() const;  ///< Step-1 beams (one at 0 for the broadside sum)
+
+ private:
+  std::shared_ptr<const detail::Plan> plan_;
+};
+
+/// Automatic decimation (docs/algorithm.md section 2): the largest divisor D of K whose worst-case
+/// Dirichlet gain loss over the search box is <= max_loss_db.
+int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
+                      double max_loss_db);
+
+}  // namespace dsrsic

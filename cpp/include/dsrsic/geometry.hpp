@@ -1,0 +1,39 @@
+// Array geometry, sampling and target description (SPEC section 1, paper Eqs. 12, 14, 17).
+#pragma once
+
+#include <complex>
+
+namespace dsrsic {
+
+/// Uniform linear array. Element m = 0 is the phase reference; m grows along the array axis.
+struct Ula {
+  int n_sensors;      ///< M, number of elements, >= 1
+  double spacing;     ///< d, element spacing [m], finite > 0
+  double wavelength;  ///< lambda, carrier wavelength [m], finite > 0
+  /// Validates: throws std::invalid_argument naming the bad field.
+  Ula(int n_sensors, double spacing, double wavelength);
+  double wavenumber() const;  ///< k0 = 2 pi / lambda [rad/m]
+};
+
+/// Uniform sampling of one CPI: t_k = k / fs, k = 0 .. K-1 (t = 0 is the start of the CPI).
+struct Sampling {
+  double fs;        ///< sampling rate [Hz], finite > 0
+  int n_snapshots;  ///< K, snapshots per CPI, >= 1
+  Sampling(double fs, int n_snapshots);
+  double duration() const;  ///< T_CPI = K / fs [s]
+};
+
+/// One target of the SPEC signal model.
+struct Target {
+  double theta0_deg = 0.0;   ///< DOA at t = 0 from broadside [deg], in [-90, 90]
+  double omega_e = 0.0;      ///< drift rate of sin(theta) [1/s], finite
+  double v_r = 0.0;          ///< bistatic range rate [m/s], finite (positive: range grows)
+  double a_r = 0.0;          ///< bistatic range acceleration [m/s^2], finite
+  std::complex<double> amplitude{1.0, 0.0};  ///< complex amplitude alpha, finite
+  Target() = default;
+  Target(double theta0_deg, double omega_e = 0.0, double v_r = 0.0, double a_r = 0.0,
+         std::complex<double> amplitude = {1.0, 0.0});
+  void validate(const char* name = "target") const;  ///< throws std::invalid_argument
+};
+
+}  // namespace dsrsic

@@ -1,0 +1,41 @@
+// Estimator options: the single source of defaults (Python reads them from here).
+#pragma once
+
+#include <optional>
+
+namespace dsrsic {
+
+/// How the coarse peak of each target is found.
+enum class Search {
+  Decomposed,  ///< Step 1 over (v_r, a_r), then Step 2 over (theta0, omega_e) (paper Sec. 3.2)
+  Direct4D,    ///< exhaustive 4-D matched filter over the full grid (paper Sec. 3.3, timing baseline)
+};
+
+struct Options {
+  /// Multi-beam pre-screening (Eq. 20): beams spaced at most this far apart [deg] over the grid's theta
+  /// range, > 0. Empty: the broadside sensor sum of Eq. 23.
+  std::optional<double> beam_spacing_deg{};
+  /// Continuous bound-constrained refinement of all four parameters on the exact single-target cost.
+  bool refine = true;
+  /// Block-sum decimation factor D: 0 = automatic (largest divisor of K within max_decimation_loss_db),
+  /// 1 = exact full-rate path, D > 1 must divide K.
+  int decimation = 0;
+  /// Worst-case coherent-gain loss [dB] allowed by the automatic decimation over the search box, (0, 3].
+  double max_decimation_loss_db = 0.05;
+  /// RELAX-style backfitting cycles after the SIC pass, >= 0: each target is added back to the residual,
+  /// re-refined with all other targets cancelled, and cancelled again. Needs refine = true to act.
+  /// Removes the bias that a still-present neighbour leaves on a target refined before it was cancelled.
+  int backfit_cycles = 2;
+  /// Levenberg-Marquardt iteration limit per target, >= 1.
+  int max_refine_iterations = 30;
+  /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp|) drops below this, > 0.
+  double refine_step_tol = 1e-7;
+  /// Coarse search kind.
+  Search search = Search::Decomposed;
+  /// OpenMP threads, >= 0 (0 = the OpenMP default). Results do not depend on it.
+  int n_threads = 0;
+
+  void validate() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+}  // namespace dsrsic

@@ -1,0 +1,21 @@
+// Matrix/vector aliases used at the public boundary. One CPI is (n_sensors x n_snapshots), row-major, so
+// that a C-contiguous NumPy array of shape (M, K) maps onto it without a copy (SPEC section 1).
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+
+namespace dsrsic {
+
+using cdouble = std::complex<double>;
+using cfloat = std::complex<float>;
+
+template <class T>
+using RowMatrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+using CMatrix = RowMatrix<cdouble>;   ///< (M, K) complex128 CPI
+using CMatrixF = RowMatrix<cfloat>;   ///< (M, K) complex64 CPI
+using CVector = Eigen::VectorXcd;
+using RVector = Eigen::VectorXd;
+
+}  // namespace dsrsic

@@ -1,0 +1,4 @@
+#pragma once
+namespace dsrsic {
+const char* version();  ///< library version string, e.g. "0.1.0"
+}

@@ -1,0 +1,130 @@
+// D-SR-SIC estimator (paper Algorithm 1): front end, then for each target Step 1 (or the direct 4-D
+// search), Step 2, optional refinement, LS amplitude and cancellation. docs/algorithm.md.
+#include "dsrsic/estimator.hpp"
+
+#include <cmath>
+
+#include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/stages.hpp"
+
+namespace dsrsic {
+
+namespace {
+
+template <class T>
+void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
+                 int n_targets) {
+  DSRSIC_CHECK(x.rows() == plan.n_sensors && x.cols() == plan.n_snapshots, "X: expected shape (",
+               plan.n_sensors, ", ", plan.n_snapshots, ") (sensors x snapshots), got (", x.rows(), ", ",
+               x.cols(), ")");
+  const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
+  DSRSIC_CHECK(n_targets >= 0 && n_targets <= capacity, "n_targets: expected an integer in [0, ",
+               capacity, "] (M * K' samples of the working data), got ", n_targets);
+  // all finite (NaN/Inf would silently poison every correlation)
+  for (Eigen::Index m = 0; m < x.rows(); ++m)
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+      const std::complex<T> v = x(m, k);
+      DSRSIC_CHECK(std::isfinite(v.real()) && std::isfinite(v.imag()), "X: contains NaN or Inf at (", m,
+                   ", ", k, ")");
+    }
+}
+
+void finish_target(const detail::Plan& plan, const detail::Params& u, std::complex<double> alpha_work,
+                   TargetEstimate& est) {
+  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, u[0]))) * 180.0 / M_PI;
+  est.omega_e = u[1];
+  est.v_r = u[2];
+  est.a_r = u[3];
+  est.amplitude = plan.full_rate_amplitude(alpha_work, u);
+}
+
+Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
+  Result out;
+  out.decimation = plan.decimation;
+  const double D = plan.decimation;
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
+  const bool refine = plan.options.refine;
+  out.input_energy = detail::energy(r, plan.n_threads) / D;
+  out.residual_energy = out.input_energy;
+  std::vector<detail::Params> params;
+  std::vector<std::complex<double>> alphas;
+  for (int p = 0; p < n_targets; ++p) {
+    TargetEstimate est;
+    std::array<int, 4> index{};
+    if (plan.options.search == Search::Direct4D) {
+      index = detail::search_4d(plan, r);
+    } else {
+      const detail::RadialPeak rp = detail::radial_search(plan, r);
+      const detail::SteeringPeak sp =
+          detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+      index = {sp.i_theta, sp.i_omega, rp.i_v, rp.i_a};
+      est.beam_theta_deg = plan.beam_deg[rp.beam];
+    }
+    est.grid_index = index;
+    detail::Params u = plan.grid_params(index);
+    std::complex<double> c;
+    if (refine) {
+      const detail::Refinement rf = detail::refine(plan, r, u);
+      u = rf.u;
+      c = rf.c;
+      est.refine_status = rf.status;
+      est.refine_iterations = rf.iterations;
+    } else {
+      c = detail::correlate(plan, r, u);
+    }
+    const std::complex<double> alpha_work = c / norm;
+    est.peak = std::norm(c) / norm;
+    est.residual_energy = detail::cancel(plan, r, u, alpha_work) / D;
+    out.residual_energy = est.residual_energy;
+    finish_target(plan, u, alpha_work, est);
+    out.targets.push_back(est);
+    params.push_back(u);
+    alphas.push_back(alpha_work);
+  }
+  // RELAX-style backfitting: re-refine each target with every other one cancelled.
+  const int cycles = refine && n_targets > 1 ? plan.options.backfit_cycles : 0;
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    for (int p = 0; p < n_targets; ++p) {
+      detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
+      const detail::Refinement rf = detail::refine(plan, r, params[p]);
+      params[p] = rf.u;
+      alphas[p] = rf.c / norm;
+      TargetEstimate& est = out.targets[p];
+      est.peak = rf.cost;
+      est.refine_status = rf.status;
+      est.refine_iterations += rf.iterations;
+      out.residual_energy = detail::cancel(plan, r, params[p], alphas[p]) / D;
+      finish_target(plan, params[p], alphas[p], est);
+    }
+  }
+  out.status = refine ? RefineStatus::Converged : RefineStatus::NotRefined;
+  for (const TargetEstimate& est : out.targets)
+    if (est.refine_status == RefineStatus::MaxIterationsReached) out.status = est.refine_status;
+  return out;
+}
+
+}  // namespace
+
+Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
+                     const Options& options)
+    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, options)) {}
+
+Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, int n_targets) const {
+  check_input<double>(*plan_, x, n_targets);
+  return run(*plan_, detail::decimate<double>(x, plan_->decimation, plan_->n_threads), n_targets);
+}
+
+Result Estimator::estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const {
+  check_input<float>(*plan_, x, n_targets);
+  return run(*plan_, detail::decimate<float>(x, plan_->decimation, plan_->n_threads), n_targets);
+}
+
+const Ula& Estimator::ula() const { return plan_->ula; }
+const Sampling& Estimator::sampling() const { return plan_->sampling; }
+const SearchGrid& Estimator::grid() const { return plan_->grid; }
+const Options& Estimator::options() const { return plan_->options; }
+int Estimator::decimation() const { return plan_->decimation; }
+std::vector<double> Estimator::beam_angles_deg() const { return plan_->beam_deg; }
+
+}  // namespace dsrsic

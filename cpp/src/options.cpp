@@ -1,0 +1,29 @@
+#include "dsrsic/options.hpp"
+
+#include <cmath>
+
+#include "dsrsic/detail/check.hpp"
+
+namespace dsrsic {
+
+void Options::validate() const {
+  if (beam_spacing_deg) {
+    DSRSIC_CHECK(std::isfinite(*beam_spacing_deg) && *beam_spacing_deg > 0,
+                 "beam_spacing_deg: expected None (broadside sum) or a finite spacing > 0 [deg], got ",
+                 *beam_spacing_deg);
+  }
+  DSRSIC_CHECK(decimation >= 0, "decimation: expected 0 (automatic), 1 (full rate) or a divisor of ",
+               "n_snapshots, got ", decimation);
+  DSRSIC_CHECK(std::isfinite(max_decimation_loss_db) && max_decimation_loss_db > 0 &&
+                   max_decimation_loss_db <= 3.0,
+               "max_decimation_loss_db: expected a value in (0, 3] dB, got ", max_decimation_loss_db);
+  DSRSIC_CHECK(max_refine_iterations >= 1, "max_refine_iterations: expected an integer >= 1, got ",
+               max_refine_iterations);
+  DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,
+               "refine_step_tol: expected a finite value > 0, got ", refine_step_tol);
+  DSRSIC_CHECK(backfit_cycles >= 0, "backfit_cycles: expected an integer >= 0, got ", backfit_cycles);
+  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ",
+               n_threads);
+}
+
+}  // namespace dsrsic

@@ -1,0 +1,138 @@
+// Estimator plan: automatic decimation (docs/algorithm.md section 2), beam set (Eq. 20) and the
+// data-independent phasor tables of Steps 1 and 2 (Eqs. 25, 28).
+#include "dsrsic/detail/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/openmp.hpp"
+#include "dsrsic/estimator.hpp"
+
+namespace dsrsic {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+// Doppler table budget: above this many entries of (K' x N_v) the phasors are generated on the fly.
+constexpr long long kDopplerTableMax = 4LL << 20;
+
+double max_abs(const Grid& g) { return std::max(std::abs(g.lo), std::abs(g.hi)); }
+
+// Real Dirichlet gain of a D-sample block sum for a tone of frequency f [Hz].
+double dirichlet_gain(double f, int D, double fs) {
+  if (D == 1) return 1.0;
+  const double x = M_PI * f / fs;
+  if (std::abs(std::sin(x)) < 1e-300) return 1.0;
+  return std::sin(D * x) / (D * std::sin(x));
+}
+
+}  // namespace
+
+int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
+                      double max_loss_db) {
+  DSRSIC_CHECK(std::isfinite(max_loss_db) && max_loss_db > 0 && max_loss_db <= 3.0,
+               "max_decimation_loss_db: expected a value in (0, 3] dB, got ", max_loss_db);
+  const int K = sampling.n_snapshots;
+  const double fs = sampling.fs;
+  const double f_max = (max_abs(grid.v_r) + max_abs(grid.a_r) * (K - 1) / fs +
+                        (ula.n_sensors - 1) * ula.spacing * max_abs(grid.omega_e)) /
+                       ula.wavelength;
+  for (int D = K; D > 1; --D) {
+    if (K % D != 0) continue;
+    if (f_max * D / fs >= 0.5) continue;  // beyond half the first Dirichlet null: never acceptable
+    const double g = dirichlet_gain(f_max, D, fs);
+    if (g > 0 && -20.0 * std::log10(g) <= max_loss_db) return D;
+  }
+  return 1;
+}
+
+namespace detail {
+
+Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, const Options& options_)
+    : ula(ula_), sampling(sampling_), grid(grid_), options(options_) {
+  options.validate();
+  n_sensors = ula.n_sensors;
+  n_snapshots = sampling.n_snapshots;
+  const int K = n_snapshots;
+  if (options.decimation == 0) {
+    decimation = decimation_factor(ula, sampling, grid, options.max_decimation_loss_db);
+  } else {
+    DSRSIC_CHECK(options.decimation <= K && K % options.decimation == 0,
+                 "decimation: expected 0 (automatic), 1 (full rate) or a divisor of n_snapshots = ", K,
+                 ", got ", options.decimation);
+    decimation = options.decimation;
+  }
+  n_work = K / decimation;
+  k0 = ula.wavenumber();
+  dt = decimation / sampling.fs;
+  t0 = 0.5 * (decimation - 1) / sampling.fs;
+  n_threads = resolve_threads(options.n_threads);
+
+  for (double th : grid.theta0_deg.points()) s_grid.push_back(std::sin(th * kDeg));
+  w_grid = grid.omega_e.points();
+  v_grid = grid.v_r.points();
+  a_grid = grid.a_r.points();
+  lower = {std::sin(grid.theta0_deg.lo * kDeg), grid.omega_e.lo, grid.v_r.lo, grid.a_r.lo};
+  upper = {std::sin(grid.theta0_deg.hi * kDeg), grid.omega_e.hi, grid.v_r.hi, grid.a_r.hi};
+
+  // Beam set (Eq. 20): the broadside sum of Eq. 23 is the single beam at 0 deg.
+  if (options.beam_spacing_deg) {
+    const double lo = grid.theta0_deg.lo, hi = grid.theta0_deg.hi;
+    const int nb = hi > lo ? static_cast<int>(std::ceil((hi - lo) / *options.beam_spacing_deg - 1e-9)) + 1
+                           : 1;
+    for (int b = 0; b < nb; ++b) beam_deg.push_back(nb == 1 ? lo : lo + b * (hi - lo) / (nb - 1));
+  } else {
+    beam_deg.push_back(0.0);
+  }
+  const int M = n_sensors;
+  const double kd = k0 * ula.spacing;
+  beam_conj.resize(static_cast<Eigen::Index>(beam_deg.size()), M);
+  for (std::size_t b = 0; b < beam_deg.size(); ++b) {
+    const double sb = std::sin(beam_deg[b] * kDeg);
+    for (int m = 0; m < M; ++m) beam_conj(b, m) = std::polar(1.0 / M, kd * m * sb);
+  }
+  steer.resize(static_cast<Eigen::Index>(s_grid.size()), M);
+  for (std::size_t i = 0; i < s_grid.size(); ++i)
+    for (int m = 0; m < M; ++m) steer(i, m) = std::polar(1.0, kd * m * s_grid[i]);
+
+  const int Kw = n_work;
+  chirp.resize(static_cast<Eigen::Index>(a_grid.size()), Kw);
+  for (std::size_t ia = 0; ia < a_grid.size(); ++ia)
+    for (int j = 0; j < Kw; ++j) {
+      const double t = time(j);
+      chirp(ia, j) = std::polar(1.0, 0.5 * k0 * a_grid[ia] * t * t);
+    }
+  if (static_cast<long long>(Kw) * static_cast<long long>(v_grid.size()) <= kDopplerTableMax) {
+    doppler.resize(Kw, static_cast<Eigen::Index>(v_grid.size()));
+    const int nv = static_cast<int>(v_grid.size());
+#pragma omp parallel for schedule(static) num_threads(n_threads)
+    for (int iv = 0; iv < nv; ++iv)
+      for (int j = 0; j < Kw; ++j) doppler(j, iv) = std::polar(1.0, k0 * v_grid[iv] * time(j));
+  }
+}
+
+QuadPhase Plan::phase(const Params& u, int m) const {
+  // psi = k0 (m d (s0 + w t) + v t + a t^2 / 2), t = t0 + j dt
+  const double md = m * ula.spacing;
+  const double s0 = u[0], w = u[1], v = u[2], a = u[3];
+  QuadPhase p;
+  p.c0 = k0 * (md * (s0 + w * t0) + v * t0 + 0.5 * a * t0 * t0);
+  p.c1 = k0 * dt * (md * w + v + a * t0);
+  p.c2 = 0.5 * k0 * a * dt * dt;
+  return p;
+}
+
+Params Plan::grid_params(const std::array<int, 4>& index) const {
+  return {s_grid[index[0]], w_grid[index[1]], v_grid[index[2]], a_grid[index[3]]};
+}
+
+std::complex<double> Plan::full_rate_amplitude(std::complex<double> alpha_work, const Params& u) const {
+  const double t_mid = 0.5 * (n_snapshots - 1) / sampling.fs;
+  const double f_bar =
+      (u[2] + u[3] * t_mid + 0.5 * (n_sensors - 1) * ula.spacing * u[1]) / ula.wavelength;
+  return alpha_work / (decimation * dirichlet_gain(f_bar, decimation, sampling.fs));
+}
+
+}  // namespace detail
+}  // namespace dsrsic

@@ -1,0 +1,131 @@
+// Local refinement (paper Sec. 3.2 "Refinement", Algorithm 1 line 8), docs/algorithm.md section 4.
+// Maximises the exact single-target cost with the amplitude concentrated out,
+//   J(u) = |c(u)|^2 / (M K'),  c(u) = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u)),
+// over the search box by a bound-constrained Levenberg-Marquardt iteration. The phase is linear in
+// u = (s0, omega_e, v_r, a_r) with basis g = k0 (m d, m d t, t, t^2/2), so
+//   dc/du_p = i sum g_p z,   d2c/du_p du_q = - sum g_p g_q z,   z = R exp(i psi),
+// and everything follows from the 15 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4).
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "dsrsic/detail/stages.hpp"
+
+namespace dsrsic::detail {
+
+namespace {
+
+// g_p = k0 * d^dexp * m^i * t^l * f
+struct Basis {
+  int i, l, dexp;
+  double f;
+};
+constexpr Basis kBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0, 1, 0, 1.0}, {0, 2, 0, 0.5}};
+
+}  // namespace
+
+CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Params& u) {
+  const int M = plan.n_sensors, Kw = plan.n_work;
+  // Per-sensor time moments, then the sensor moments, in a fixed order.
+  std::vector<std::complex<double>> tm(static_cast<std::size_t>(M) * 5);
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+  for (int m = 0; m < M; ++m)
+    moments_phasor(r.row(m).data(), Kw, plan.phase(u, m), plan.t0, plan.dt, 5, &tm[5 * m]);
+  std::complex<double> mu[3][5] = {};
+  for (int m = 0; m < M; ++m) {
+    double mp = 1.0;
+    for (int i = 0; i < 3; ++i, mp *= m)
+      for (int l = 0; l < 5; ++l) mu[i][l] += mp * tm[5 * m + l];
+  }
+  const double k0 = plan.k0, d = plan.ula.spacing, norm = static_cast<double>(M) * Kw;
+  const std::complex<double> I(0.0, 1.0);
+  CostDerivatives out;
+  out.c = mu[0][0];
+  out.cost = std::norm(out.c) / norm;
+  std::complex<double> dc[4];
+  for (int p = 0; p < 4; ++p) {
+    const Basis& b = kBasis[p];
+    dc[p] = I * (k0 * std::pow(d, b.dexp) * b.f) * mu[b.i][b.l];
+  }
+  for (int p = 0; p < 4; ++p) {
+    out.grad(p) = 2.0 * std::real(std::conj(out.c) * dc[p]) / norm;
+    for (int q = 0; q < 4; ++q) {
+      const Basis &bp = kBasis[p], &bq = kBasis[q];
+      const std::complex<double> d2c = -(k0 * k0 * std::pow(d, bp.dexp + bq.dexp) * bp.f * bq.f) *
+                                       mu[bp.i + bq.i][bp.l + bq.l];
+      out.hess(p, q) = 2.0 * std::real(std::conj(dc[p]) * dc[q] + std::conj(out.c) * d2c) / norm;
+    }
+  }
+  return out;
+}
+
+Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
+  constexpr int kMaxTries = 12;
+  Refinement res;
+  res.u = u0;
+  for (int p = 0; p < 4; ++p) res.u[p] = std::min(std::max(res.u[p], plan.lower[p]), plan.upper[p]);
+  CostDerivatives cd = cost_derivatives(plan, r, res.u);
+  double mu = 1e-3;
+  res.status = RefineStatus::MaxIterationsReached;
+  for (int it = 0; it < plan.options.max_refine_iterations; ++it) {
+    res.iterations = it + 1;
+    const Eigen::Matrix4d nmat = -cd.hess;
+    // Free set: inside the box or pushed inwards, and observable (non-zero curvature).
+    int free_idx[4], nf = 0;
+    for (int p = 0; p < 4; ++p) {
+      const bool at_lo = res.u[p] <= plan.lower[p] && cd.grad(p) <= 0;
+      const bool at_hi = res.u[p] >= plan.upper[p] && cd.grad(p) >= 0;
+      const bool fixed = plan.lower[p] == plan.upper[p];
+      if (!at_lo && !at_hi && !fixed && nmat(p, p) != 0.0) free_idx[nf++] = p;
+    }
+    if (nf == 0) {
+      res.status = RefineStatus::Converged;
+      break;
+    }
+    Eigen::MatrixXd ns(nf, nf);
+    Eigen::VectorXd gs(nf), scale(nf);
+    for (int a = 0; a < nf; ++a) scale(a) = 1.0 / std::sqrt(std::abs(nmat(free_idx[a], free_idx[a])));
+    for (int a = 0; a < nf; ++a) {
+      gs(a) = cd.grad(free_idx[a]) * scale(a);
+      for (int b = 0; b < nf; ++b) ns(a, b) = nmat(free_idx[a], free_idx[b]) * scale(a) * scale(b);
+    }
+    bool accepted = false;
+    double step_scaled = 0.0;
+    for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
+      Eigen::LLT<Eigen::MatrixXd> llt(ns + mu * Eigen::MatrixXd::Identity(nf, nf));
+      if (llt.info() != Eigen::Success) {
+        mu *= 10.0;
+        continue;
+      }
+      const Eigen::VectorXd delta_s = llt.solve(gs);
+      Params trial = res.u;
+      for (int a = 0; a < nf; ++a) {
+        const int p = free_idx[a];
+        trial[p] = std::min(std::max(trial[p] + delta_s(a) * scale(a), plan.lower[p]), plan.upper[p]);
+      }
+      const CostDerivatives cd_trial = cost_derivatives(plan, r, trial);
+      if (cd_trial.cost < cd.cost) {
+        mu *= 10.0;
+        continue;
+      }
+      for (int a = 0; a < nf; ++a) {
+        const int p = free_idx[a];
+        step_scaled = std::max(step_scaled, std::abs(trial[p] - res.u[p]) / scale(a));
+      }
+      res.u = trial;
+      cd = cd_trial;
+      accepted = true;
+      mu = std::max(mu / 3.0, 1e-9);
+    }
+    if (!accepted || step_scaled < plan.options.refine_step_tol) {
+      res.status = RefineStatus::Converged;
+      break;
+    }
+  }
+  res.c = cd.c;
+  res.cost = cd.cost;
+  return res;
+}
+
+}  // namespace dsrsic::detail

@@ -1,0 +1,50 @@
+// Direct 4-D matched-filter search (paper Sec. 3.3), the timing baseline:
+//   argmax over the full grid of |<A(u), R>_F|^2 / (M K'),  A(u) generated on the fly (no dictionary).
+// Cost O(M K' N_theta N_omega N_v N_a). Each grid point is evaluated by one thread; thread-local maxima
+// are merged with ties going to the smallest flat index, so the result is thread-count invariant.
+#include <vector>
+
+#include "dsrsic/detail/openmp.hpp"
+#include "dsrsic/detail/stages.hpp"
+
+namespace dsrsic::detail {
+
+std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r) {
+  const long long nth = static_cast<long long>(plan.s_grid.size());
+  const long long nw = static_cast<long long>(plan.w_grid.size());
+  const long long nv = static_cast<long long>(plan.v_grid.size());
+  const long long na = static_cast<long long>(plan.a_grid.size());
+  const long long total = nth * nw * nv * na;
+  std::vector<double> best_val(plan.n_threads, -1.0);
+  std::vector<long long> best_idx(plan.n_threads, 0);
+#pragma omp parallel num_threads(plan.n_threads)
+  {
+    int tid = 0;
+#ifdef _OPENMP
+    tid = omp_get_thread_num();
+#endif
+#pragma omp for schedule(static)
+    for (long long flat = 0; flat < total; ++flat) {
+      const int ia = static_cast<int>(flat % na);
+      const int iv = static_cast<int>((flat / na) % nv);
+      const int iw = static_cast<int>((flat / (na * nv)) % nw);
+      const int ith = static_cast<int>(flat / (na * nv * nw));
+      const double p = std::norm(correlate(plan, r, plan.grid_params({ith, iw, iv, ia})));
+      if (p > best_val[tid]) {
+        best_val[tid] = p;
+        best_idx[tid] = flat;
+      }
+    }
+  }
+  double v = -1.0;
+  long long flat = 0;
+  for (int t = 0; t < plan.n_threads; ++t)
+    if (best_val[t] > v || (best_val[t] == v && best_idx[t] < flat)) {
+      v = best_val[t];
+      flat = best_idx[t];
+    }
+  return {static_cast<int>(flat / (na * nv * nw)), static_cast<int>((flat / (na * nv)) % nw),
+          static_cast<int>((flat / na) % nv), static_cast<int>(flat % na)};
+}
+
+}  // namespace dsrsic::detail

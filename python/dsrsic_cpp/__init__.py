@@ -1,0 +1,242 @@
+"""dsrsic_cpp: dynamic DOA estimation on a moving array by D-SR-SIC.
+
+The estimator of Liu et al., "Dynamic DOA Estimation for UAV Arrays Using LEO Satellite Signals of
+Opportunity via Sparse Reconstruction" (Electronics 2026, 15, 1727), as a C++17/Eigen/OpenMP core behind this
+small facade. The signal model, units and signs are fixed in SPEC.md; the algorithm is docs/algorithm.md.
+
+>>> import dsrsic_cpp as ds
+>>> ula, sampling = ds.ULA(16, 0.1, 0.2), ds.Sampling(25e6, 25000)
+>>> X = ds.simulate(ula, sampling, [ds.Target(10.0, 0.1, 1500.0)], noise_power=1.0, seed=1)
+>>> est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0)
+>>> round(est.estimate(X, n_targets=1).targets[0].theta0_deg)
+10
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
+from ._validate import as_bool, as_int, as_real, check_instance
+from .results import Result, TargetEstimate
+
+__all__ = [
+    "ULA",
+    "Sampling",
+    "Target",
+    "Grid",
+    "SearchGrid",
+    "Options",
+    "Estimator",
+    "Result",
+    "TargetEstimate",
+    "simulate",
+    "time_atom",
+    "steering_atom",
+    "full_atom",
+    "decimation_factor",
+    "__version__",
+]
+
+_DEFAULTS = _core.Options()
+_SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.direct4d}
+
+
+def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
+             max_refine_iterations, refine_step_tol, search, n_threads) -> _core.Options:
+    o = _core.Options()
+    o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
+    o.refine = as_bool(refine, "refine")
+    o.backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
+    o.decimation = as_int(decimation, "decimation", lo=0)
+    o.max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
+    o.max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
+    o.refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
+    if search not in _SEARCHES:
+        raise ValueError(f"search: expected one of {sorted(_SEARCHES)}, got {search!r}")
+    o.search = _SEARCHES[search]
+    o.n_threads = as_int(n_threads, "n_threads", lo=0)
+    o.validate()
+    return o
+
+
+def _convert(r: _core.Result) -> Result:
+    targets = [
+        TargetEstimate(
+            theta0_deg=t.theta0_deg,
+            omega_e=t.omega_e,
+            v_r=t.v_r,
+            a_r=t.a_r,
+            amplitude=complex(t.amplitude),
+            residual_energy=t.residual_energy,
+            peak=t.peak,
+            beam_theta_deg=t.beam_theta_deg,
+            grid_index=tuple(int(i) for i in t.grid_index),
+            refine_status=t.refine_status.name,
+            refine_iterations=t.refine_iterations,
+        )
+        for t in r.targets
+    ]
+    return Result(targets=targets, decimation=r.decimation, input_energy=r.input_energy,
+                  residual_energy=r.residual_energy, status=r.status.name)
+
+
+class Estimator:
+    """D-SR-SIC estimator (paper Algorithm 1), built once, then ``estimate()`` per CPI.
+
+    Parameters
+    ----------
+    ula : ULA
+        Array geometry.
+    sampling : Sampling
+        Sampling rate and snapshots per CPI; ``estimate`` expects ``X`` of shape
+        ``(ula.n_sensors, sampling.n_snapshots)``.
+    grid : SearchGrid, optional
+        Search grids; ``None`` uses ``SearchGrid()`` (docs/algorithm.md section 3).
+    beam_spacing_deg : float or None
+        ``None``: Step 1 on the broadside sensor sum (Eq. 23). A spacing > 0 [deg]: multi-beam pre-screening
+        (Eq. 20) with beams at most that far apart over the grid's theta range.
+    refine : bool
+        Bound-constrained Levenberg-Marquardt refinement of all four parameters on the exact single-target
+        cost (default True).
+    backfit_cycles : int
+        RELAX-style cycles after the SIC pass (each target re-refined with the others cancelled), >= 0.
+    decimation : int
+        Block-sum factor: 0 automatic (default), 1 exact full rate, or a divisor of ``n_snapshots``.
+    max_decimation_loss_db : float
+        Worst-case coherent loss of the automatic decimation over the search box [dB], (0, 3].
+    max_refine_iterations : int
+        Levenberg-Marquardt iteration limit per target, >= 1.
+    refine_step_tol : float
+        Stopping tolerance on the scaled step, > 0.
+    search : {"decomposed", "direct4d"}
+        The two 2-D searches of the paper, or the direct 4-D search baseline (Sec. 3.3).
+    n_threads : int
+        OpenMP threads (0: OpenMP default). Results are identical for any value.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For arguments of the wrong type or outside their range; the message names the argument.
+    """
+
+    def __init__(self, ula, sampling, grid=None, *,
+                 beam_spacing_deg=_DEFAULTS.beam_spacing_deg,
+                 refine=_DEFAULTS.refine,
+                 backfit_cycles=_DEFAULTS.backfit_cycles,
+                 decimation=_DEFAULTS.decimation,
+                 max_decimation_loss_db=_DEFAULTS.max_decimation_loss_db,
+                 max_refine_iterations=_DEFAULTS.max_refine_iterations,
+                 refine_step_tol=_DEFAULTS.refine_step_tol,
+                 search="decomposed",
+                 n_threads=_DEFAULTS.n_threads):
+        check_instance(ula, ULA, "ula")
+        check_instance(sampling, Sampling, "sampling")
+        grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
+        opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
+                        max_refine_iterations, refine_step_tol, search, n_threads)
+        self._impl = _core.Estimator(ula, sampling, grid, opts)
+
+    @property
+    def decimation(self) -> int:
+        """Block-sum factor D in use (1 = exact full rate)."""
+        return self._impl.decimation
+
+    @property
+    def beam_angles_deg(self) -> np.ndarray:
+        """Steering angles [deg] of the Step-1 beams (one beam at 0 for the broadside sum)."""
+        return np.asarray(self._impl.beam_angles_deg)
+
+    @property
+    def options(self) -> Options:
+        return self._impl.options
+
+    @property
+    def grid(self) -> SearchGrid:
+        return self._impl.grid
+
+    def estimate(self, X, n_targets=None) -> Result:
+        """Estimate ``n_targets`` targets from one CPI.
+
+        Parameters
+        ----------
+        X : array_like, shape (M, K)
+            Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64 (other numeric
+            dtypes are converted; non-contiguous input costs a copy). Must be finite.
+        n_targets : int
+            Number of targets to extract, 0 <= n_targets <= M * K'. ``None`` (automatic target count) is
+            not available yet and raises ValueError.
+
+        Returns
+        -------
+        Result
+            Targets in extraction order (strongest matched-filter peak first).
+        """
+        if n_targets is None:
+            raise ValueError(
+                "n_targets=None (automatic target-count selection) is not implemented yet; "
+                "pass the number of targets")
+        n_targets = as_int(n_targets, "n_targets", lo=0)
+        if not isinstance(X, np.ndarray):
+            X = np.asarray(X)
+        return _convert(self._impl.estimate(X, n_targets))
+
+
+def simulate(ula, sampling, targets, *, noise_power=1.0, seed=None, n_threads=0) -> np.ndarray:
+    """Simulate one CPI of the SPEC model (paper Eqs. 12, 14).
+
+    ``x_m[k] = sum_p alpha_p exp(-j k0 (m d (sin theta0_p + omega_e_p t_k) + v_r_p t_k + a_r_p t_k^2/2))
+    + n_m[k]`` with circular complex Gaussian noise of power ``noise_power`` per sample.
+
+    Parameters
+    ----------
+    ula, sampling : ULA, Sampling
+    targets : sequence of Target
+    noise_power : float
+        Noise variance per sample, >= 0 (0 gives noise-free data).
+    seed : int or None
+        Seed in [0, 2**64); the output is a deterministic function of it (any thread count). ``None`` draws
+        a fresh seed from the operating system.
+    n_threads : int
+        OpenMP threads (0: default).
+
+    Returns
+    -------
+    numpy.ndarray, complex128, shape (M, K)
+    """
+    check_instance(ula, ULA, "ula")
+    check_instance(sampling, Sampling, "sampling")
+    if isinstance(targets, Target):
+        raise TypeError("targets: expected a sequence of Target, got a single Target (wrap it in a list)")
+    targets = list(targets)
+    for i, t in enumerate(targets):
+        check_instance(t, Target, f"targets[{i}]")
+    noise_power = as_real(noise_power, "noise_power")
+    if seed is None:
+        seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0])
+    seed = as_int(seed, "seed", lo=0, hi=2**64 - 1)
+    n_threads = as_int(n_threads, "n_threads", lo=0)
+    return _core.simulate(ula, sampling, targets, noise_power, seed, n_threads)
+
+
+def time_atom(ula, sampling, v_r, a_r) -> np.ndarray:
+    """Time atom of Eq. 25, ``exp(-j k0 (v_r t_k + a_r t_k^2/2))``, shape (K,)."""
+    return _core.time_atom(ula, sampling, as_real(v_r, "v_r"), as_real(a_r, "a_r"))
+
+
+def steering_atom(ula, sampling, theta0_deg, omega_e) -> np.ndarray:
+    """Space-time steering atom of Eq. 28, ``exp(-j k0 m d (sin theta0 + omega_e t_k))``, shape (M, K)."""
+    return _core.steering_atom(ula, sampling, as_real(theta0_deg, "theta0_deg"), as_real(omega_e, "omega_e"))
+
+
+def full_atom(ula, sampling, theta0_deg, omega_e, v_r, a_r) -> np.ndarray:
+    """Full atom of Eq. 17 (steering atom times time atom), shape (M, K)."""
+    return _core.full_atom(ula, sampling, as_real(theta0_deg, "theta0_deg"), as_real(omega_e, "omega_e"),
+                           as_real(v_r, "v_r"), as_real(a_r, "a_r"))
+
+
+def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decimation_loss_db) -> int:
+    """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid."""
+    grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
+    return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))

@@ -1,0 +1,663 @@
+"""Pure-NumPy reference implementation of the D-SR-SIC estimator (the test oracle).
+
+This module is a literal, readable transcription of ``docs/algorithm.md``; it is written for clarity, not
+for speed, and serves as the oracle the compiled :class:`dsrsic_cpp.Estimator` is tested against. Every
+stage is spelled out with explicit arrays so that each line can be checked against the document:
+
+* atoms (Eqs. 17, 25, 28)                     ``A[m, k] = exp(-1j * psi_m(t_k; u))`` with
+  ``psi_m(t; u) = k0 * (m*d*(s0 + omega_e*t) + v_r*t + 0.5*a_r*t**2)``, ``k0 = 2*pi/lambda``;
+* decimation front end (algorithm.md Sec. 2)   ``Y[m, j] = sum_r X[m, j*D + r]`` at block centres
+  ``t_j = (j*D + (D-1)/2)/fs``, gain ``G_D(f) = sin(pi f D/fs) / (D sin(pi f/fs))``;
+* Step 1 (Eq. 26)                              ``P1[b, ia, iv] = |sum_j exp(+1j*k0*(v t_j + a t_j**2/2)) y_b[j]|**2 / K'``
+  with beam outputs ``y_b[j] = sum_m conj(w_b[m]) R[m, j]`` (Eq. 20);
+* Step 2 (Eqs. 27, 29)                         ``P2[ith, iw] = |sum_{m,j} exp(+1j*k0*m*d*(s + omega t_j)) Xc[m, j]|**2 / (M K')``;
+* refinement                                   bounded Levenberg-Marquardt on ``J(u) = |c(u)|**2 / (M K')``,
+  ``c(u) = sum_{m,j} R[m, j] exp(+1j*psi_m(t_j; u))``;
+* Step 3 (Eqs. 30, 31)                         ``alpha = <A, R>_F / (M K')``, ``R <- R - alpha A``;
+* direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid.
+
+Parameter objects are duck-typed: ``ula.n_sensors, ula.spacing, ula.wavelength``; ``sampling.fs,
+sampling.n_snapshots``; targets ``t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude``; search grids
+``grid.theta0_deg / .omega_e / .v_r / .a_r`` each with ``.lo, .hi, .n``. The pybind11 classes of the compiled
+module and ``types.SimpleNamespace`` stand-ins both work.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+
+from .results import Result, TargetEstimate
+
+__all__ = [
+    "Estimator",
+    "decimate",
+    "decimation_factor",
+    "full_atom",
+    "simulate",
+    "steering_atom",
+    "time_atom",
+]
+
+#: Upper bound on the size of one block of generated atoms (bytes), to bound the memory of the searches.
+_CHUNK_BYTES = 64 * 2**20
+#: Initial Levenberg-Marquardt damping (algorithm.md does not fix it; reset for every target).
+_LM_MU0 = 1e-3
+#: Damping above which "no step improves J" is declared (the retry loop would otherwise never end).
+_LM_MU_MAX = 1e20
+
+_SEARCHES = ("decomposed", "direct4d")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Validation helpers
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _is_int(x) -> bool:
+    """True for Python/NumPy integers; bool is *not* an integer here."""
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def _finite_float(name: str, x) -> float:
+    try:
+        value = float(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a real number, got {x!r}") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    return value
+
+
+def _check_ula(ula) -> tuple[int, float, float]:
+    """Return (M, d, lambda) after checking M >= 1, d > 0, lambda > 0."""
+    M = ula.n_sensors
+    if not _is_int(M) or M < 1:
+        raise ValueError(f"ula.n_sensors: expected an integer >= 1, got {M!r}")
+    d = _finite_float("ula.spacing", ula.spacing)
+    lam = _finite_float("ula.wavelength", ula.wavelength)
+    if d <= 0:
+        raise ValueError(f"ula.spacing: expected > 0 [m], got {d!r}")
+    if lam <= 0:
+        raise ValueError(f"ula.wavelength: expected > 0 [m], got {lam!r}")
+    return int(M), d, lam
+
+
+def _check_sampling(sampling) -> tuple[float, int]:
+    """Return (fs, K) after checking fs > 0, K >= 1."""
+    fs = _finite_float("sampling.fs", sampling.fs)
+    if fs <= 0:
+        raise ValueError(f"sampling.fs: expected > 0 [Hz], got {fs!r}")
+    K = sampling.n_snapshots
+    if not _is_int(K) or K < 1:
+        raise ValueError(f"sampling.n_snapshots: expected an integer >= 1, got {K!r}")
+    return fs, int(K)
+
+
+def _check_axis(name: str, g, lo_min: float | None = None, hi_max: float | None = None) -> None:
+    lo = _finite_float(f"grid.{name}.lo", g.lo)
+    hi = _finite_float(f"grid.{name}.hi", g.hi)
+    n = g.n
+    if not _is_int(n) or n < 1:
+        raise ValueError(f"grid.{name}.n: expected an integer >= 1, got {n!r}")
+    if lo > hi:
+        raise ValueError(f"grid.{name}: expected lo <= hi, got lo={lo!r}, hi={hi!r}")
+    if n == 1 and lo != hi:
+        raise ValueError(f"grid.{name}: n = 1 requires lo == hi, got lo={lo!r}, hi={hi!r}")
+    if lo_min is not None and lo < lo_min:
+        raise ValueError(f"grid.{name}.lo: expected >= {lo_min}, got {lo!r}")
+    if hi_max is not None and hi > hi_max:
+        raise ValueError(f"grid.{name}.hi: expected <= {hi_max}, got {hi!r}")
+
+
+def _check_grid(grid) -> None:
+    _check_axis("theta0_deg", grid.theta0_deg, lo_min=-90.0, hi_max=90.0)
+    _check_axis("omega_e", grid.omega_e)
+    _check_axis("v_r", grid.v_r)
+    _check_axis("a_r", grid.a_r)
+
+
+def _default_grid():
+    from dsrsic_cpp import SearchGrid  # lazy: the compiled module is only needed for the default grid
+
+    return SearchGrid()
+
+
+def _grid_points(g) -> np.ndarray:
+    """The ``n`` points ``lo + i*(hi - lo)/(n - 1)`` of a ``Grid`` (``[lo]`` if ``n == 1``)."""
+    lo, hi, n = float(g.lo), float(g.hi), int(g.n)
+    if n == 1:
+        return np.array([lo])
+    i = np.arange(n, dtype=np.float64)
+    return lo + i * (hi - lo) / (n - 1)
+
+
+def _as_data(X, M: int, K: int) -> np.ndarray:
+    """Validate one CPI ``X`` of shape (M, K) and return it as a complex128 array (always a copy)."""
+    arr = np.asarray(X)
+    if arr.dtype.kind not in "iufc":
+        raise TypeError(f"X: expected a numeric (complex or real) array, got dtype {arr.dtype}")
+    if arr.shape != (M, K):
+        raise ValueError(f"X: expected shape ({M}, {K}) (sensors x snapshots), got {arr.shape}")
+    arr = np.array(arr, dtype=np.complex128)  # float32/complex64 -> complex128 for all computations
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("X contains NaN or Inf")
+    return arr
+
+
+def _times(sampling, t) -> np.ndarray:
+    """``t`` as a float64 vector; ``None`` means the full-rate times ``t_k = k/fs``."""
+    if t is None:
+        fs, K = _check_sampling(sampling)
+        return np.arange(K, dtype=np.float64) / fs
+    t = np.asarray(t, dtype=np.float64)
+    if t.ndim != 1:
+        raise ValueError(f"t: expected a 1-D array of times [s], got shape {t.shape}")
+    return t
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Atoms (Eqs. 17, 25, 28)
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _psi(k0: float, d: float, M: int, s0, omega_e, v_r, a_r, t: np.ndarray) -> np.ndarray:
+    """Conjugate phase ``psi_m(t; u) = k0*(m*d*(s0 + omega_e*t) + v_r*t + 0.5*a_r*t**2)``, shape (M, len(t))."""
+    m = np.arange(M, dtype=np.float64)[:, None]
+    tt = t[None, :]
+    return k0 * (m * d * (s0 + omega_e * tt) + v_r * tt + 0.5 * a_r * tt**2)
+
+
+def time_atom(ula, sampling, v_r, a_r, t=None) -> np.ndarray:
+    """Time atom (Eq. 25): ``d_TA[k] = exp(-1j*k0*(v_r*t_k + 0.5*a_r*t_k**2))``, shape (len(t),).
+
+    ``t=None`` uses the full-rate times ``t_k = k/fs``; pass block centres for decimated data.
+    """
+    _, _, lam = _check_ula(ula)
+    t = _times(sampling, t)
+    k0 = 2.0 * np.pi / lam
+    return np.exp(-1j * k0 * (v_r * t + 0.5 * a_r * t**2))
+
+
+def steering_atom(ula, sampling, theta0_deg, omega_e, t=None) -> np.ndarray:
+    """Space-time steering atom (Eq. 28): ``A_SA[m, k] = exp(-1j*k0*m*d*(sin(theta0) + omega_e*t_k))``.
+
+    Shape (M, len(t)); ``t=None`` uses ``t_k = k/fs``.
+    """
+    M, d, lam = _check_ula(ula)
+    t = _times(sampling, t)
+    k0 = 2.0 * np.pi / lam
+    s0 = np.sin(np.radians(theta0_deg))
+    m = np.arange(M, dtype=np.float64)[:, None]
+    return np.exp(-1j * k0 * m * d * (s0 + omega_e * t[None, :]))
+
+
+def full_atom(ula, sampling, theta0_deg, omega_e, v_r, a_r, t=None) -> np.ndarray:
+    """Full atom (Eq. 17): ``A[m, k] = exp(-1j*psi_m(t_k; u))``, shape (M, len(t)).
+
+    Equals ``steering_atom(...) * time_atom(...)[None, :]``; every entry has modulus 1.
+    """
+    M, d, lam = _check_ula(ula)
+    t = _times(sampling, t)
+    k0 = 2.0 * np.pi / lam
+    s0 = np.sin(np.radians(theta0_deg))
+    return np.exp(-1j * _psi(k0, d, M, s0, omega_e, v_r, a_r, t))
+
+
+def simulate(ula, sampling, targets: Iterable, *, noise_power: float = 1.0, seed=None) -> np.ndarray:
+    """Simulate one CPI ``X = sum_p alpha_p * A(u_p) + N``, shape (M, K), complex128.
+
+    ``N`` is circular complex Gaussian with variance ``noise_power`` per sample: real and imaginary parts
+    are each ``N(0, noise_power/2)``, drawn from ``np.random.default_rng(seed)`` (real part array first).
+    """
+    M, _, _ = _check_ula(ula)
+    _, K = _check_sampling(sampling)
+    noise_power = _finite_float("noise_power", noise_power)
+    if noise_power < 0:
+        raise ValueError(f"noise_power: expected >= 0, got {noise_power!r}")
+    X = np.zeros((M, K), dtype=np.complex128)
+    for tg in targets:
+        X += complex(tg.amplitude) * full_atom(ula, sampling, tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r)
+    if noise_power > 0:
+        rng = np.random.default_rng(seed)
+        re = rng.standard_normal((M, K))
+        im = rng.standard_normal((M, K))
+        X += np.sqrt(noise_power / 2.0) * (re + 1j * im)
+    return X
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Decimation front end (algorithm.md Sec. 2)
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _dirichlet_gain(f: float, D: int, fs: float) -> float:
+    """Real block-sum gain ``G_D(f) = sin(pi*f*D/fs) / (D*sin(pi*f/fs))``; ``G_1 = 1``."""
+    if D == 1:
+        return 1.0
+    x = np.pi * f / fs
+    den = D * np.sin(x)
+    if abs(np.sin(x)) < 1e-12:  # f a multiple of fs: the L'Hopital limit
+        return float(np.cos(D * x) / np.cos(x))
+    return float(np.sin(D * x) / den)
+
+
+def _f_max(M: int, d: float, lam: float, fs: float, K: int, grid) -> float:
+    """Bound on the instantaneous frequency of the compensated signal over the search box [Hz]."""
+    v_max = max(abs(float(grid.v_r.lo)), abs(float(grid.v_r.hi)))
+    a_max = max(abs(float(grid.a_r.lo)), abs(float(grid.a_r.hi)))
+    w_max = max(abs(float(grid.omega_e.lo)), abs(float(grid.omega_e.hi)))
+    return (v_max + a_max * (K - 1) / fs + (M - 1) * d * w_max) / lam
+
+
+def _divisors(K: int) -> list[int]:
+    small, large = [], []
+    i = 1
+    while i * i <= K:
+        if K % i == 0:
+            small.append(i)
+            if i != K // i:
+                large.append(K // i)
+        i += 1
+    return small + large[::-1]
+
+
+def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
+    """Automatic block-sum factor: the largest divisor ``D`` of ``K`` with ``-20 log10 G_D(f_max) <= max_loss_db``.
+
+    ``f_max = (max|v_r| + max|a_r|*(K-1)/fs + (M-1)*d*max|omega_e|) / lambda`` over the search box
+    (algorithm.md Sec. 2). Uses metadata only. A non-positive gain counts as an infinite loss.
+    """
+    M, d, lam = _check_ula(ula)
+    fs, K = _check_sampling(sampling)
+    if grid is None:
+        grid = _default_grid()
+    _check_grid(grid)
+    max_loss_db = _finite_float("max_decimation_loss_db", max_loss_db)
+    if max_loss_db < 0:
+        raise ValueError(f"max_decimation_loss_db: expected >= 0 [dB], got {max_loss_db!r}")
+    f_max = _f_max(M, d, lam, fs, K, grid)
+    best = 1
+    for D in _divisors(K):
+        G = _dirichlet_gain(f_max, D, fs)
+        if G <= 0.0:
+            continue
+        loss_db = -20.0 * math.log10(G)
+        if loss_db <= max_loss_db:
+            best = D
+    return best
+
+
+def decimate(X, D: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Block sums ``Y[m, j] = sum_{r=0}^{D-1} X[m, j*D + r]`` and block centres ``t_j = (j*D + (D-1)/2)/fs``.
+
+    ``D`` must divide ``K = X.shape[1]``; ``D = 1`` returns a copy of ``X`` and ``t_k = k/fs``.
+    """
+    X = np.asarray(X)
+    if X.ndim != 2:
+        raise ValueError(f"X: expected a 2-D array (sensors x snapshots), got shape {X.shape}")
+    if not _is_int(D) or D < 1:
+        raise ValueError(f"D: expected an integer >= 1, got {D!r}")
+    M, K = X.shape
+    if K % D != 0:
+        raise ValueError(f"D: expected a divisor of K = {K}, got {D}")
+    fs = _finite_float("fs", fs)
+    Kp = K // D
+    Y = X.reshape(M, Kp, D).sum(axis=2)  # Y[m, j] = sum_r X[m, j*D + r]
+    t = (np.arange(Kp, dtype=np.float64) * D + (D - 1) / 2.0) / fs
+    return Y, t
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Matched-filter cost and its exact derivatives (refinement)
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _cost(R: np.ndarray, t: np.ndarray, ula, u) -> float:
+    """``J(u) = |c(u)|**2 / (M K')`` with ``c(u) = sum_{m,j} R[m, j] exp(+1j*psi_m(t_j; u))``."""
+    M, Kp = R.shape
+    _, d, lam = _check_ula(ula)
+    k0 = 2.0 * np.pi / lam
+    s0, omega_e, v_r, a_r = (float(x) for x in u)
+    c = np.sum(R * np.exp(1j * _psi(k0, d, M, s0, omega_e, v_r, a_r, t)))
+    return float(abs(c) ** 2 / (M * Kp))
+
+
+def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(J, grad, hess)`` of ``J(u) = |c(u)|**2/(M K')`` at ``u = (s0, omega_e, v_r, a_r)``.
+
+    ``psi = sum_p u_p g_p`` with ``g = k0*(m*d, m*d*t, t, t**2/2)``, so ``dc/du_p = 1j*c_p`` and
+    ``d2c/du_p du_q = -c_pq`` with ``c_p = sum g_p R e^{j psi}`` and ``c_pq = sum g_p g_q R e^{j psi}``.
+    Then ``dJ/du_p = 2 Re(conj(c) * 1j c_p)/(M K')`` and
+    ``d2J/du_p du_q = 2 Re(c_p conj(c_q) - conj(c) c_pq)/(M K')``. All of them are combinations of the
+    15 moments ``mu[i, l] = sum_{m,j} m**i t_j**l R e^{j psi}`` (i <= 2, l <= 4).
+    """
+    M, Kp = R.shape
+    _, d, lam = _check_ula(ula)
+    k0 = 2.0 * np.pi / lam
+    s0, omega_e, v_r, a_r = (float(x) for x in u)
+    E = R * np.exp(1j * _psi(k0, d, M, s0, omega_e, v_r, a_r, t))  # R e^{j psi}, shape (M, K')
+
+    m = np.arange(M, dtype=np.float64)
+    m_pow = [m**i for i in range(3)]  # m**0, m**1, m**2
+    t_pow = [t**l for l in range(5)]  # t**0 .. t**4
+    mu = np.empty((3, 5), dtype=np.complex128)
+    for i in range(3):
+        for l in range(5):
+            mu[i, l] = np.sum(m_pow[i][:, None] * t_pow[l][None, :] * E)
+
+    # g_p = k0 * coef[p] * m**i_p * t**l_p for p = (s0, omega_e, v_r, a_r)
+    coef = (d, d, 1.0, 0.5)
+    i_of = (1, 1, 0, 0)
+    l_of = (0, 1, 1, 2)
+    c = mu[0, 0]
+    c_p = np.array([k0 * coef[p] * mu[i_of[p], l_of[p]] for p in range(4)])
+    c_pq = np.empty((4, 4), dtype=np.complex128)
+    for p in range(4):
+        for q in range(4):
+            c_pq[p, q] = k0**2 * coef[p] * coef[q] * mu[i_of[p] + i_of[q], l_of[p] + l_of[q]]
+
+    norm = M * Kp
+    J = float(abs(c) ** 2 / norm)
+    grad = 2.0 * np.real(np.conj(c) * 1j * c_p) / norm
+    hess = 2.0 * np.real(c_p[:, None] * np.conj(c_p)[None, :] - np.conj(c) * c_pq) / norm
+    return J, grad, hess
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Estimator
+# ----------------------------------------------------------------------------------------------------------
+
+
+class Estimator:
+    """NumPy reference of :class:`dsrsic_cpp.Estimator` (same constructor, ``estimate`` and ``Result``).
+
+    Parameters
+    ----------
+    ula, sampling : array and sampling descriptions (duck-typed, see the module docstring).
+    grid : SearchGrid or None
+        Search box and coarse grids; ``None`` uses ``dsrsic_cpp.SearchGrid()``.
+    beam_spacing_deg : float or None
+        ``None``: broadside sensor sum (Eq. 23); ``Delta > 0``: ``ceil(span/Delta) + 1`` beams (Eq. 20).
+    refine : bool
+        Bounded Levenberg-Marquardt refinement of each coarse peak (default on).
+    decimation : int
+        ``0`` automatic, ``1`` full rate, ``D > 1`` a divisor of K (algorithm.md Sec. 2).
+    max_decimation_loss_db : float
+        Worst-case front-end loss allowed by the automatic choice [dB].
+    max_refine_iterations : int
+        Levenberg-Marquardt iteration limit (>= 1).
+    refine_step_tol : float
+        Convergence threshold on the scaled step ``max_p |delta_p| sqrt(|N_pp|)``.
+    search : {"decomposed", "direct4d"}
+        Two 2-D searches (Steps 1-2) or the exhaustive 4-D baseline (Sec. 3.3).
+    n_threads : int
+        Accepted for signature compatibility and ignored (the reference is single-threaded).
+    """
+
+    def __init__(
+        self,
+        ula,
+        sampling,
+        grid=None,
+        *,
+        beam_spacing_deg=None,
+        refine=True,
+        decimation=0,
+        max_decimation_loss_db=0.05,
+        max_refine_iterations=30,
+        refine_step_tol=1e-7,
+        search="decomposed",
+        n_threads=0,
+    ):
+        self._M, self._d, self._lam = _check_ula(ula)
+        self._fs, self._K = _check_sampling(sampling)
+        if grid is None:
+            grid = _default_grid()
+        _check_grid(grid)
+        if beam_spacing_deg is not None:
+            beam_spacing_deg = _finite_float("beam_spacing_deg", beam_spacing_deg)
+            if beam_spacing_deg <= 0:
+                raise ValueError(f"beam_spacing_deg: expected None or a finite value > 0, got {beam_spacing_deg!r}")
+        if not isinstance(refine, (bool, np.bool_)):
+            raise TypeError(f"refine: expected a bool, got {refine!r}")
+        if not _is_int(decimation) or decimation < 0:
+            raise ValueError(f"decimation: expected an integer >= 0 (0 = automatic), got {decimation!r}")
+        if decimation > 0 and self._K % decimation != 0:
+            raise ValueError(f"decimation: expected a divisor of n_snapshots = {self._K}, got {decimation}")
+        max_decimation_loss_db = _finite_float("max_decimation_loss_db", max_decimation_loss_db)
+        if max_decimation_loss_db < 0:
+            raise ValueError(f"max_decimation_loss_db: expected >= 0 [dB], got {max_decimation_loss_db!r}")
+        if not _is_int(max_refine_iterations) or max_refine_iterations < 1:
+            raise ValueError(f"max_refine_iterations: expected an integer >= 1, got {max_refine_iterations!r}")
+        refine_step_tol = _finite_float("refine_step_tol", refine_step_tol)
+        if refine_step_tol < 0:
+            raise ValueError(f"refine_step_tol: expected >= 0, got {refine_step_tol!r}")
+        if search not in _SEARCHES:
+            raise ValueError(f"search: expected one of {_SEARCHES}, got {search!r}")
+        if not _is_int(n_threads) or n_threads < 0:
+            raise ValueError(f"n_threads: expected an integer >= 0 (0 = default), got {n_threads!r}")
+
+        self.ula = ula
+        self.sampling = sampling
+        self.grid = grid
+        self.beam_spacing_deg = beam_spacing_deg
+        self.refine = bool(refine)
+        self.max_decimation_loss_db = max_decimation_loss_db
+        self.max_refine_iterations = int(max_refine_iterations)
+        self.refine_step_tol = refine_step_tol
+        self.search = search
+        self.n_threads = int(n_threads)
+        self._k0 = 2.0 * np.pi / self._lam
+
+        # Coarse grids; theta is searched in direction-cosine space s = sin(theta).
+        self._theta_deg = _grid_points(grid.theta0_deg)
+        self._s = np.sin(np.radians(self._theta_deg))
+        self._omega = _grid_points(grid.omega_e)
+        self._v = _grid_points(grid.v_r)
+        self._a = _grid_points(grid.a_r)
+
+        # Refinement box: s0 in [sin theta_lo, sin theta_hi], the other three in their grid bounds.
+        self._box_lo = np.array([np.sin(np.radians(float(grid.theta0_deg.lo))), float(grid.omega_e.lo),
+                                 float(grid.v_r.lo), float(grid.a_r.lo)])
+        self._box_hi = np.array([np.sin(np.radians(float(grid.theta0_deg.hi))), float(grid.omega_e.hi),
+                                 float(grid.v_r.hi), float(grid.a_r.hi)])
+
+        # Beam layout (Eq. 20).
+        th_lo, th_hi = float(grid.theta0_deg.lo), float(grid.theta0_deg.hi)
+        if beam_spacing_deg is None:
+            self.beam_angles_deg = np.array([0.0])
+        elif th_hi == th_lo:
+            self.beam_angles_deg = np.array([th_lo])
+        else:
+            n_b = math.ceil((th_hi - th_lo) / beam_spacing_deg) + 1
+            b = np.arange(n_b, dtype=np.float64)
+            self.beam_angles_deg = th_lo + b * (th_hi - th_lo) / (n_b - 1)
+
+        if decimation == 0:
+            decimation = decimation_factor(ula, sampling, grid, max_decimation_loss_db)
+        self.decimation = int(decimation)
+
+    # ------------------------------------------------------------------------------------------------------
+
+    def estimate(self, X, n_targets=None) -> Result:
+        """Extract ``n_targets`` targets from one CPI ``X`` of shape (M, K) (Algorithm 1)."""
+        if n_targets is None:
+            raise ValueError(
+                "n_targets=None: automatic target-count selection is not implemented yet "
+                "(it belongs to a later issue); pass an integer n_targets >= 0"
+            )
+        if not _is_int(n_targets):
+            raise TypeError(f"n_targets: expected an integer >= 0, got {n_targets!r}")
+        M, K, D = self._M, self._K, self.decimation
+        Kp = K // D
+        if n_targets < 0 or n_targets > M * Kp:
+            raise ValueError(f"n_targets: expected 0 <= n_targets <= M*K' = {M * Kp}, got {n_targets}")
+        X = _as_data(X, M, K)
+
+        Y, t = decimate(X, D, self._fs)
+        input_energy = float(np.vdot(Y, Y).real) / D
+        R = Y.copy()
+        targets = []
+        for _ in range(int(n_targets)):
+            if self.search == "decomposed":
+                (ith, iw, iv, ia), beam_deg = self._decomposed_search(R, t)
+            else:
+                ith, iw, iv, ia = self._direct4d_search(R, t)
+                beam_deg = float("nan")  # no Step-1 beam in the 4-D search
+            u = np.array([self._s[ith], self._omega[iw], self._v[iv], self._a[ia]])
+            if self.refine:
+                u, status, n_iter = self._refine(R, t, u)
+            else:
+                status, n_iter = "not_refined", 0
+
+            # Step 3: LS amplitude and SIC update on the working data.
+            A = np.exp(-1j * _psi(self._k0, self._d, M, u[0], u[1], u[2], u[3], t))
+            inner = np.vdot(A, R)  # <A, R>_F = sum conj(A) * R
+            # LS projection onto one atom: equals np.linalg.lstsq(A.reshape(-1, 1), R.reshape(-1))[0][0]
+            # because ||A||_F^2 = A.size for a unit-modulus atom.
+            alpha_work = inner / A.size
+            peak = float(abs(inner) ** 2 / A.size)  # J(u) at the final parameters
+            R = R - alpha_work * A
+            residual_energy = float(np.vdot(R, R).real) / D
+
+            f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
+            alpha = alpha_work / (D * _dirichlet_gain(f_bar, D, self._fs))
+            targets.append(
+                TargetEstimate(
+                    theta0_deg=float(np.degrees(np.arcsin(np.clip(u[0], -1.0, 1.0)))),
+                    omega_e=float(u[1]),
+                    v_r=float(u[2]),
+                    a_r=float(u[3]),
+                    amplitude=complex(alpha),
+                    residual_energy=residual_energy,
+                    peak=peak,
+                    beam_theta_deg=float(beam_deg),
+                    grid_index=(int(ith), int(iw), int(iv), int(ia)),
+                    refine_status=status,
+                    refine_iterations=int(n_iter),
+                )
+            )
+
+        if not self.refine:
+            status = "not_refined"
+        elif any(tg.refine_status == "max_iterations" for tg in targets):
+            status = "max_iterations"
+        else:
+            status = "converged"
+        return Result(targets=targets, decimation=D, input_energy=input_energy, status=status)
+
+    # ------------------------------------------------------------------------------------------------------
+
+    def _decomposed_search(self, R: np.ndarray, t: np.ndarray):
+        """Steps 1 and 2: returns ``((ith, iw, iv, ia), beam_theta_deg)``."""
+        M, Kp = R.shape
+        k0, d = self._k0, self._d
+        m = np.arange(M, dtype=np.float64)
+
+        # Beams (Eq. 20): w_b[m] = exp(-1j*k0*m*d*sin(theta_b))/M, y_b[j] = sum_m conj(w_b[m]) R[m, j].
+        s_b = np.sin(np.radians(self.beam_angles_deg))
+        W = np.exp(-1j * k0 * m[None, :] * d * s_b[:, None]) / M  # (N_b, M)
+        Yb = np.conj(W) @ R  # (N_b, K')
+        n_b = Yb.shape[0]
+
+        # Step 1 (Eq. 26): explicit matrix of conjugated time atoms over the (a_r, v_r) grid (rows in C order
+        # (ia, iv)) times the beam outputs. Rows are generated in chunks of at most _CHUNK_BYTES.
+        n_a, n_v = self._a.size, self._v.size
+        P1 = np.empty((n_b, n_a, n_v))
+        rows = n_a * n_v
+        ia_of, iv_of = np.divmod(np.arange(rows), n_v)
+        chunk = max(1, _CHUNK_BYTES // (Kp * 16))
+        for start in range(0, rows, chunk):
+            sl = slice(start, min(start + chunk, rows))
+            v = self._v[iv_of[sl]][:, None]
+            a = self._a[ia_of[sl]][:, None]
+            E = np.exp(1j * k0 * (v * t[None, :] + 0.5 * a * t[None, :] ** 2))  # conj(d_TA), (rows, K')
+            Z = E @ Yb.T  # d_TA^H y_b, (rows, N_b)
+            P1[:, ia_of[sl], iv_of[sl]] = (np.abs(Z) ** 2 / Kp).T
+        # Global maximum; np.argmax on the C-ordered (b, ia, iv) array breaks ties to the smallest b, ia, iv.
+        b, ia, iv = np.unravel_index(int(np.argmax(P1)), P1.shape)
+
+        # Step 2 (Eqs. 27, 29): compensate the common phase, then correlate with the steering atoms.
+        v_hat, a_hat = self._v[iv], self._a[ia]
+        Xc = R * np.exp(1j * k0 * (v_hat * t + 0.5 * a_hat * t**2))[None, :]
+        # The Frobenius inner product sum_{m,j} exp(+1j*k0*m*d*(s + omega*t_j)) Xc[m, j] is evaluated as
+        # sum_m exp(+1j*k0*m*d*s) * S[omega, m] with the per-(omega, m) time sums
+        # S[omega, m] = sum_j exp(+1j*k0*m*d*omega*t_j) Xc[m, j] -- the same sum, regrouped.
+        n_th, n_w = self._s.size, self._omega.size
+        S = np.empty((n_w, M), dtype=np.complex128)
+        for iw_ in range(n_w):
+            S[iw_] = np.sum(np.exp(1j * k0 * m[:, None] * d * self._omega[iw_] * t[None, :]) * Xc, axis=1)
+        steer = np.exp(1j * k0 * m[None, None, :] * d * self._s[:, None, None])  # (N_theta, 1 -> N_omega, M)
+        P2 = np.abs(np.sum(steer * S[None, :, :], axis=2)) ** 2 / (M * Kp)  # (N_theta, N_omega)
+        ith, iw = np.unravel_index(int(np.argmax(P2)), P2.shape)  # ties -> smallest ith, then iw
+        return (int(ith), int(iw), int(iv), int(ia)), float(self.beam_angles_deg[b])
+
+    def _direct4d_search(self, R: np.ndarray, t: np.ndarray):
+        """Exhaustive ``P4 = |<A(u), R>_F|**2/(M K')`` over the full grid; atoms generated on the fly."""
+        M, Kp = R.shape
+        shape = (self._s.size, self._omega.size, self._v.size, self._a.size)
+        n_total = int(np.prod(shape))
+        P4 = np.empty(n_total)
+        chunk = max(1, _CHUNK_BYTES // (M * Kp * 16))
+        m = np.arange(M, dtype=np.float64)[None, :, None]
+        tt = t[None, None, :]
+        for start in range(0, n_total, chunk):
+            idx = np.arange(start, min(start + chunk, n_total))
+            ith, iw, iv, ia = np.unravel_index(idx, shape)
+            s = self._s[ith][:, None, None]
+            w = self._omega[iw][:, None, None]
+            v = self._v[iv][:, None, None]
+            a = self._a[ia][:, None, None]
+            psi = self._k0 * (m * self._d * (s + w * tt) + v * tt + 0.5 * a * tt**2)
+            A = np.exp(-1j * psi)  # full atoms (n, M, K')
+            inner = np.einsum("nmk,mk->n", np.conj(A), R)  # <A, R>_F
+            P4[idx] = np.abs(inner) ** 2 / (M * Kp)
+        # argmax on the C-ordered (N_theta, N_omega, N_v, N_a) array: ties -> smallest index tuple.
+        return tuple(int(i) for i in np.unravel_index(int(np.argmax(P4)), shape))
+
+    def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray):
+        """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``."""
+        lo, hi = self._box_lo, self._box_hi
+        u = np.clip(np.asarray(u0, dtype=np.float64), lo, hi)
+        mu = _LM_MU0
+        tol = self.refine_step_tol
+        for it in range(1, self.max_refine_iterations + 1):
+            J, grad, hess = _cost_derivatives(R, t, self.ula, u)
+            N = -hess
+            n_diag = np.abs(np.diag(N))
+            # Freeze coordinates at a bound whose gradient points outwards, and coordinates on which J does
+            # not depend at all (N_pp == 0, e.g. s0 and omega_e for M = 1).
+            frozen = ((u <= lo) & (grad < 0)) | ((u >= hi) & (grad > 0)) | (n_diag == 0)
+            free = ~frozen
+            if not np.any(free):
+                return u, "converged", it
+            N_FF = N[np.ix_(free, free)]
+            g_F = grad[free]
+            while True:
+                damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
+                try:
+                    delta_F = np.linalg.solve(damped, g_F)
+                except np.linalg.LinAlgError:
+                    delta_F = None
+                if delta_F is not None and np.all(np.isfinite(delta_F)):
+                    delta = np.zeros(4)
+                    delta[free] = delta_F
+                    u_trial = np.clip(u + delta, lo, hi)  # clip the step to the box
+                    step = u_trial - u
+                    scaled_step = float(np.max(np.abs(step) * np.sqrt(n_diag)))
+                    J_trial = _cost(R, t, self.ula, u_trial)
+                    if J_trial >= J:  # accepted
+                        u = u_trial
+                        mu /= 3.0
+                        if scaled_step < tol:
+                            return u, "converged", it
+                        break
+                    if scaled_step < tol:  # even a negligible step does not improve J
+                        return u, "converged", it
+                mu *= 10.0
+                if mu > _LM_MU_MAX:  # no step improves J
+                    return u, "converged", it
+        return u, "max_iterations", self.max_refine_iterations

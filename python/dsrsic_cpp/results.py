@@ -1,0 +1,83 @@
+"""Result types shared by the compiled estimator and the NumPy reference.
+
+Both :class:`dsrsic_cpp.Estimator` and :class:`dsrsic_cpp.reference.Estimator` return a :class:`Result`;
+the fields and their meaning are identical (see ``docs/algorithm.md`` section 4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["Result", "TargetEstimate"]
+
+#: Values of :attr:`TargetEstimate.refine_status` and :attr:`Result.status`.
+REFINE_STATUSES = ("converged", "max_iterations", "not_refined")
+
+
+@dataclass(frozen=True)
+class TargetEstimate:
+    """One extracted target, in extraction order (strongest matched-filter peak first).
+
+    Attributes
+    ----------
+    theta0_deg : float
+        DOA at t = 0 from broadside [deg], in the grid's theta range.
+    omega_e : float
+        Drift rate of the direction cosine sin(theta) [1/s].
+    v_r : float
+        Bistatic range rate [m/s] (positive: range grows).
+    a_r : float
+        Bistatic range acceleration [m/s^2].
+    amplitude : complex
+        Complex amplitude alpha at full rate (same scale as ``simulate``'s ``Target.amplitude``).
+    residual_energy : float
+        ||residual||_F^2 / D of the working data after this target's cancellation (Eq. 31).
+    peak : float
+        Matched-filter cost J(u) = |<A(u), R>|^2 / (M K') at the final parameters, working units.
+    beam_theta_deg : float
+        Steering angle [deg] of the Step-1 beam that won (0 for the broadside sum).
+    grid_index : tuple of int
+        Coarse grid indices (i_theta0, i_omega_e, i_v_r, i_a_r) of the search peak.
+    refine_status : str
+        ``"converged"``, ``"max_iterations"`` or ``"not_refined"``.
+    refine_iterations : int
+        Levenberg-Marquardt iterations spent on this target (0 when not refined).
+    """
+
+    theta0_deg: float
+    omega_e: float
+    v_r: float
+    a_r: float
+    amplitude: complex
+    residual_energy: float
+    peak: float
+    beam_theta_deg: float
+    grid_index: tuple[int, int, int, int]
+    refine_status: str
+    refine_iterations: int
+
+
+@dataclass(frozen=True)
+class Result:
+    """Output of ``Estimator.estimate``.
+
+    Attributes
+    ----------
+    targets : list of TargetEstimate
+        Extracted targets, strongest first.
+    decimation : int
+        Block-sum factor D actually used by the front end (1 = exact full rate).
+    input_energy : float
+        ||Y||_F^2 / D of the working data before any cancellation (same units as residual_energy).
+    residual_energy : float
+        ||R||_F^2 / D of the working data after all cancellations (and backfitting cycles).
+    status : str
+        ``"not_refined"`` if refinement was off, ``"max_iterations"`` if any target's refinement hit the
+        iteration limit, else ``"converged"``.
+    """
+
+    targets: list[TargetEstimate] = field(default_factory=list)
+    decimation: int = 1
+    input_energy: float = 0.0
+    residual_energy: float = 0.0
+    status: str = "not_refined"
