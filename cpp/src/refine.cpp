@@ -70,6 +70,10 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
   res.status = RefineStatus::MaxIterationsReached;
   for (int it = 0; it < plan.options.max_refine_iterations; ++it) {
     res.iterations = it + 1;
+    if (!(cd.cost > 0.0)) {  // nothing to refine (all-zero residual)
+      res.status = RefineStatus::Converged;
+      break;
+    }
     const Eigen::Matrix4d nmat = -cd.hess;
     // Free set: inside the box or pushed inwards, and observable (non-zero curvature).
     int free_idx[4], nf = 0;
@@ -110,8 +114,9 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
         continue;
       }
       for (int a = 0; a < nf; ++a) {
+        // |delta_p| sqrt(|N_pp| / J): the step in units of the cost's curvature width (dimensionless)
         const int p = free_idx[a];
-        step_scaled = std::max(step_scaled, std::abs(trial[p] - res.u[p]) / scale(a));
+        step_scaled = std::max(step_scaled, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
       }
       res.u = trial;
       cd = cd_trial;

@@ -29,6 +29,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from ._validate import as_bool, as_int, as_real
 from .results import Result, TargetEstimate
 
 __all__ = [
@@ -43,10 +44,11 @@ __all__ = [
 
 #: Upper bound on the size of one block of generated atoms (bytes), to bound the memory of the searches.
 _CHUNK_BYTES = 64 * 2**20
-#: Initial Levenberg-Marquardt damping (algorithm.md does not fix it; reset for every target).
+#: Initial Levenberg-Marquardt damping (reset for every refinement, algorithm.md Sec. 4).
 _LM_MU0 = 1e-3
-#: Damping above which "no step improves J" is declared (the retry loop would otherwise never end).
-_LM_MU_MAX = 1e20
+#: Floor of the damping and number of tries (mu x10 each) after which "no step improves J" is declared.
+_LM_MU_MIN = 1e-9
+_LM_MAX_TRIES = 12
 
 _SEARCHES = ("decomposed", "direct4d")
 
@@ -73,6 +75,8 @@ def _finite_float(name: str, x) -> float:
 
 def _check_ula(ula) -> tuple[int, float, float]:
     """Return (M, d, lambda) after checking M >= 1, d > 0, lambda > 0."""
+    if not all(hasattr(ula, a) for a in ("n_sensors", "spacing", "wavelength")):
+        raise TypeError(f"ula: expected ULA, got {type(ula).__name__}")
     M = ula.n_sensors
     if not _is_int(M) or M < 1:
         raise ValueError(f"ula.n_sensors: expected an integer >= 1, got {M!r}")
@@ -87,6 +91,8 @@ def _check_ula(ula) -> tuple[int, float, float]:
 
 def _check_sampling(sampling) -> tuple[float, int]:
     """Return (fs, K) after checking fs > 0, K >= 1."""
+    if not all(hasattr(sampling, a) for a in ("fs", "n_snapshots")):
+        raise TypeError(f"sampling: expected Sampling, got {type(sampling).__name__}")
     fs = _finite_float("sampling.fs", sampling.fs)
     if fs <= 0:
         raise ValueError(f"sampling.fs: expected > 0 [Hz], got {fs!r}")
@@ -276,8 +282,8 @@ def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
         grid = _default_grid()
     _check_grid(grid)
     max_loss_db = _finite_float("max_decimation_loss_db", max_loss_db)
-    if max_loss_db < 0:
-        raise ValueError(f"max_decimation_loss_db: expected >= 0 [dB], got {max_loss_db!r}")
+    if not (0 < max_loss_db <= 3):
+        raise ValueError(f"max_decimation_loss_db: expected a value in (0, 3] dB, got {max_loss_db!r}")
     f_max = _f_max(M, d, lam, fs, K, grid)
     best = 1
     for D in _divisors(K):
@@ -332,7 +338,9 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
     ``d2c/du_p du_q = -c_pq`` with ``c_p = sum g_p R e^{j psi}`` and ``c_pq = sum g_p g_q R e^{j psi}``.
     Then ``dJ/du_p = 2 Re(conj(c) * 1j c_p)/(M K')`` and
     ``d2J/du_p du_q = 2 Re(c_p conj(c_q) - conj(c) c_pq)/(M K')``. All of them are combinations of the
-    15 moments ``mu[i, l] = sum_{m,j} m**i t_j**l R e^{j psi}`` (i <= 2, l <= 4).
+    15 moments ``mu[i, l] = sum_{m,j} m**i t_j**l R e^{j psi}`` (i <= 2, l <= 4) of algorithm.md; only 12 are
+    used (``mu[1, 4]``, ``mu[2, 3]`` and ``mu[2, 4]`` never enter, since ``i_p + i_q <= 2`` and
+    ``l_p + l_q <= 4`` with ``i_p = 1`` only for ``l_p <= 1``).
     """
     M, Kp = R.shape
     _, d, lam = _check_ula(ula)
@@ -383,6 +391,8 @@ class Estimator:
         ``None``: broadside sensor sum (Eq. 23); ``Delta > 0``: ``ceil(span/Delta) + 1`` beams (Eq. 20).
     refine : bool
         Bounded Levenberg-Marquardt refinement of each coarse peak (default on).
+    backfit_cycles : int
+        RELAX-style cycles after the SIC pass (each target re-refined with the others cancelled), >= 0.
     decimation : int
         ``0`` automatic, ``1`` full rate, ``D > 1`` a divisor of K (algorithm.md Sec. 2).
     max_decimation_loss_db : float
@@ -405,6 +415,7 @@ class Estimator:
         *,
         beam_spacing_deg=None,
         refine=True,
+        backfit_cycles=2,
         decimation=0,
         max_decimation_loss_db=0.05,
         max_refine_iterations=30,
@@ -412,39 +423,42 @@ class Estimator:
         search="decomposed",
         n_threads=0,
     ):
+        # Same checks and messages as the compiled facade (dsrsic_cpp._validate, C++ Options::validate).
         self._M, self._d, self._lam = _check_ula(ula)
         self._fs, self._K = _check_sampling(sampling)
         if grid is None:
             grid = _default_grid()
+        if isinstance(grid, dict) or not all(hasattr(grid, a) for a in ("theta0_deg", "omega_e", "v_r", "a_r")):
+            raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         _check_grid(grid)
         if beam_spacing_deg is not None:
-            beam_spacing_deg = _finite_float("beam_spacing_deg", beam_spacing_deg)
-            if beam_spacing_deg <= 0:
-                raise ValueError(f"beam_spacing_deg: expected None or a finite value > 0, got {beam_spacing_deg!r}")
-        if not isinstance(refine, (bool, np.bool_)):
-            raise TypeError(f"refine: expected a bool, got {refine!r}")
-        if not _is_int(decimation) or decimation < 0:
-            raise ValueError(f"decimation: expected an integer >= 0 (0 = automatic), got {decimation!r}")
-        if decimation > 0 and self._K % decimation != 0:
-            raise ValueError(f"decimation: expected a divisor of n_snapshots = {self._K}, got {decimation}")
-        max_decimation_loss_db = _finite_float("max_decimation_loss_db", max_decimation_loss_db)
-        if max_decimation_loss_db < 0:
-            raise ValueError(f"max_decimation_loss_db: expected >= 0 [dB], got {max_decimation_loss_db!r}")
-        if not _is_int(max_refine_iterations) or max_refine_iterations < 1:
-            raise ValueError(f"max_refine_iterations: expected an integer >= 1, got {max_refine_iterations!r}")
-        refine_step_tol = _finite_float("refine_step_tol", refine_step_tol)
-        if refine_step_tol < 0:
-            raise ValueError(f"refine_step_tol: expected >= 0, got {refine_step_tol!r}")
+            beam_spacing_deg = as_real(beam_spacing_deg, "beam_spacing_deg")
+            if not (math.isfinite(beam_spacing_deg) and beam_spacing_deg > 0):
+                raise ValueError("beam_spacing_deg: expected None (broadside sum) or a finite spacing > 0 "
+                                 f"[deg], got {beam_spacing_deg!r}")
+        refine = as_bool(refine, "refine")
+        backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
+        decimation = as_int(decimation, "decimation", lo=0)
+        if decimation > 0 and (decimation > self._K or self._K % decimation != 0):
+            raise ValueError("decimation: expected 0 (automatic), 1 (full rate) or a divisor of "
+                             f"n_snapshots = {self._K}, got {decimation}")
+        max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
+        if not (0 < max_decimation_loss_db <= 3):
+            raise ValueError(f"max_decimation_loss_db: expected a value in (0, 3] dB, got {max_decimation_loss_db!r}")
+        max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
+        refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
+        if not (math.isfinite(refine_step_tol) and refine_step_tol > 0):
+            raise ValueError(f"refine_step_tol: expected a finite value > 0, got {refine_step_tol!r}")
         if search not in _SEARCHES:
-            raise ValueError(f"search: expected one of {_SEARCHES}, got {search!r}")
-        if not _is_int(n_threads) or n_threads < 0:
-            raise ValueError(f"n_threads: expected an integer >= 0 (0 = default), got {n_threads!r}")
+            raise ValueError(f"search: expected one of {list(_SEARCHES)}, got {search!r}")
+        n_threads = as_int(n_threads, "n_threads", lo=0)
 
         self.ula = ula
         self.sampling = sampling
         self.grid = grid
         self.beam_spacing_deg = beam_spacing_deg
         self.refine = bool(refine)
+        self.backfit_cycles = int(backfit_cycles)
         self.max_decimation_loss_db = max_decimation_loss_db
         self.max_refine_iterations = int(max_refine_iterations)
         self.refine_step_tol = refine_step_tol
@@ -500,13 +514,13 @@ class Estimator:
         Y, t = decimate(X, D, self._fs)
         input_energy = float(np.vdot(Y, Y).real) / D
         R = Y.copy()
-        targets = []
+        targets, params, alphas = [], [], []
         for _ in range(int(n_targets)):
             if self.search == "decomposed":
                 (ith, iw, iv, ia), beam_deg = self._decomposed_search(R, t)
             else:
                 ith, iw, iv, ia = self._direct4d_search(R, t)
-                beam_deg = float("nan")  # no Step-1 beam in the 4-D search
+                beam_deg = 0.0  # no Step-1 beam in the 4-D search; reported as 0.0 like the compiled estimator
             u = np.array([self._s[ith], self._omega[iw], self._v[iv], self._a[ia]])
             if self.refine:
                 u, status, n_iter = self._refine(R, t, u)
@@ -514,32 +528,25 @@ class Estimator:
                 status, n_iter = "not_refined", 0
 
             # Step 3: LS amplitude and SIC update on the working data.
-            A = np.exp(-1j * _psi(self._k0, self._d, M, u[0], u[1], u[2], u[3], t))
-            inner = np.vdot(A, R)  # <A, R>_F = sum conj(A) * R
-            # LS projection onto one atom: equals np.linalg.lstsq(A.reshape(-1, 1), R.reshape(-1))[0][0]
-            # because ||A||_F^2 = A.size for a unit-modulus atom.
-            alpha_work = inner / A.size
-            peak = float(abs(inner) ** 2 / A.size)  # J(u) at the final parameters
-            R = R - alpha_work * A
+            alpha_work, peak, R = self._cancel(R, t, u)
             residual_energy = float(np.vdot(R, R).real) / D
+            params.append(u)
+            alphas.append(alpha_work)
+            targets.append(self._target(u, alpha_work, peak, residual_energy, beam_deg, (ith, iw, iv, ia),
+                                        status, n_iter))
 
-            f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
-            alpha = alpha_work / (D * _dirichlet_gain(f_bar, D, self._fs))
-            targets.append(
-                TargetEstimate(
-                    theta0_deg=float(np.degrees(np.arcsin(np.clip(u[0], -1.0, 1.0)))),
-                    omega_e=float(u[1]),
-                    v_r=float(u[2]),
-                    a_r=float(u[3]),
-                    amplitude=complex(alpha),
-                    residual_energy=residual_energy,
-                    peak=peak,
-                    beam_theta_deg=float(beam_deg),
-                    grid_index=(int(ith), int(iw), int(iv), int(ia)),
-                    refine_status=status,
-                    refine_iterations=int(n_iter),
-                )
-            )
+        # RELAX-style backfitting (algorithm.md Sec. 4): add target p back, re-refine it with every other
+        # target cancelled, cancel it again; in extraction order, backfit_cycles times.
+        cycles = self.backfit_cycles if (self.refine and n_targets > 1) else 0
+        for _cycle in range(cycles):
+            for p in range(int(n_targets)):
+                R = R + alphas[p] * self._atom(params[p], t)
+                u, status, n_iter = self._refine(R, t, params[p])
+                alpha_work, peak, R = self._cancel(R, t, u)
+                params[p], alphas[p] = u, alpha_work
+                old = targets[p]
+                targets[p] = self._target(u, alpha_work, peak, old.residual_energy, old.beam_theta_deg,
+                                          old.grid_index, status, old.refine_iterations + n_iter)
 
         if not self.refine:
             status = "not_refined"
@@ -547,9 +554,42 @@ class Estimator:
             status = "max_iterations"
         else:
             status = "converged"
-        return Result(targets=targets, decimation=D, input_energy=input_energy, status=status)
+        return Result(targets=targets, decimation=D, input_energy=input_energy,
+                      residual_energy=float(np.vdot(R, R).real) / D, status=status)
 
     # ------------------------------------------------------------------------------------------------------
+
+    def _atom(self, u, t):
+        """Full atom A(u) on the working time axis (Eq. 17)."""
+        return np.exp(-1j * _psi(self._k0, self._d, self._M, u[0], u[1], u[2], u[3], t))
+
+    def _cancel(self, R, t, u):
+        """Step 3 (Eqs. 30, 31): returns (alpha_work, J(u), R - alpha_work A(u))."""
+        A = self._atom(u, t)
+        inner = np.vdot(A, R)  # <A, R>_F = sum conj(A) * R
+        # LS projection onto one atom: equals np.linalg.lstsq(A.reshape(-1, 1), R.reshape(-1))[0][0]
+        # because ||A||_F^2 = A.size for a unit-modulus atom.
+        alpha_work = inner / A.size
+        return alpha_work, float(abs(inner) ** 2 / A.size), R - alpha_work * A
+
+    def _target(self, u, alpha_work, peak, residual_energy, beam_deg, index, status, n_iter):
+        """A TargetEstimate with the full-rate amplitude alpha_work / (D G_D(f_bar)) (algorithm.md Sec. 2)."""
+        M, K, D = self._M, self._K, self.decimation
+        f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
+        alpha = alpha_work / (D * _dirichlet_gain(f_bar, D, self._fs))
+        return TargetEstimate(
+            theta0_deg=float(np.degrees(np.arcsin(np.clip(u[0], -1.0, 1.0)))),
+            omega_e=float(u[1]),
+            v_r=float(u[2]),
+            a_r=float(u[3]),
+            amplitude=complex(alpha),
+            residual_energy=float(residual_energy),
+            peak=float(peak),
+            beam_theta_deg=float(beam_deg),
+            grid_index=tuple(int(i) for i in index),
+            refine_status=status,
+            refine_iterations=int(n_iter),
+        )
 
     def _decomposed_search(self, R: np.ndarray, t: np.ndarray):
         """Steps 1 and 2: returns ``((ith, iw, iv, ia), beam_theta_deg)``."""
@@ -619,45 +659,51 @@ class Estimator:
         return tuple(int(i) for i in np.unravel_index(int(np.argmax(P4)), shape))
 
     def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray):
-        """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``."""
+        """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``.
+
+        algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 and stays >= 1e-9; a damped system that is not
+        positive definite counts as a rejected try; converged when an accepted step is below
+        ``refine_step_tol`` in units of the curvature width (``|delta_p| sqrt(|N_pp| / J)``) or when
+        ``_LM_MAX_TRIES`` tries in a row improve nothing.
+        """
         lo, hi = self._box_lo, self._box_hi
         u = np.clip(np.asarray(u0, dtype=np.float64), lo, hi)
         mu = _LM_MU0
         tol = self.refine_step_tol
         for it in range(1, self.max_refine_iterations + 1):
             J, grad, hess = _cost_derivatives(R, t, self.ula, u)
+            if not J > 0:
+                return u, "converged", it
             N = -hess
             n_diag = np.abs(np.diag(N))
-            # Freeze coordinates at a bound whose gradient points outwards, and coordinates on which J does
-            # not depend at all (N_pp == 0, e.g. s0 and omega_e for M = 1).
-            frozen = ((u <= lo) & (grad < 0)) | ((u >= hi) & (grad > 0)) | (n_diag == 0)
+            # Freeze coordinates at a bound whose gradient points outwards (or is zero), and coordinates on
+            # which J does not depend at all (N_pp == 0, e.g. s0 and omega_e for M = 1).
+            frozen = ((u <= lo) & (grad <= 0)) | ((u >= hi) & (grad >= 0)) | (n_diag == 0)
             free = ~frozen
             if not np.any(free):
                 return u, "converged", it
             N_FF = N[np.ix_(free, free)]
             g_F = grad[free]
-            while True:
+            accepted = False
+            for _try in range(_LM_MAX_TRIES):
                 damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
                 try:
-                    delta_F = np.linalg.solve(damped, g_F)
+                    np.linalg.cholesky(damped)  # the damped system must be positive definite
                 except np.linalg.LinAlgError:
-                    delta_F = None
-                if delta_F is not None and np.all(np.isfinite(delta_F)):
-                    delta = np.zeros(4)
-                    delta[free] = delta_F
-                    u_trial = np.clip(u + delta, lo, hi)  # clip the step to the box
-                    step = u_trial - u
-                    scaled_step = float(np.max(np.abs(step) * np.sqrt(n_diag)))
-                    J_trial = _cost(R, t, self.ula, u_trial)
-                    if J_trial >= J:  # accepted
-                        u = u_trial
-                        mu /= 3.0
-                        if scaled_step < tol:
-                            return u, "converged", it
-                        break
-                    if scaled_step < tol:  # even a negligible step does not improve J
-                        return u, "converged", it
-                mu *= 10.0
-                if mu > _LM_MU_MAX:  # no step improves J
-                    return u, "converged", it
+                    mu *= 10.0
+                    continue
+                delta = np.zeros(4)
+                delta[free] = np.linalg.solve(damped, g_F)
+                u_trial = np.clip(u + delta, lo, hi)  # clip the step to the box
+                J_trial = _cost(R, t, self.ula, u_trial)
+                if J_trial < J:
+                    mu *= 10.0
+                    continue
+                scaled_step = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
+                u = u_trial
+                mu = max(mu / 3.0, _LM_MU_MIN)
+                accepted = True
+                break
+            if not accepted or scaled_step < tol:
+                return u, "converged", it
         return u, "max_iterations", self.max_refine_iterations

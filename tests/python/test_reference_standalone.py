@@ -164,7 +164,7 @@ def _expected_auto_D(M, d, lam, fs, K, v_max, a_max, w_max, max_loss_db):
     return best
 
 
-@pytest.mark.parametrize(("max_loss_db", "expected"), [(0.0, 1), (0.01, 10), (0.05, 25), (0.06, 40), (0.1, 50)])
+@pytest.mark.parametrize(("max_loss_db", "expected"), [(1e-4, 1), (1e-3, 5), (0.01, 10), (0.05, 25), (0.06, 40), (0.1, 50)])
 def test_decimation_factor_reference_scenario(max_loss_db, expected):
     # Metadata only: M = 16, d = 0.1, lambda = 0.2, fs = 25 MHz, K = 25000, default grid (f_max = 40.0 kHz).
     ula, smp, grid = make_ula(16, 0.1, 0.2), make_sampling(25e6, 25000), make_grid()
@@ -172,6 +172,13 @@ def test_decimation_factor_reference_scenario(max_loss_db, expected):
     assert reference.decimation_factor(ula, smp, grid, max_loss_db) == expected
     est = reference.Estimator(ula, smp, grid, max_decimation_loss_db=max_loss_db)
     assert est.decimation == expected
+
+
+@pytest.mark.parametrize("n_snapshots", [1, 7, 2000])
+def test_decimation_factor_without_dynamics_is_K(n_snapshots):
+    # v_r = a_r = omega_e = 0 only: f_max = 0, every divisor has zero loss, the largest (K) wins at any budget
+    grid = make_grid(theta=(-30.0, 30.0, 61), omega=(0.0, 0.0, 1), v=(0.0, 0.0, 1), a=(0.0, 0.0, 1))
+    assert reference.decimation_factor(make_ula(), make_sampling(n_snapshots=n_snapshots), grid, 1e-6) == n_snapshots
 
 
 def test_decimation_factor_default_is_25_for_reference_scenario():
@@ -215,11 +222,18 @@ def test_beam_layout(theta, spacing, expected):
 # Planted targets
 # ----------------------------------------------------------------------------------------------------------
 
+# (target parameters, expected coarse indices in small_grid()). With omega_e != 0 the Step-1 beam output carries
+# the sensor-average drift phase -k0*d*(M-1)/2*omega_e*t, which Step 1 can trade against a neighbouring a_r
+# (a_r moves the phase by only 1.6 mrad over 1 ms): the third entry is on grid in every parameter but its
+# coarse a_r index is 0, not 1 (omega_e > 0 pushes the other way). The refinement recovers the truth in every
+# case. (theta0 = 30 deg with omega_e = 0 is avoided: it is an exact null of the 8-sensor broadside sum.)
 ON_GRID = [
     ((10.0, 0.25, 500.0, 100.0), (40, 3, 50, 2)),
     ((-23.0, -0.5, -1350.0, -100.0), (7, 0, 13, 0)),
-    ((30.0, -0.25, 2000.0, 0.0), (60, 1, 80, 1)),
+    ((24.0, -0.25, 2000.0, 0.0), (54, 1, 80, 0)),
+    ((24.0, 0.0, 2000.0, 0.0), (54, 2, 80, 1)),
     ((-30.0, 0.5, -2000.0, 100.0), (0, 4, 0, 2)),
+    ((0.0, 0.0, 0.0, 0.0), (30, 2, 40, 1)),
 ]
 
 
@@ -234,7 +248,8 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
                               decimation=1).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
-    np.testing.assert_allclose([tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r], params, rtol=0, atol=1e-9)
+    coarse = [axis_value(getattr(grid, name), i) for name, i in zip(("theta0_deg", "omega_e", "v_r", "a_r"), index)]
+    np.testing.assert_allclose([tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r], coarse, rtol=0, atol=1e-9)
     assert tg.refine_status == "not_refined" and tg.refine_iterations == 0 and res.status == "not_refined"
     # with refinement: still the truth
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1).estimate(X, 1)
@@ -299,19 +314,27 @@ def test_residual_energy_non_increasing_with_noise(decimation):
     ula, smp, grid = make_ula(), make_sampling(), small_grid()
     targets = [make_target(5.3, 0.1, 777.0, 20.0, 0.3), make_target(-17.0, -0.2, -1234.0, -50.0, 0.2j)]
     X = reference.simulate(ula, smp, targets, noise_power=1.0, seed=11)
-    res = reference.Estimator(ula, smp, grid, decimation=decimation).estimate(X, 5)
+    X_copy = X.copy()
+    # backfit_cycles=0: the SIC pass alone (peak and residual energy are then those of Eqs. 30-31)
+    res = reference.Estimator(ula, smp, grid, decimation=decimation, backfit_cycles=0).estimate(X, 5)
+    np.testing.assert_array_equal(X, X_copy)  # the input is not modified
     D = res.decimation
     Y, _ = reference.decimate(X, D, smp.fs)
     np.testing.assert_allclose(res.input_energy, np.vdot(Y, Y).real / D, rtol=1e-12)
     if D == 1:
         np.testing.assert_allclose(res.input_energy, np.linalg.norm(X) ** 2, rtol=1e-12)
     energies = [res.input_energy] + [tg.residual_energy for tg in res.targets]
+    assert res.residual_energy == energies[-1]
     assert all(e1 <= e0 * (1 + 1e-12) for e0, e1 in zip(energies, energies[1:]))
     # ||R - alpha A||^2 = ||R||^2 - |<A, R>|^2/(M K'), i.e. each step removes peak / D (working units / D)
     for e0, e1, tg in zip(energies, energies[1:], res.targets):
         np.testing.assert_allclose(e0 - e1, tg.peak / D, rtol=1e-8, atol=1e-9 * res.input_energy)
     # the two real targets come first
     assert abs(res.targets[0].v_r - 777.0) < 5 and abs(res.targets[1].v_r + 1234.0) < 5
+    # backfitting re-optimises every target with the others cancelled: the final residual can only be lower
+    bf = reference.Estimator(ula, smp, grid, decimation=decimation, backfit_cycles=2).estimate(X, 5)
+    assert [t.grid_index for t in bf.targets] == [t.grid_index for t in res.targets]
+    assert bf.residual_energy <= res.residual_energy * (1 + 1e-12)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -352,7 +375,7 @@ def test_cost_derivatives_match_central_differences(decimation):
 # Direct 4-D search
 # ----------------------------------------------------------------------------------------------------------
 
-TINY_GRID = dict(theta=(-10.0, 10.0, 3), omega=(-0.5, 0.5, 3), v=(-100.0, 100.0, 5), a=(-100.0, 100.0, 3))
+TINY_GRID = dict(theta=(-10.0, 10.0, 3), omega=(-20.0, 20.0, 3), v=(-100.0, 100.0, 5), a=(-20000.0, 20000.0, 3))
 
 
 def test_direct4d_is_the_exhaustive_maximum():
@@ -374,29 +397,50 @@ def test_direct4d_is_the_exhaustive_maximum():
 def test_direct4d_agrees_with_decomposed_noise_free(refine):
     ula, smp = make_ula(), make_sampling()
     grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
-    X = reference.simulate(ula, smp, [make_target(-5.0, 0.5, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
+    X = reference.simulate(ula, smp, [make_target(-5.0, 0.0, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
     kw = dict(refine=refine, decimation=1)
     r_dec = reference.Estimator(ula, smp, grid, **kw).estimate(X, 1)
     r_4d = reference.Estimator(ula, smp, grid, search="direct4d", **kw).estimate(X, 1)
     a, b = r_dec.targets[0], r_4d.targets[0]
-    assert a.grid_index == b.grid_index == (3, 2, 5, 0)
+    assert a.grid_index == (3, 1, 5, 0)
+    assert b.grid_index == (3, 1, 5, 0)
     np.testing.assert_allclose([b.theta0_deg, b.omega_e, b.v_r, b.a_r], [a.theta0_deg, a.omega_e, a.v_r, a.a_r],
                                rtol=0, atol=1e-9)
     np.testing.assert_allclose(b.amplitude, a.amplitude, rtol=1e-9)
-    assert math.isnan(b.beam_theta_deg)  # the 4-D search has no Step-1 beam
+    np.testing.assert_allclose(b.peak, 2 * 8 * 2000, rtol=1e-9)
+    assert b.beam_theta_deg == 0.0  # the 4-D search has no Step-1 beam
+
+
+def test_direct4d_and_decomposed_refine_to_the_same_point_when_coarse_a_differs():
+    # omega_e != 0: Step 1 picks a_r = +100 (see ON_GRID) while the exhaustive search finds the true -100;
+    # the refinements started from both coarse points reach the same maximiser of J.
+    ula, smp = make_ula(), make_sampling()
+    grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
+    X = reference.simulate(ula, smp, [make_target(-5.0, 0.5, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
+    a = reference.Estimator(ula, smp, grid, decimation=1).estimate(X, 1).targets[0]
+    b = reference.Estimator(ula, smp, grid, decimation=1, search="direct4d").estimate(X, 1).targets[0]
+    assert a.grid_index == (3, 2, 5, 2)
+    assert b.grid_index == (3, 2, 5, 0)
+    np.testing.assert_allclose([a.theta0_deg, a.omega_e, a.v_r], [-5.0, 0.5, 250.0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose([b.theta0_deg, b.omega_e, b.v_r], [-5.0, 0.5, 250.0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose([a.a_r, b.a_r], [-100.0, -100.0], rtol=0, atol=1e-3)
 
 
 def test_direct4d_agrees_with_decomposed_light_noise():
+    # 3 x 3 x 5 x 3 grid whose omega_e / a_r steps are large enough to be observable over 1 ms.
     ula, smp = make_ula(), make_sampling()
     grid = make_grid(**TINY_GRID)
-    X = reference.simulate(ula, smp, [make_target(9.0, 0.4, 45.0, 80.0, 1.0)], noise_power=0.01, seed=32)
+    X = reference.simulate(ula, smp, [make_target(9.0, 17.0, 45.0, 16000.0, 1.0)], noise_power=0.01, seed=32)
     for refine in (False, True):
         kw = dict(refine=refine, decimation=1)
         a = reference.Estimator(ula, smp, grid, **kw).estimate(X, 1).targets[0]
         b = reference.Estimator(ula, smp, grid, search="direct4d", **kw).estimate(X, 1).targets[0]
-        assert a.grid_index == b.grid_index == (2, 2, 3, 2)
+        # theta0 = 10 deg on the grid is best matched with omega_e = 0 (the drift partly absorbs the 1 deg offset)
+        assert a.grid_index == b.grid_index == (2, 1, 3, 2)
         if refine:
-            np.testing.assert_allclose([b.theta0_deg, b.v_r], [a.theta0_deg, a.v_r], rtol=0, atol=1e-6)
+            np.testing.assert_allclose([b.theta0_deg, b.omega_e, b.v_r, b.a_r],
+                                       [a.theta0_deg, a.omega_e, a.v_r, a.a_r], rtol=1e-9, atol=1e-9)
+            assert abs(a.theta0_deg - 9.0) < 0.05 and abs(a.v_r - 45.0) < 1.0
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -411,6 +455,7 @@ def test_n_targets_zero(refine):
     res = reference.Estimator(ula, smp, small_grid(), refine=refine).estimate(X, 0)
     assert isinstance(res, Result)
     assert res.targets == []
+    assert res.residual_energy == res.input_energy
     assert res.status == ("converged" if refine else "not_refined")
     Y, _ = reference.decimate(X, res.decimation, smp.fs)
     np.testing.assert_allclose(res.input_energy, np.vdot(Y, Y).real / res.decimation, rtol=1e-12)
@@ -464,6 +509,9 @@ def test_complex64_input_gives_same_grid_indices():
     r128 = est.estimate(X, 2)
     r64 = est.estimate(X.astype(np.complex64), 2)
     assert [tg.grid_index for tg in r64.targets] == [tg.grid_index for tg in r128.targets]
+    # computed in double precision on the rounded data (a float32 accumulation would be off by ~1e-7)
+    Y, _ = reference.decimate(X.astype(np.complex64).astype(np.complex128), est.decimation, smp.fs)
+    np.testing.assert_allclose(r64.input_energy, np.vdot(Y, Y).real / est.decimation, rtol=1e-13)
     np.testing.assert_allclose([tg.v_r for tg in r64.targets], [tg.v_r for tg in r128.targets], atol=1e-2)
     # real float32 input is accepted too (converted to complex128)
     r_real = est.estimate(X.real.astype(np.float32), 1)
@@ -545,9 +593,8 @@ def test_n_targets_bound_uses_decimated_length():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        (dict(decimation=3), "decimation: expected a divisor of n_snapshots = 2000, got 3"),
+        (dict(decimation=3), "decimation: .*divisor of n_snapshots = 2000, got 3"),
         (dict(decimation=-1), "decimation"),
-        (dict(decimation=1.5), "decimation"),
         (dict(beam_spacing_deg=0.0), "beam_spacing_deg"),
         (dict(beam_spacing_deg=-5.0), "beam_spacing_deg"),
         (dict(beam_spacing_deg=float("nan")), "beam_spacing_deg"),
@@ -561,6 +608,13 @@ def test_n_targets_bound_uses_decimated_length():
 )
 def test_bad_options(kwargs, match):
     with pytest.raises(ValueError, match=match):
+        reference.Estimator(make_ula(), make_sampling(), small_grid(), **kwargs)
+
+
+@pytest.mark.parametrize("kwargs", [dict(decimation=1.5), dict(backfit_cycles=1.0), dict(refine=1),
+                                    dict(n_threads=True), dict(beam_spacing_deg="10")])
+def test_bad_option_types(kwargs):
+    with pytest.raises(TypeError, match=next(iter(kwargs))):
         reference.Estimator(make_ula(), make_sampling(), small_grid(), **kwargs)
 
 

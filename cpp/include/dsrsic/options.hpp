@@ -28,7 +28,8 @@ struct Options {
   int backfit_cycles = 2;
   /// Levenberg-Marquardt iteration limit per target, >= 1.
   int max_refine_iterations = 30;
-  /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp|) drops below this, > 0.
+  /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the
+  /// cost's curvature width, dimensionless) drops below this, > 0.
   double refine_step_tol = 1e-7;
   /// Coarse search kind.
   Search search = Search::Decomposed;

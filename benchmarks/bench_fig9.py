@@ -1,0 +1,131 @@
+"""Paper Fig. 9: runtime versus per-dimension grid size N_g, direct 4-D search vs decomposed D-SR-SIC search.
+
+Both searches of the compiled estimator with ``refine=False``, one target, one thread, on the reference array
+(M = 16, K = 25000) with the default automatic decimation (D = 25, K' = 1000). The same N_g is used for all
+four grids: theta0 Grid(-60, 60, N), omega_e Grid(-0.5, 0.5, N), v_r Grid(-8000, 8000, N),
+a_r Grid(-100, 100, N). Each timed call gets a freshly simulated CPI (simulation outside the timer); one
+untimed warm-up call per point; median of ``--repeats``. Log-log slopes are least-squares fits over the
+points with N >= ``--fit-min-4d`` / ``--fit-min-dec`` (the expected orders are 4 and 2: O(M K' N^4) against
+O(K' N^2 + M K' N + M N^2)).
+
+No acceptance criterion (the slopes are printed); exits non-zero only on errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "experiments"))
+import _common as C  # noqa: E402
+
+import dsrsic_cpp as ds  # noqa: E402
+from dsrsic_cpp import scenarios  # noqa: E402
+
+#: Paper, Sec. 4 Exp. 5: at N_g = 10 the direct 4-D search takes about 45 s, D-SR-SIC about 0.35 s.
+PAPER_N10 = {"direct4d_s": 45.0, "decomposed_s": 0.35}
+
+
+def grid(n: int) -> ds.SearchGrid:
+    return ds.SearchGrid(ds.Grid(-60.0, 60.0, n), ds.Grid(-0.5, 0.5, n), ds.Grid(-8000.0, 8000.0, n),
+                         ds.Grid(-100.0, 100.0, n))
+
+
+def slope(ns, ts, n_min):
+    sel = [(n, t) for n, t in zip(ns, ts) if n >= n_min]
+    if len(sel) < 2:
+        return float("nan"), []
+    x = np.log([n for n, _ in sel])
+    y = np.log([t for _, t in sel])
+    k, _ = np.polyfit(x, y, 1)
+    return float(k), [n for n, _ in sel]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--n4d", type=int, nargs="+", default=[4, 5, 6, 8, 10, 12],
+                   help="N_g of the direct 4-D search (default 4 5 6 8 10 12)")
+    p.add_argument("--ndec", type=int, nargs="+", default=[10, 12, 15, 20, 30, 50, 75, 100, 150, 200],
+                   help="N_g of the decomposed search (default 10 12 15 20 30 50 75 100 150 200)")
+    p.add_argument("--repeats", type=int, default=5, help="timed calls per point (default 5)")
+    p.add_argument("--fit-min-4d", type=int, default=6, help="fit the 4-D slope on N >= this (default 6)")
+    p.add_argument("--fit-min-dec", type=int, default=75, help="fit the decomposed slope on N >= this"
+                                                               " (default 75)")
+    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    p.add_argument("--out", type=Path, default=HERE / "results" / "bench_fig9.json", help="JSON output")
+    args = p.parse_args(argv)
+
+    ula, sampling = scenarios.reference_array()
+    th, w, v, a, snr = scenarios.TABLE1[0]
+    rng = np.random.default_rng(args.seed)
+    env = C.environment(1)
+    print("bench_fig9: runtime vs N_g (paper Fig. 9), refine=False, 1 target, 1 thread, reference array"
+          f" (M = 16, K = 25000), target ({th:g} deg, {w:g} 1/s, {v:g} m/s, {a:g} m/s^2, {snr:g} dB)")
+    C.print_environment(env)
+
+    rows = []
+    for search, ns in (("direct4d", args.n4d), ("decomposed", args.ndec)):
+        for n in ns:
+            est = ds.Estimator(ula, sampling, grid(n), refine=False, search=search, n_threads=1)
+            ts = []
+            for i in range(args.repeats + 1):  # i = 0: warm-up
+                phase = float(rng.uniform(0, 2 * np.pi))
+                truth = [ds.Target(th, w, v, a, scenarios.amplitude_for_snr(snr, 1.0, phase))]
+                X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=C.new_seed(rng))
+                t0 = time.perf_counter()
+                est.estimate(X, n_targets=1)
+                dt = time.perf_counter() - t0
+                if i > 0:
+                    ts.append(dt)
+            rows.append({"search": search, "n_g": n, "decimation": est.decimation,
+                         "n_beams": len(est.beam_angles_deg), "times_s": ts,
+                         "median_s": float(np.median(ts))})
+            print(f"  {search:<10} N_g = {n:4d}: median {np.median(ts) * 1e3:10.2f} ms"
+                  f" (D = {est.decimation})", flush=True)
+    print()
+
+    med = {(r["search"], r["n_g"]): r["median_s"] for r in rows}
+
+    def local_slopes(ns, search):
+        """Slope between each point and the previous one of the same search."""
+        ns = sorted(ns)
+        out = {ns[0]: float("nan")}
+        for n0, n1 in zip(ns, ns[1:]):
+            out[n1] = float(np.log(med[(search, n1)] / med[(search, n0)]) / np.log(n1 / n0))
+        return out
+
+    loc4, locd = local_slopes(args.n4d, "direct4d"), local_slopes(args.ndec, "decomposed")
+    all_n = sorted({r["n_g"] for r in rows})
+    print("times are medians; 'slope' is the local log-log slope from the previous N_g of the same search")
+    print(f"{'N_g':>5} | {'direct4d ms':>12} {'slope':>6} | {'decomposed ms':>13} {'slope':>6} | {'4d/dec':>8}")
+    print("-" * 63)
+    for n in all_n:
+        t4, td = med.get(("direct4d", n)), med.get(("decomposed", n))
+        c4 = f"{t4 * 1e3:12.2f} {C.fmt(loc4[n], '6.2f'):>6}" if t4 else f"{'-':>12} {'':>6}"
+        cd = f"{td * 1e3:13.2f} {C.fmt(locd[n], '6.2f'):>6}" if td else f"{'-':>13} {'':>6}"
+        ratio = f"{t4 / td:8.0f}" if t4 and td else f"{'':>8}"
+        print(f"{n:5d} | {c4} | {cd} | {ratio}")
+    k4, n4 = slope(args.n4d, [med[("direct4d", n)] for n in args.n4d], args.fit_min_4d)
+    kd, nd = slope(args.ndec, [med[("decomposed", n)] for n in args.ndec], args.fit_min_dec)
+    print(f"\nlog-log slope direct4d   : {k4:.2f} (fit on N_g = {n4}; expected ~4)")
+    print(f"log-log slope decomposed : {kd:.2f} (fit on N_g = {nd}; expected ~2)")
+    print(f"paper at N_g = 10: direct 4-D about {PAPER_N10['direct4d_s']:g} s, D-SR-SIC about"
+          f" {PAPER_N10['decomposed_s']:g} s (their implementation and machine)")
+    print("INFO: no acceptance criterion for this benchmark; slopes reported only")
+
+    C.write_json(args.out, {
+        "name": "bench_fig9",
+        "args": {k: str(v_) if isinstance(v_, Path) else v_ for k, v_ in vars(args).items()},
+        "environment": env, "paper_n10": PAPER_N10, "points": rows,
+        "slopes": {"direct4d": {"slope": k4, "fit_n_g": n4}, "decomposed": {"slope": kd, "fit_n_g": nd}},
+    })
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,254 @@
+"""Helpers shared by the scripts in ``experiments/`` and ``benchmarks/`` (not part of the package).
+
+Environment record, target matching, error statistics, JSON output and PASS/FAIL reporting. The benchmark
+scripts import this module by putting ``experiments/`` on ``sys.path``.
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import importlib.util
+import itertools
+import json
+import math
+import os
+import platform
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+
+#: Matching cost |dtheta| [deg] + |dv_r| / V_SCALE [m/s]: 1 deg of DOA weighs as much as 100 m/s.
+V_SCALE = 100.0
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Environment
+# ----------------------------------------------------------------------------------------------------------
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def command_line() -> str:
+    return shlex.join([sys.executable, *sys.argv])
+
+
+def environment(n_threads: int, **extra) -> dict:
+    """What was run, where: command line, CPU, thread count, library versions."""
+    import dsrsic_cpp
+
+    env = {
+        "command": command_line(),
+        "cpu_model": cpu_model(),
+        "cpu_count": os.cpu_count(),
+        "n_threads": n_threads,
+        "numpy": np.__version__,
+        "dsrsic_cpp": getattr(dsrsic_cpp, "__version__", "unknown"),
+        "dsrsic_cpp_file": dsrsic_cpp.__file__,
+        "python": platform.python_version(),
+        "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "loadavg": _loadavg(),
+        "env": {k: os.environ[k] for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+                if k in os.environ},
+    }
+    env.update(extra)
+    return env
+
+
+def _loadavg() -> str | None:
+    try:
+        with open("/proc/loadavg", encoding="utf-8") as f:
+            return f.read().strip()
+    except OSError:
+        return None
+
+
+def print_environment(env: dict) -> None:
+    print(f"command     : {env['command']}")
+    print(f"cpu         : {env['cpu_model']} ({env['cpu_count']} logical cores, load {env['loadavg']})")
+    threads = env["n_threads"]
+    shown = str(threads) if threads else f"0 (OpenMP default, {env['cpu_count']} cores)"
+    print(f"threads     : {shown}")
+    print(f"numpy       : {env['numpy']}    dsrsic_cpp {env['dsrsic_cpp']} ({env['dsrsic_cpp_file']})")
+    for k, v in env.items():
+        if k not in ("command", "cpu_model", "cpu_count", "n_threads", "numpy", "dsrsic_cpp",
+                     "dsrsic_cpp_file", "python", "date_utc", "loadavg", "env"):
+            print(f"{k:<12}: {v}")
+    if env["env"]:
+        print("environment : " + " ".join(f"{k}={v}" for k, v in env["env"].items()))
+    print()
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Matching and statistics
+# ----------------------------------------------------------------------------------------------------------
+
+
+def match(truth, estimates, v_scale: float = V_SCALE) -> list[int | None]:
+    """Minimum-cost assignment of estimates to true targets.
+
+    Cost of the pair (true i, estimate j) is ``|theta_j - theta_i| + |v_j - v_i| / v_scale``. Returns, per
+    true target, the index of its estimate (``None`` if there are fewer estimates than targets). Exhaustive
+    over permutations for up to 7 targets, ``scipy.optimize.linear_sum_assignment`` beyond.
+    """
+    n_t, n_e = len(truth), len(estimates)
+    if n_t == 0:
+        return []
+    if n_e == 0:
+        return [None] * n_t
+    cost = np.array([[abs(e.theta0_deg - t.theta0_deg) + abs(e.v_r - t.v_r) / v_scale for e in estimates]
+                     for t in truth])
+    if min(n_t, n_e) > 7:
+        from scipy.optimize import linear_sum_assignment
+
+        rows, cols = linear_sum_assignment(cost)
+        out: list[int | None] = [None] * n_t
+        for r, c in zip(rows, cols):
+            out[int(r)] = int(c)
+        return out
+    best, best_cost = None, math.inf
+    if n_t <= n_e:  # choose a distinct estimate for every true target
+        for perm in itertools.permutations(range(n_e), n_t):
+            c = sum(cost[i, j] for i, j in enumerate(perm))
+            if c < best_cost:
+                best, best_cost = list(perm), c
+        return best
+    for perm in itertools.permutations(range(n_t), n_e):  # choose a true target for every estimate
+        c = sum(cost[i, j] for j, i in enumerate(perm))
+        if c < best_cost:
+            best, best_cost = perm, c
+    out = [None] * n_t
+    for j, i in enumerate(best):
+        out[i] = j
+    return out
+
+
+PARAMS = ("theta0_deg", "omega_e", "v_r", "a_r")
+
+
+def matched_errors(truth, estimates) -> list[dict]:
+    """Per true target: errors (estimate - truth) of the four parameters, NaN when unmatched."""
+    idx = match(truth, estimates)
+    out = []
+    for t, j in zip(truth, idx):
+        if j is None:
+            out.append({p: math.nan for p in PARAMS} | {"index": None})
+        else:
+            e = estimates[j]
+            out.append({p: float(getattr(e, p) - getattr(t, p)) for p in PARAMS} | {"index": j})
+    return out
+
+
+def rmse(x) -> float:
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x**2))) if x.size else math.nan
+
+
+def max_abs(x) -> float:
+    x = np.asarray(x, dtype=float)
+    return float(np.max(np.abs(x))) if x.size else math.nan
+
+
+def new_seed(rng: np.random.Generator) -> int:
+    """An integer simulator seed drawn from the scenario generator."""
+    return int(rng.integers(0, 2**63 - 1))
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Output
+# ----------------------------------------------------------------------------------------------------------
+
+
+def write_json(path: Path, payload: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+
+    def default(o):
+        if isinstance(o, (np.integer,)):
+            return int(o)
+        if isinstance(o, (np.floating,)):
+            return float(o)
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, complex):
+            return [o.real, o.imag]
+        raise TypeError(f"not JSON serialisable: {type(o)}")
+
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(payload, f, indent=1, default=default, allow_nan=True)
+        f.write("\n")
+    print(f"results written to {path}")
+
+
+class Checks:
+    """Collects acceptance checks, prints ``PASS``/``FAIL`` lines, gives the exit code."""
+
+    def __init__(self) -> None:
+        self.items: list[dict] = []
+
+    def add(self, name: str, ok: bool, detail: str = "") -> bool:
+        self.items.append({"name": name, "passed": bool(ok), "detail": detail})
+        return bool(ok)
+
+    def report(self) -> int:
+        for c in self.items:
+            print(f"{'PASS' if c['passed'] else 'FAIL'}: {c['name']}" + (f" ({c['detail']})" if c["detail"]
+                                                                           else ""))
+        ok = all(c["passed"] for c in self.items)
+        print("OVERALL: " + ("PASS" if ok else "FAIL"))
+        return 0 if ok else 1
+
+    @property
+    def passed(self) -> bool:
+        return all(c["passed"] for c in self.items)
+
+
+def fmt(x: float, spec: str = ".4f") -> str:
+    return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# NumPy reference
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _sha(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def load_reference(path: str | None = None):
+    """``dsrsic_cpp.reference``: the installed module, or the file ``path`` loaded in its place.
+
+    Returns ``(module, info)``; ``info`` says which file was used and whether it matches the source tree's
+    ``python/dsrsic_cpp/reference.py`` (the installed copy goes stale until the package is reinstalled).
+    """
+    import dsrsic_cpp
+
+    if path is None:
+        import dsrsic_cpp.reference as ref
+    else:
+        spec = importlib.util.spec_from_file_location("dsrsic_cpp.reference", path)
+        ref = importlib.util.module_from_spec(spec)
+        sys.modules["dsrsic_cpp.reference"] = ref
+        spec.loader.exec_module(ref)
+        dsrsic_cpp.reference = ref
+    used = Path(ref.__file__).resolve()
+    source = REPO / "python" / "dsrsic_cpp" / "reference.py"
+    info = {"file": str(used), "sha256": _sha(used), "source_tree_file": str(source),
+            "matches_source_tree": _sha(used) == _sha(source)}
+    return ref, info

@@ -1,0 +1,108 @@
+"""Type stubs of the private compiled module dsrsic_cpp._core (use the dsrsic_cpp facade)."""
+
+from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ULA:
+    n_sensors: int
+    spacing: float
+    wavelength: float
+    wavenumber: float
+    def __init__(self, n_sensors: int, spacing: float, wavelength: float) -> None: ...
+
+class Sampling:
+    fs: float
+    n_snapshots: int
+    duration: float
+    def __init__(self, fs: float, n_snapshots: int) -> None: ...
+
+class Target:
+    theta0_deg: float
+    omega_e: float
+    v_r: float
+    a_r: float
+    amplitude: complex
+    def __init__(self, theta0_deg: float, omega_e: float = 0.0, v_r: float = 0.0, a_r: float = 0.0,
+                 amplitude: complex = 1.0) -> None: ...
+
+class Grid:
+    lo: float
+    hi: float
+    n: int
+    step: float
+    def __init__(self, lo: float, hi: float, n: int) -> None: ...
+    def points(self) -> list[float]: ...
+
+class SearchGrid:
+    theta0_deg: Grid
+    omega_e: Grid
+    v_r: Grid
+    a_r: Grid
+    size: int
+    def __init__(self, theta0_deg: Grid = ..., omega_e: Grid = ..., v_r: Grid = ...,
+                 a_r: Grid = ...) -> None: ...
+
+class Search(Enum):
+    decomposed = ...
+    direct4d = ...
+
+class RefineStatus(Enum):
+    not_refined = ...
+    converged = ...
+    max_iterations = ...
+
+class Options:
+    beam_spacing_deg: float | None
+    refine: bool
+    backfit_cycles: int
+    decimation: int
+    max_decimation_loss_db: float
+    max_refine_iterations: int
+    refine_step_tol: float
+    search: Search
+    n_threads: int
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+
+class TargetEstimate:
+    theta0_deg: float
+    omega_e: float
+    v_r: float
+    a_r: float
+    amplitude: complex
+    residual_energy: float
+    peak: float
+    beam_theta_deg: float
+    grid_index: tuple[int, int, int, int]
+    refine_status: RefineStatus
+    refine_iterations: int
+
+class Result:
+    targets: list[TargetEstimate]
+    decimation: int
+    input_energy: float
+    residual_energy: float
+    status: RefineStatus
+
+class Estimator:
+    decimation: int
+    beam_angles_deg: list[float]
+    ula: ULA
+    sampling: Sampling
+    grid: SearchGrid
+    options: Options
+    def __init__(self, ula: ULA, sampling: Sampling, grid: SearchGrid, options: Options) -> None: ...
+    def estimate(self, X: npt.ArrayLike, n_targets: int) -> Result: ...
+
+def time_atom(ula: ULA, sampling: Sampling, v_r: float, a_r: float) -> npt.NDArray[np.complex128]: ...
+def steering_atom(ula: ULA, sampling: Sampling, theta0_deg: float,
+                  omega_e: float) -> npt.NDArray[np.complex128]: ...
+def full_atom(ula: ULA, sampling: Sampling, theta0_deg: float, omega_e: float, v_r: float,
+              a_r: float) -> npt.NDArray[np.complex128]: ...
+def simulate(ula: ULA, sampling: Sampling, targets: list[Target], noise_power: float, seed: int,
+             n_threads: int = 0) -> npt.NDArray[np.complex128]: ...
+def decimation_factor(ula: ULA, sampling: Sampling, grid: SearchGrid, max_loss_db: float) -> int: ...

@@ -1,0 +1,279 @@
+// Coarse searches (docs/algorithm.md sections 4-5): Step 1 radial_search (Eq. 26), Step 2
+// steering_search (Eq. 29), the direct 4-D search (Sec. 3.3), correlate, the beam set of Eq. 20 and the
+// tie-breaking rules. Noise-free planted on-grid targets must be found exactly; values are checked
+// against direct sums (tests/cpp/reference/direct.hpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/stages.hpp"
+#include "reference/direct.hpp"
+
+namespace {
+
+using namespace dsrsic;
+using dsrsic_test::cd;
+using dsrsic_test::kDeg;
+
+// The small scenario of the brief: M = 8, d = 0.1 m, lambda = 0.2 m, fs = 1 MHz, K = 1000 (T = 1 ms).
+const Ula kUla(8, 0.1, 0.2);
+const Sampling kSampling(1.0e6, 1000);
+SearchGrid small_grid() {
+  return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
+}
+Options full_rate(std::optional<double> beam_spacing = std::nullopt) {
+  Options o;
+  o.decimation = 1;  // Y = X exactly: a planted grid atom is then exactly a dictionary atom
+  o.beam_spacing_deg = beam_spacing;
+  return o;
+}
+
+// Noise-free data of one target at the grid point `idx`, decimated as the plan does.
+CMatrix planted(const detail::Plan& plan, const std::array<int, 4>& idx, cd amplitude) {
+  const Grid& gt = plan.grid.theta0_deg;
+  const Target t(gt.point(idx[0]), plan.w_grid[idx[1]], plan.v_grid[idx[2]], plan.a_grid[idx[3]], amplitude);
+  const CMatrix x = simulate(plan.ula, plan.sampling, {t}, 0.0, 0, 1);
+  return detail::decimate<double>(x, plan.decimation, 1);
+}
+
+std::vector<double> plan_times(const detail::Plan& plan) {
+  std::vector<double> t(static_cast<std::size_t>(plan.n_work));
+  for (int j = 0; j < plan.n_work; ++j) t[j] = plan.time(j);
+  return t;
+}
+
+// P1 of Eq. 26 by direct sums: beam output y_b[j] = sum_m exp(+i k0 m d sin theta_b) / M R[m, j].
+double direct_p1(const detail::Plan& plan, const CMatrix& r, double beam_deg, double v, double a) {
+  const std::vector<double> t = plan_times(plan);
+  cd acc = 0.0;
+  for (int j = 0; j < plan.n_work; ++j) {
+    cd y = 0.0;
+    for (int m = 0; m < plan.n_sensors; ++m)
+      y += std::polar(1.0 / plan.n_sensors, plan.k0 * m * plan.ula.spacing * std::sin(beam_deg * kDeg)) * r(m, j);
+    acc += std::polar(1.0, plan.k0 * (v * t[j] + 0.5 * a * t[j] * t[j])) * y;
+  }
+  return std::norm(acc) / plan.n_work;
+}
+
+// P2 of Eq. 29 by direct sums.
+double direct_p2(const detail::Plan& plan, const CMatrix& r, double s, double w, double v, double a) {
+  const std::vector<double> t = plan_times(plan);
+  cd acc = 0.0;
+  for (int m = 0; m < plan.n_sensors; ++m)
+    for (int j = 0; j < plan.n_work; ++j) {
+      const cd xc = r(m, j) * std::polar(1.0, plan.k0 * (v * t[j] + 0.5 * a * t[j] * t[j]));
+      acc += std::polar(1.0, plan.k0 * m * plan.ula.spacing * (s + w * t[j])) * xc;
+    }
+  return std::norm(acc) / (static_cast<double>(plan.n_sensors) * plan.n_work);
+}
+
+TEST(Search, RadialSearchFindsPlantedRangeRateAndAcceleration) {
+  // omega_e = 0 (index 1): the broadside beam output is then exactly g(theta) alpha d_TA(v, a), so the
+  // planted (v, a) is the strict maximum of P1 (Cauchy-Schwarz). a_r is barely observable over 1 ms
+  // (neighbouring a-cells lose only ~2e-7 of P1), which this noise-free check still resolves.
+  const detail::Plan plan(kUla, kSampling, small_grid(), full_rate());
+  const std::array<int, 4> cases[] = {{6, 1, 7, 2}, {3, 1, 2, 0}, {4, 1, 4, 1}, {8, 1, 0, 2}, {1, 1, 8, 0}};
+  for (const auto& idx : cases) {
+    const CMatrix r = planted(plan, idx, cd(0.7, -1.1));
+    const detail::RadialPeak rp = detail::radial_search(plan, r);
+    EXPECT_EQ(rp.beam, 0);
+    EXPECT_EQ(rp.i_v, idx[2]) << "theta index " << idx[0];
+    EXPECT_EQ(rp.i_a, idx[3]) << "theta index " << idx[0];
+    // Value: P1 by direct sums at the winner, relative 1e-10.
+    const double ref = direct_p1(plan, r, 0.0, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+    EXPECT_NEAR(rp.value, ref, 1e-10 * ref);
+  }
+}
+
+TEST(Search, RadialSearchFindsPlantedRangeRateWithDrift) {
+  // With omega_e != 0 the broadside beam output has a linear phase drift k0 d (M-1)/2 omega_e t, which
+  // the near-unobservable a_r may absorb: only the v_r index is required here.
+  const detail::Plan plan(kUla, kSampling, small_grid(), full_rate());
+  for (const auto& idx : {std::array<int, 4>{6, 0, 7, 2}, std::array<int, 4>{2, 2, 3, 0}}) {
+    const detail::RadialPeak rp = detail::radial_search(plan, planted(plan, idx, cd(1.0, 0.0)));
+    EXPECT_EQ(rp.i_v, idx[2]);
+  }
+}
+
+TEST(Search, SteeringSearchFindsPlantedDirectionAndDrift) {
+  // With the true (v_r, a_r) compensated, the planted (theta0, omega_e) is the strict maximum of P2.
+  const detail::Plan plan(kUla, kSampling, small_grid(), full_rate());
+  const std::array<int, 4> cases[] = {{6, 2, 7, 2}, {0, 0, 2, 0}, {4, 1, 4, 1}, {8, 2, 0, 0}, {2, 0, 8, 2}};
+  for (const auto& idx : cases) {
+    const CMatrix r = planted(plan, idx, cd(-0.4, 0.9));
+    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[idx[2]], plan.a_grid[idx[3]]);
+    EXPECT_EQ(sp.i_theta, idx[0]);
+    EXPECT_EQ(sp.i_omega, idx[1]);
+    const double ref = direct_p2(plan, r, plan.s_grid[sp.i_theta], plan.w_grid[sp.i_omega], plan.v_grid[idx[2]],
+                                 plan.a_grid[idx[3]]);
+    EXPECT_NEAR(sp.value, ref, 1e-10 * ref);  // relative 1e-10
+    // Exact match: P2 = |alpha|^2 M K' (unit-modulus atom), relative 1e-12.
+    EXPECT_NEAR(sp.value, std::norm(cd(-0.4, 0.9)) * 8 * 1000, 1e-12 * std::norm(cd(-0.4, 0.9)) * 8 * 1000);
+  }
+}
+
+TEST(Search, Search4dFindsPlantedTargetAndAgreesWithDecomposed) {
+  const detail::Plan plan(kUla, kSampling, small_grid(), full_rate());
+  // omega_e = 0 targets: decomposed and 4-D must agree exactly; omega_e != 0: 4-D still exact.
+  const std::array<int, 4> zero_drift[] = {{6, 1, 7, 2}, {3, 1, 2, 0}, {0, 1, 5, 1}};
+  for (const auto& idx : zero_drift) {
+    const CMatrix r = planted(plan, idx, cd(0.5, 0.5));
+    const std::array<int, 4> got = detail::search_4d(plan, r);
+    const detail::RadialPeak rp = detail::radial_search(plan, r);
+    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+    EXPECT_EQ(got, idx);
+    EXPECT_EQ(got, (std::array<int, 4>{sp.i_theta, sp.i_omega, rp.i_v, rp.i_a}));
+  }
+  for (const auto& idx : {std::array<int, 4>{6, 2, 7, 2}, std::array<int, 4>{1, 0, 3, 0}})
+    EXPECT_EQ(detail::search_4d(plan, planted(plan, idx, cd(1.0, 0.0))), idx);
+}
+
+TEST(Search, Search4dIsArgmaxOfDirectMatchedFilter) {
+  // Noisy data (one target at SNR 0 dB per sample, off-grid): the 4-D winner must be the argmax of
+  // |<A(u), R>|^2 over the whole grid computed by direct sums. The comparison is only meaningful if the
+  // reference maximum is separated from the runner-up by more than the numerical noise (1e-9 relative).
+  for (int threads : {1, 2}) {
+    Options o = full_rate();
+    o.n_threads = threads;
+    const detail::Plan plan(kUla, kSampling, small_grid(), o);
+    const CMatrix r = simulate(kUla, kSampling, {Target(7.3, 0.1, 1040.0, 30.0, {1.0, 0.0})}, 1.0, 77, 1);
+    const std::vector<double> t = plan_times(plan);
+    double best = -1.0, second = -1.0;
+    std::array<int, 4> best_idx{};
+    for (int ith = 0; ith < 9; ++ith)
+      for (int iw = 0; iw < 3; ++iw)
+        for (int iv = 0; iv < 9; ++iv)
+          for (int ia = 0; ia < 3; ++ia) {
+            const double p = std::norm(dsrsic_test::correlate(r, plan.k0, 0.1, t, plan.s_grid[ith], plan.w_grid[iw],
+                                                              plan.v_grid[iv], plan.a_grid[ia]));
+            if (p > best) {
+              second = best;
+              best = p;
+              best_idx = {ith, iw, iv, ia};
+            } else if (p > second) {
+              second = p;
+            }
+          }
+    ASSERT_GT(best - second, 1e-9 * best) << "reference maximum not separated; choose another seed";
+    EXPECT_EQ(detail::search_4d(plan, r), best_idx) << "threads=" << threads;
+  }
+}
+
+TEST(Search, CorrelateMatchesDirectSumOnDecimatedAxis) {
+  // correlate() uses Plan::phase on t_j = (D-1)/(2 fs) + j D / fs: check it against a direct sum for
+  // D = 5 at arbitrary parameters, relative 1e-12 of sum |R|.
+  Options o;
+  o.decimation = 5;
+  const detail::Plan plan(kUla, kSampling, small_grid(), o);
+  ASSERT_EQ(plan.n_work, 200);
+  EXPECT_DOUBLE_EQ(plan.t0, 2.0e-6);
+  EXPECT_DOUBLE_EQ(plan.dt, 5.0e-6);
+  const CMatrix r = dsrsic_test::gaussian(8, 200, 1.0, 5);
+  const std::vector<double> t = dsrsic_test::work_times(kSampling.fs, 1000, 5);
+  double scale = 0.0;
+  for (int m = 0; m < 8; ++m)
+    for (int j = 0; j < 200; ++j) scale += std::abs(r(m, j));
+  for (const detail::Params& u : {detail::Params{0.3, 0.4, -1500.0, 70.0}, detail::Params{-0.9, -0.5, 2000.0, -100.0},
+                                  detail::Params{0.0, 0.0, 0.0, 0.0}}) {
+    const cd got = detail::correlate(plan, r, u);
+    const cd ref = dsrsic_test::correlate(r, plan.k0, 0.1, t, u[0], u[1], u[2], u[3]);
+    EXPECT_LE(std::abs(got - ref), 1e-12 * scale);
+  }
+}
+
+TEST(Search, MultiBeamFindsTargetAt60Degrees) {
+  // Beams every 10 deg over [-90, 90] (19 beams, one exactly at 60 deg). A noise-free target at 60 deg:
+  // the 60-deg beam has unit gain, so it wins Step 1 with P1 = |alpha|^2 K' exactly (relative 1e-12).
+  const SearchGrid g(Grid(-90.0, 90.0, 181), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
+  const detail::Plan plan(kUla, kSampling, g, full_rate(10.0));
+  ASSERT_EQ(plan.beam_deg.size(), 19u);
+  for (std::size_t b = 0; b < 19; ++b) EXPECT_NEAR(plan.beam_deg[b], -90.0 + 10.0 * b, 1e-12);
+  const CMatrix r = planted(plan, {150, 1, 6, 1}, cd(0.0, 2.0));  // theta index 150 = 60 deg
+  const detail::RadialPeak rp = detail::radial_search(plan, r);
+  EXPECT_EQ(rp.beam, 15);
+  EXPECT_NEAR(plan.beam_deg[rp.beam], 60.0, 1e-12);
+  EXPECT_EQ(rp.i_v, 6);
+  EXPECT_NEAR(rp.value, 4.0 * 1000, 1e-12 * 4.0 * 1000);
+  // The broadside sum sees the same target through a sidelobe only.
+  const detail::Plan broadside(kUla, kSampling, g, full_rate());
+  const detail::RadialPeak rb = detail::radial_search(broadside, r);
+  EXPECT_LT(rb.value, 0.1 * rp.value);
+
+  // End to end: Estimator with beam spacing 10 deg, noisy data (SNR 0 dB per sample, seed 60).
+  Options o;
+  o.beam_spacing_deg = 10.0;
+  const Estimator est(kUla, kSampling, g, o);
+  const CMatrix x = simulate(kUla, kSampling, {Target(60.0, 0.0, 500.0, 0.0, {1.0, 0.0})}, 1.0, 60, 1);
+  const Result res = est.estimate(x, 1);
+  ASSERT_EQ(res.targets.size(), 1u);
+  EXPECT_NEAR(res.targets[0].beam_theta_deg, 60.0, 1e-9);
+  EXPECT_NEAR(res.targets[0].theta0_deg, 60.0, 0.5);  // 0.5 deg: ~10 CRB at this SNR, M = 8
+  EXPECT_NEAR(res.targets[0].v_r, 500.0, 10.0);
+}
+
+TEST(Search, BeamSetFollowsEq20) {
+  // N_b = ceil((hi - lo) / spacing) + 1 beams evenly over [lo, hi]; one beam at lo for a point range;
+  // the broadside sum is the single beam at 0 deg.
+  const Grid w(0.0, 0.0, 1), v(-100.0, 100.0, 3), a(0.0, 0.0, 1);
+  auto beams = [&](Grid th, std::optional<double> spacing) {
+    Options o;
+    o.beam_spacing_deg = spacing;
+    o.decimation = 1;
+    return Estimator(kUla, Sampling(1.0e6, 10), SearchGrid(th, w, v, a), o).beam_angles_deg();
+  };
+  const std::vector<double> b15 = beams(Grid(-20.0, 20.0, 9), 15.0);
+  ASSERT_EQ(b15.size(), 4u);
+  for (int b = 0; b < 4; ++b) EXPECT_NEAR(b15[b], -20.0 + b * 40.0 / 3.0, 1e-12);
+  EXPECT_EQ(beams(Grid(-20.0, 20.0, 9), 40.0), (std::vector<double>{-20.0, 20.0}));  // exact multiple
+  EXPECT_EQ(beams(Grid(-20.0, 20.0, 9), 100.0), (std::vector<double>{-20.0, 20.0}));
+  EXPECT_EQ(beams(Grid(-20.0, 20.0, 9), 10.0).size(), 5u);
+  EXPECT_EQ(beams(Grid(5.0, 5.0, 1), 10.0), (std::vector<double>{5.0}));
+  EXPECT_EQ(beams(Grid(-20.0, 20.0, 9), std::nullopt), (std::vector<double>{0.0}));
+}
+
+TEST(Search, TiesGoToSmallestIndices) {
+  // Zero data: every P1, P2, P4 is 0, so each winner is the first index in the documented order.
+  Options o = full_rate(10.0);
+  const detail::Plan plan(kUla, kSampling, small_grid(), o);
+  const CMatrix zero = CMatrix::Zero(8, 1000);
+  const detail::RadialPeak rp = detail::radial_search(plan, zero);
+  EXPECT_EQ(rp.beam, 0);
+  EXPECT_EQ(rp.i_a, 0);
+  EXPECT_EQ(rp.i_v, 0);
+  EXPECT_EQ(rp.value, 0.0);
+  const detail::SteeringPeak sp = detail::steering_search(plan, zero, 0.0, 0.0);
+  EXPECT_EQ(sp.i_theta, 0);
+  EXPECT_EQ(sp.i_omega, 0);
+  EXPECT_EQ(detail::search_4d(plan, zero), (std::array<int, 4>{0, 0, 0, 0}));
+}
+
+TEST(Search, OnTheFlyDopplerPathMatchesTablePath) {
+  // Above 4 Mi entries of K' x N_v the Doppler phasors are generated on the fly. Two v grids with the
+  // same 20 m/s points, one just above (K' N_v = 20000 * 211) and one just below (20000 * 209) the
+  // budget: same winner (planted v = 500 m/s) and same P1 within 1e-11 relative.
+  const Ula ula(2, 0.1, 0.2);
+  const Sampling s(2.0e7, 20000);
+  auto grid = [](double vmax, int n) {
+    return SearchGrid(Grid(0.0, 0.0, 1), Grid(0.0, 0.0, 1), Grid(-vmax, vmax, n), Grid(0.0, 0.0, 1));
+  };
+  const detail::Plan fly(ula, s, grid(2100.0, 211), full_rate());
+  const detail::Plan table(ula, s, grid(2080.0, 209), full_rate());
+  ASSERT_EQ(fly.doppler.size(), 0);
+  ASSERT_GT(table.doppler.size(), 0);
+  const CMatrix x = simulate(ula, s, {Target(12.0, 0.0, 500.0, 0.0, {1.0, -0.5})}, 0.1, 3, 1);
+  const detail::RadialPeak a = detail::radial_search(fly, x);
+  const detail::RadialPeak b = detail::radial_search(table, x);
+  EXPECT_DOUBLE_EQ(fly.v_grid[a.i_v], 500.0);
+  EXPECT_DOUBLE_EQ(table.v_grid[b.i_v], 500.0);
+  EXPECT_NEAR(a.value, b.value, 1e-11 * b.value);
+  const double ref = direct_p1(fly, x, 0.0, 500.0, 0.0);
+  EXPECT_NEAR(a.value, ref, 1e-10 * ref);
+}
+
+}  // namespace

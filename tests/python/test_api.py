@@ -1,0 +1,267 @@
+"""The Python facade: defaults, types, validation, dtype handling, thread invariance."""
+
+from __future__ import annotations
+
+import inspect
+import pickle
+
+import numpy as np
+import pytest
+from conftest import small_grid, small_setup
+
+import dsrsic_cpp as ds
+from dsrsic_cpp import scenarios
+
+
+def test_facade_defaults_equal_cpp_options():
+    o = ds.Options()
+    sig = inspect.signature(ds.Estimator.__init__).parameters
+    for name in ("beam_spacing_deg", "refine", "backfit_cycles", "decimation", "max_decimation_loss_db",
+                 "max_refine_iterations", "refine_step_tol", "n_threads"):
+        assert sig[name].default == getattr(o, name), name
+        assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
+    assert sig["search"].default == o.search.name
+
+
+def test_reference_defaults_equal_cpp_options():
+    ref = inspect.signature(ds.reference.Estimator.__init__).parameters
+    cpp = inspect.signature(ds.Estimator.__init__).parameters
+    assert list(ref) == list(cpp)
+    for name, p in cpp.items():
+        assert ref[name].default == p.default, name
+
+
+def test_default_search_grid_covers_spec_bounds():
+    g = ds.SearchGrid()
+    assert (g.theta0_deg.lo, g.theta0_deg.hi) == (-90.0, 90.0)
+    assert g.omega_e.lo <= -0.5 and g.omega_e.hi >= 0.5
+    assert g.v_r.lo <= -8000 and g.v_r.hi >= 8000
+    assert g.a_r.lo <= -100 and g.a_r.hi >= 100
+    assert g.theta0_deg.step == pytest.approx(0.5)
+    assert g.v_r.step == pytest.approx(50.0)
+
+
+@pytest.mark.parametrize("obj", [ds.ULA(4, 0.1, 0.2), ds.Sampling(1e6, 100), ds.Grid(-1.0, 1.0, 5),
+                                 ds.Target(10.0, 0.1, 100.0, 5.0, 0.5 - 0.25j), ds.SearchGrid()])
+def test_value_types_pickle(obj):
+    assert repr(pickle.loads(pickle.dumps(obj))) == repr(obj)
+
+
+def test_grid_points_include_both_ends():
+    g = ds.Grid(-3.0, 7.0, 6)
+    np.testing.assert_array_equal(g.points(), np.linspace(-3.0, 7.0, 6))
+    assert ds.Grid(2.0, 2.0, 1).points() == [2.0]
+
+
+@pytest.mark.parametrize(("ctor", "match"), [
+    (lambda: ds.ULA(0, 0.1, 0.2), "n_sensors"),
+    (lambda: ds.ULA(4, -0.1, 0.2), "spacing"),
+    (lambda: ds.ULA(4, 0.1, float("nan")), "wavelength"),
+    (lambda: ds.Sampling(0.0, 10), "fs"),
+    (lambda: ds.Sampling(1e6, 0), "n_snapshots"),
+    (lambda: ds.Grid(1.0, -1.0, 3), "inverted"),
+    (lambda: ds.Grid(-1.0, 1.0, 0), "Grid.n"),
+    (lambda: ds.Grid(-1.0, 1.0, 1), "n = 1 needs lo == hi"),
+    (lambda: ds.Grid(1.0, 1.0, 3), "need lo < hi"),
+    (lambda: ds.Grid(float("inf"), 1.0, 3), "finite"),
+    (lambda: ds.SearchGrid(theta0_deg=ds.Grid(-95.0, 0.0, 5)), "theta0_deg"),
+    (lambda: ds.Target(91.0), "theta0_deg"),
+    (lambda: ds.Target(0.0, v_r=float("nan")), "v_r"),
+])
+def test_value_types_reject_bad_input(ctor, match):
+    with pytest.raises(ValueError, match=match):
+        ctor()
+
+
+@pytest.fixture(scope="module")
+def small():
+    ula, sampling = small_setup()
+    grid = small_grid()
+    X = ds.simulate(ula, sampling, [ds.Target(12.0, 0.1, 1200.0, 20.0, 2.0)], noise_power=1.0, seed=5)
+    return ula, sampling, grid, X
+
+
+@pytest.mark.parametrize(("kwargs", "exc", "match"), [
+    ({"beam_spacing_deg": 0.0}, ValueError, "beam_spacing_deg"),
+    ({"beam_spacing_deg": float("nan")}, ValueError, "beam_spacing_deg"),
+    ({"beam_spacing_deg": "10"}, TypeError, "beam_spacing_deg"),
+    ({"refine": 1}, TypeError, "refine"),
+    ({"decimation": -1}, ValueError, "decimation"),
+    ({"decimation": 3}, ValueError, "divisor"),
+    ({"decimation": 2.0}, TypeError, "decimation"),
+    ({"max_decimation_loss_db": 0.0}, ValueError, "max_decimation_loss_db"),
+    ({"max_refine_iterations": 0}, ValueError, "max_refine_iterations"),
+    ({"refine_step_tol": -1.0}, ValueError, "refine_step_tol"),
+    ({"backfit_cycles": -1}, ValueError, "backfit_cycles"),
+    ({"search": "music"}, ValueError, "search"),
+    ({"n_threads": -2}, ValueError, "n_threads"),
+    ({"n_threads": True}, TypeError, "n_threads"),
+])
+@pytest.mark.parametrize("module", ["cpp", "reference"])
+def test_estimator_rejects_bad_options(small, kwargs, exc, match, module):
+    ula, sampling, grid, _ = small
+    cls = ds.Estimator if module == "cpp" else ds.reference.Estimator
+    with pytest.raises(exc, match=match):
+        cls(ula, sampling, grid, **kwargs)
+
+
+@pytest.mark.parametrize("module", ["cpp", "reference"])
+def test_estimator_rejects_bad_types(small, module):
+    ula, sampling, grid, _ = small
+    cls = ds.Estimator if module == "cpp" else ds.reference.Estimator
+    with pytest.raises(TypeError, match="ula"):
+        cls("ula", sampling, grid)
+    with pytest.raises(TypeError, match="grid"):
+        cls(ula, sampling, {"theta0_deg": None})
+
+
+@pytest.mark.parametrize("module", ["cpp", "reference"])
+def test_estimate_rejects_bad_data(small, module):
+    ula, sampling, grid, X = small
+    cls = ds.Estimator if module == "cpp" else ds.reference.Estimator
+    est = cls(ula, sampling, grid, refine=False)
+    with pytest.raises(ValueError, match=r"X: expected shape \(8, 2000\)"):
+        est.estimate(X.T.copy(), 1)
+    with pytest.raises(ValueError, match="X"):
+        est.estimate(X[None], 1)
+    with pytest.raises(ValueError, match="X"):
+        est.estimate(X[0], 1)
+    with pytest.raises(ValueError, match="X"):
+        est.estimate(X[:, :-1], 1)
+    bad = X.copy()
+    bad[3, 17] = np.nan
+    with pytest.raises(ValueError, match="NaN or Inf"):
+        est.estimate(bad, 1)
+    bad[3, 17] = np.inf
+    with pytest.raises(ValueError, match="NaN or Inf"):
+        est.estimate(bad, 1)
+    with pytest.raises(TypeError, match="X"):
+        est.estimate(X.astype(str), 1)
+    with pytest.raises(ValueError, match="n_targets"):
+        est.estimate(X, -1)
+    with pytest.raises(ValueError, match="n_targets"):
+        est.estimate(X, 8 * 2000 + 1)
+    with pytest.raises(TypeError, match="n_targets"):
+        est.estimate(X, 1.5)
+    with pytest.raises(TypeError, match="n_targets"):
+        est.estimate(X, True)
+    with pytest.raises(ValueError, match="not implemented yet"):
+        est.estimate(X, None)
+
+
+def test_simulate_rejects_bad_input():
+    ula, sampling = small_setup()
+    t = ds.Target(0.0)
+    with pytest.raises(TypeError, match="targets"):
+        ds.simulate(ula, sampling, t)
+    with pytest.raises(TypeError, match=r"targets\[1\]"):
+        ds.simulate(ula, sampling, [t, (0.0, 0.0)])
+    with pytest.raises(ValueError, match="noise_power"):
+        ds.simulate(ula, sampling, [t], noise_power=-1.0)
+    with pytest.raises(ValueError, match="seed"):
+        ds.simulate(ula, sampling, [t], seed=-3)
+    with pytest.raises(TypeError, match="ula"):
+        ds.simulate(None, sampling, [t])
+
+
+def test_simulate_is_seeded_and_thread_invariant():
+    ula, sampling = small_setup()
+    tg = [ds.Target(5.0, 0.2, 300.0, 10.0, 1.0)]
+    a = ds.simulate(ula, sampling, tg, seed=11, n_threads=1)
+    b = ds.simulate(ula, sampling, tg, seed=11, n_threads=2)
+    c = ds.simulate(ula, sampling, tg, seed=12)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    assert a.shape == (8, 2000) and a.dtype == np.complex128 and a.flags.c_contiguous
+
+
+def test_simulate_matches_the_spec_model():
+    ula, sampling = small_setup(M=5, K=333, fs=1e6)
+    tg = [ds.Target(-33.0, 0.3, -2500.0, 70.0, 0.7 + 0.2j), ds.Target(48.0, -0.4, 6100.0, -90.0, -1.1j)]
+    X = ds.simulate(ula, sampling, tg, noise_power=0.0, seed=0)
+    m = np.arange(5)[:, None]
+    t = np.arange(333)[None, :] / 1e6
+    k0 = 2 * np.pi / 0.2
+    want = sum(
+        tt.amplitude * np.exp(-1j * k0 * (m * 0.1 * (np.sin(np.radians(tt.theta0_deg)) + tt.omega_e * t)
+                                          + tt.v_r * t + 0.5 * tt.a_r * t**2))
+        for tt in tg)
+    np.testing.assert_allclose(X, want, rtol=0, atol=1e-12)  # phasor recurrence vs direct exp
+    np.testing.assert_allclose(ds.full_atom(ula, sampling, -33.0, 0.3, -2500.0, 70.0) * tg[0].amplitude,
+                               ds.reference.full_atom(ula, sampling, -33.0, 0.3, -2500.0, 70.0)
+                               * tg[0].amplitude, rtol=0, atol=1e-12)
+
+
+def test_simulate_noise_power():
+    ula, sampling = small_setup(M=4, K=100000, fs=1e6)
+    X = ds.simulate(ula, sampling, [], noise_power=2.5, seed=3)
+    # 4e5 samples: the sample power has relative std 1/sqrt(4e5) = 0.0016; allow 5 sigma
+    assert np.mean(np.abs(X) ** 2) == pytest.approx(2.5, rel=0.008)
+    assert abs(np.mean(X.real**2) - np.mean(X.imag**2)) < 0.02 * 2.5
+
+
+@pytest.mark.parametrize("dtype", [np.complex64, np.complex128, np.float64])
+def test_dtypes_and_layouts(small, dtype):
+    ula, sampling, grid, X = small
+    est = ds.Estimator(ula, sampling, grid)
+    base = est.estimate(X, 1).targets[0]
+    Xd = X.real.astype(dtype) if dtype is np.float64 else X.astype(dtype)
+    got = est.estimate(Xd, 1).targets[0]
+    if dtype is np.float64:
+        # a real signal holds the target and its mirror image at -v_r: only check it runs and is finite
+        assert np.isfinite(got.theta0_deg)
+        return
+    assert got.grid_index == base.grid_index
+    np.testing.assert_allclose(got.theta0_deg, base.theta0_deg, atol=1e-4)  # complex64 input rounding
+    np.testing.assert_allclose(got.v_r, base.v_r, atol=1e-2)
+    # Fortran-ordered and strided inputs are copied and give identical results
+    f = est.estimate(np.asfortranarray(X), 1).targets[0]
+    assert f == base
+    wide = np.zeros((X.shape[0], 2 * X.shape[1]), complex)
+    wide[:, ::2] = X
+    assert est.estimate(wide[:, ::2], 1).targets[0] == base
+    assert est.estimate(X.tolist(), 1).targets[0] == base
+
+
+def test_thread_count_invariance():
+    ula, sampling = scenarios.reference_array()
+    X = ds.simulate(ula, sampling, scenarios.table1(rng=np.random.default_rng(4)), seed=4)
+    r1 = ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=1).estimate(X, 4)
+    r2 = ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=2).estimate(X, 4)
+    assert r1 == r2  # dataclass equality: every float bit-identical
+
+
+def test_zero_targets_and_result_fields(small):
+    ula, sampling, grid, X = small
+    r = ds.Estimator(ula, sampling, grid).estimate(X, 0)
+    assert r.targets == []
+    assert r.input_energy == pytest.approx(r.residual_energy)
+    assert r.status == "converged"
+    r = ds.Estimator(ula, sampling, grid, refine=False).estimate(X, 1)
+    assert r.status == "not_refined" and r.targets[0].refine_status == "not_refined"
+    assert r.targets[0].refine_iterations == 0
+
+
+def test_estimator_properties():
+    ula, sampling = scenarios.reference_array()
+    est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0)
+    assert est.decimation == 25 == ds.decimation_factor(ula, sampling)
+    np.testing.assert_allclose(est.beam_angles_deg, np.arange(-90.0, 90.1, 10.0))
+    assert list(ds.Estimator(ula, sampling).beam_angles_deg) == [0.0]
+    # spacing that does not divide the range: beams at most that far apart, ends included
+    b = ds.Estimator(ula, sampling, beam_spacing_deg=7.0).beam_angles_deg
+    assert b[0] == -90.0 and b[-1] == 90.0 and np.max(np.diff(b)) <= 7.0
+
+
+def test_atoms_closed_forms():
+    ula, sampling = small_setup(M=3, K=77, fs=1e5)
+    k0 = 2 * np.pi / 0.2
+    t = np.arange(77) / 1e5
+    m = np.arange(3)[:, None]
+    np.testing.assert_allclose(ds.time_atom(ula, sampling, 900.0, -30.0),
+                               np.exp(-1j * k0 * (900.0 * t - 15.0 * t**2)), rtol=0, atol=1e-13)
+    sa = ds.steering_atom(ula, sampling, 20.0, 0.4)
+    np.testing.assert_allclose(sa, np.exp(-1j * k0 * m * 0.1 * (np.sin(np.radians(20.0)) + 0.4 * t)),
+                               rtol=0, atol=1e-13)
+    np.testing.assert_allclose(ds.full_atom(ula, sampling, 20.0, 0.4, 900.0, -30.0),
+                               sa * ds.time_atom(ula, sampling, 900.0, -30.0)[None, :], rtol=0, atol=1e-13)

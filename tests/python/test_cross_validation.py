@@ -1,0 +1,110 @@
+"""The compiled estimator against the NumPy reference (the oracle) on seeded random scenarios.
+
+Grid indices must be identical; continuous outputs agree within the tolerances of conftest.TOL (both
+implementations stop the same Levenberg-Marquardt iteration on a 1e-7 scaled step, so they agree to far
+better than any statistical error; omega_e and a_r are weakly observable and agree only loosely).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import TOL, random_targets, small_grid, small_setup
+
+import dsrsic_cpp as ds
+from dsrsic_cpp import reference, scenarios
+
+
+def assert_results_agree(got: ds.Result, want: ds.Result, *, refined: bool):
+    assert got.decimation == want.decimation
+    assert len(got.targets) == len(want.targets)
+    np.testing.assert_allclose(got.input_energy, want.input_energy, rtol=1e-12)
+    np.testing.assert_allclose(got.residual_energy, want.residual_energy, rtol=TOL["energy_rel"])
+    for g, w in zip(got.targets, want.targets):
+        assert g.grid_index == w.grid_index
+        assert g.beam_theta_deg == pytest.approx(w.beam_theta_deg, abs=1e-12)
+        scale = 1.0 if refined else 1e-6  # unrefined: both report the same grid point
+        np.testing.assert_allclose(g.theta0_deg, w.theta0_deg, rtol=0, atol=TOL["theta0_deg"] * scale)
+        np.testing.assert_allclose(g.v_r, w.v_r, rtol=0, atol=TOL["v_r"] * scale)
+        np.testing.assert_allclose(g.omega_e, w.omega_e, rtol=0, atol=TOL["omega_e"] * scale)
+        np.testing.assert_allclose(g.a_r, w.a_r, rtol=0, atol=TOL["a_r"] * scale)
+        np.testing.assert_allclose(g.amplitude, w.amplitude, rtol=TOL["amplitude_rel"])
+        np.testing.assert_allclose(g.residual_energy, w.residual_energy, rtol=TOL["energy_rel"])
+        np.testing.assert_allclose(g.peak, w.peak, rtol=1e-6)
+        assert g.refine_status == w.refine_status
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("decimation", [1, 0])
+@pytest.mark.parametrize("beam_spacing_deg", [None, 15.0])
+@pytest.mark.parametrize("refine", [False, True])
+def test_decomposed_matches_reference(seed, decimation, beam_spacing_deg, refine):
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup()
+    grid = small_grid()
+    truth = random_targets(rng, 3, grid)
+    X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+    kw = dict(decimation=decimation, beam_spacing_deg=beam_spacing_deg, refine=refine, backfit_cycles=1)
+    got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
+    want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
+    assert_results_agree(got, want, refined=refine)
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+@pytest.mark.parametrize("refine", [False, True])
+def test_direct4d_matches_reference(seed, refine):
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup(M=6, K=600, fs=6e5)
+    grid = ds.SearchGrid(ds.Grid(-40, 40, 9), ds.Grid(-0.5, 0.5, 3), ds.Grid(-4000, 4000, 11),
+                         ds.Grid(-100, 100, 3))
+    truth = random_targets(rng, 2, grid, snr_db=(5.0, 10.0))
+    X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+    kw = dict(search="direct4d", refine=refine, decimation=1)
+    got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
+    want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
+    assert_results_agree(got, want, refined=refine)
+
+
+@pytest.mark.parametrize("M", [1, 2, 3])
+def test_tiny_arrays_match_reference(M):
+    ula, sampling = small_setup(M=M, K=501, fs=5e5)
+    grid = small_grid(n_theta=13, n_v=41)
+    X = ds.simulate(ula, sampling, [ds.Target(20.0, 0.0, 1500.0, 0.0, 3.0)], noise_power=1.0, seed=M)
+    for refine in (False, True):
+        got = ds.Estimator(ula, sampling, grid, refine=refine).estimate(X, 1)
+        want = reference.Estimator(ula, sampling, grid, refine=refine).estimate(X, 1)
+        assert got.targets[0].grid_index == want.targets[0].grid_index
+        np.testing.assert_allclose(got.targets[0].v_r, want.targets[0].v_r, atol=TOL["v_r"])
+        if M > 1:
+            np.testing.assert_allclose(got.targets[0].theta0_deg, want.targets[0].theta0_deg,
+                                       atol=TOL["theta0_deg"])
+
+
+def test_complex64_input_matches_reference():
+    rng = np.random.default_rng(9)
+    ula, sampling = small_setup()
+    grid = small_grid()
+    X = ds.simulate(ula, sampling, random_targets(rng, 2, grid), noise_power=1.0, seed=9).astype(np.complex64)
+    got = ds.Estimator(ula, sampling, grid).estimate(X, 2)
+    want = reference.Estimator(ula, sampling, grid).estimate(X, 2)
+    for g, w in zip(got.targets, want.targets):
+        assert g.grid_index == w.grid_index
+        np.testing.assert_allclose(g.theta0_deg, w.theta0_deg, atol=TOL["theta0_deg"])
+        np.testing.assert_allclose(g.v_r, w.v_r, atol=TOL["v_r"])
+
+
+@pytest.mark.slow
+def test_table1_matches_reference():
+    """Acceptance 4 of the core issue: Table 1 CPI, multi-beam 10 deg, default grid and refinement:
+    compiled and reference agree to 0.01 deg and 0.5 m/s (in practice ~1e-9)."""
+    ula, sampling = scenarios.reference_array()
+    rng = np.random.default_rng(2026)
+    truth = scenarios.table1(rng=rng)
+    X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=2026)
+    got = ds.Estimator(ula, sampling, beam_spacing_deg=10.0).estimate(X, 4)
+    want = reference.Estimator(ula, sampling, beam_spacing_deg=10.0).estimate(X, 4)
+    for g, w in zip(got.targets, want.targets):
+        assert g.grid_index == w.grid_index
+        np.testing.assert_allclose(g.theta0_deg, w.theta0_deg, atol=0.01)
+        np.testing.assert_allclose(g.v_r, w.v_r, atol=0.5)
+    assert_results_agree(got, want, refined=True)
