@@ -9,6 +9,7 @@ void bind_geometry(py::module_& m);
 void bind_options(py::module_& m);
 void bind_atoms(py::module_& m);
 void bind_estimator(py::module_& m);
+void bind_crb(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "dsrsic compiled core (private: use the dsrsic_cpp package)";
@@ -17,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   bind_options(m);
   bind_atoms(m);
   bind_estimator(m);
+  bind_crb(m);
 }

@@ -3,6 +3,7 @@
 #include "dsrsic/estimator.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -49,23 +50,31 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
   out.residual_energy = out.input_energy;
   std::vector<detail::Params> params;
   std::vector<std::complex<double>> alphas;
+  // Step-1 map kept across SIC iterations (updated per cancelled atom) when the FFT path allows it.
+  std::optional<detail::RadialMap> map;
+  if (plan.options.search == Search::Decomposed && plan.map_terms > 0 && n_targets > 0) map.emplace(plan, r);
   for (int p = 0; p < n_targets; ++p) {
     TargetEstimate est;
     std::array<int, 4> index{};
+    detail::Params start{};
     if (plan.options.search == Search::Direct4D) {
       index = detail::search_4d(plan, r);
+      start = plan.grid_params(index);
     } else {
-      const detail::RadialPeak rp = detail::radial_search(plan, r);
+      const detail::RadialPeak rp = map ? map->peak() : detail::radial_search(plan, r);
       const detail::SteeringPeak sp =
           detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
       index = {sp.i_theta, sp.i_omega, rp.i_v, rp.i_a};
       est.beam_theta_deg = plan.beam_deg[rp.beam];
+      start = plan.grid_params(index);
+      start[0] = sp.s_interp;  // refinement starts from the interpolated peak
+      start[2] = rp.v_interp;
     }
     est.grid_index = index;
     detail::Params u = plan.grid_params(index);
     std::complex<double> c;
     if (refine) {
-      const detail::Refinement rf = detail::refine(plan, r, u);
+      const detail::Refinement rf = detail::refine(plan, r, start);
       u = rf.u;
       c = rf.c;
       est.refine_status = rf.status;
@@ -76,6 +85,7 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
     const std::complex<double> alpha_work = c / norm;
     est.peak = std::norm(c) / norm;
     est.residual_energy = detail::cancel(plan, r, u, alpha_work) / D;
+    if (map && p + 1 < n_targets) map->add_atom(u, -alpha_work);
     out.residual_energy = est.residual_energy;
     finish_target(plan, u, alpha_work, est);
     out.targets.push_back(est);

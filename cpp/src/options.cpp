@@ -17,6 +17,10 @@ void Options::validate() const {
   DSRSIC_CHECK(std::isfinite(max_decimation_loss_db) && max_decimation_loss_db > 0 &&
                    max_decimation_loss_db <= 3.0,
                "max_decimation_loss_db: expected a value in (0, 3] dB, got ", max_decimation_loss_db);
+  DSRSIC_CHECK(std::isfinite(max_thinning_loss_db) && max_thinning_loss_db >= 0 &&
+                   max_thinning_loss_db <= 3.0,
+               "max_thinning_loss_db: expected a value in [0, 3] dB (0 = no thinning), got ",
+               max_thinning_loss_db);
   DSRSIC_CHECK(max_refine_iterations >= 1, "max_refine_iterations: expected an integer >= 1, got ",
                max_refine_iterations);
   DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,

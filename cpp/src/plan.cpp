@@ -27,6 +27,63 @@ double dirichlet_gain(double f, int D, double fs) {
   return std::sin(D * x) / (D * std::sin(x));
 }
 
+// Coherent loss [dB] of an atom evaluated with a_r off by `da`, once the v_r search has absorbed the
+// linear part: the residual phase k0 da (t^2 - fit(t))/2 over the working samples.
+double thinning_loss_a(double da, double k0, const std::vector<double>& t) {
+  const int n = static_cast<int>(t.size());
+  if (n < 3 || da == 0.0) return 0.0;
+  double st = 0, st2 = 0, st3 = 0;
+  for (double x : t) {
+    st += x;
+    st2 += x * x;
+    st3 += x * x * x;
+  }
+  // least-squares line c0 + c1 t through t^2
+  const double mt = st / n, mt2 = st2 / n, mt3 = st3 / n;
+  const double var = mt2 - mt * mt;
+  const double c1 = var > 0 ? (mt3 - mt * mt2) / var : 0.0, c0 = mt2 - c1 * mt;
+  std::complex<double> acc = 0.0;
+  for (double x : t) acc += std::polar(1.0, 0.5 * k0 * da * (x * x - c0 - c1 * x));
+  return -20.0 * std::log10(std::abs(acc) / n);
+}
+
+// Coherent loss [dB] of an atom evaluated with omega_e off by `dw`, once s0 and v_r absorbed the separable
+// parts: the residual phase k0 d dw (m - mbar)(t - tbar) over the array and the working samples.
+double thinning_loss_w(double dw, double k0, double d, int M, const std::vector<double>& t) {
+  const int n = static_cast<int>(t.size());
+  if (M < 2 || n < 2 || dw == 0.0) return 0.0;
+  double tbar = 0;
+  for (double x : t) tbar += x;
+  tbar /= n;
+  std::complex<double> acc = 0.0;
+  for (int m = 0; m < M; ++m)
+    for (double x : t) acc += std::polar(1.0, k0 * d * dw * (m - 0.5 * (M - 1)) * (x - tbar));
+  return -20.0 * std::log10(std::abs(acc) / (static_cast<double>(n) * M));
+}
+
+// Smallest evenly spread subset of grid indices whose worst-case distance to the nearest kept point costs
+// at most budget_db (loss(delta) is monotone in |delta| over the ranges of interest).
+template <class Loss>
+std::vector<int> thin(const Grid& g, double budget_db, Loss&& loss) {
+  std::vector<int> all(g.n);
+  for (int i = 0; i < g.n; ++i) all[i] = i;
+  if (budget_db <= 0.0 || g.n <= 1) return all;
+  for (int nk = 1; nk < g.n; ++nk) {
+    std::vector<int> kept(nk);
+    for (int k = 0; k < nk; ++k)
+      kept[k] = nk == 1 ? (g.n - 1) / 2
+                        : static_cast<int>(std::lround(static_cast<double>(k) * (g.n - 1) / (nk - 1)));
+    double worst = 0.0;
+    for (int i = 0; i < g.n; ++i) {
+      double best = 1e300;
+      for (int k : kept) best = std::min(best, std::abs(g.point(i) - g.point(k)));
+      worst = std::max(worst, best);
+    }
+    if (loss(worst) <= budget_db) return kept;
+  }
+  return all;
+}
+
 }  // namespace
 
 int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
@@ -97,13 +154,53 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     for (int m = 0; m < M; ++m) steer(i, m) = std::polar(1.0, kd * m * s_grid[i]);
 
   const int Kw = n_work;
+  {
+    std::vector<double> t(Kw);
+    for (int j = 0; j < Kw; ++j) t[j] = time(j);
+    const double budget = options.max_thinning_loss_db;
+    a_search = thin(grid.a_r, budget, [&](double da) { return thinning_loss_a(da, k0, t); });
+    w_search = thin(grid.omega_e, budget,
+                    [&](double dw) { return thinning_loss_w(dw, k0, ula.spacing, M, t); });
+  }
+  // FFT mapping of the v_r grid (Step 1): L = lambda / (dv dt) must be an integer >= K'.
+  if (options.use_fft && grid.v_r.n > 1) {
+    const double L_real = ula.wavelength / (grid.v_r.step() * dt);
+    const double L_round = std::round(L_real);
+    if (std::abs(L_real - L_round) <= 1e-9 * L_real && L_round >= Kw && L_round <= (1 << 22)) {
+      fft_len = static_cast<int>(L_round);
+      fft_pre.resize(Kw);
+      for (int j = 0; j < Kw; ++j) fft_pre(j) = std::polar(1.0, k0 * grid.v_r.lo * dt * j);
+      fft_post.resize(grid.v_r.n);
+      for (int i = 0; i < grid.v_r.n; ++i) fft_post(i) = std::polar(1.0, k0 * v_grid[i] * t0);
+    }
+  }
+  // Series order of the Step-1 map update: x = k0 (M-1) d max|w| max|t - t_c| bounds the phase expanded.
+  if (fft_len > 0) {
+    map_tc = 0.5 * (time(0) + time(Kw - 1));
+    const double x = k0 * (M - 1) * ula.spacing * max_abs(grid.omega_e) * 0.5 * (time(Kw - 1) - time(0));
+    double term = 1.0;
+    int n = 1;
+    for (; n <= 8; ++n) {
+      term *= x / n;  // x^n / n!: the first omitted term when n terms are kept
+      if (term <= 1e-10) break;
+    }
+    if (n <= 8) {
+      map_terms = n;
+      tau_pow.resize(n, Kw);
+      for (int j = 0; j < Kw; ++j) {
+        double p = 1.0;
+        for (int q = 0; q < n; ++q, p *= time(j) - map_tc) tau_pow(q, j) = p;
+      }
+    }
+  }
   chirp.resize(static_cast<Eigen::Index>(a_grid.size()), Kw);
   for (std::size_t ia = 0; ia < a_grid.size(); ++ia)
     for (int j = 0; j < Kw; ++j) {
       const double t = time(j);
       chirp(ia, j) = std::polar(1.0, 0.5 * k0 * a_grid[ia] * t * t);
     }
-  if (static_cast<long long>(Kw) * static_cast<long long>(v_grid.size()) <= kDopplerTableMax) {
+  if (fft_len == 0 &&
+      static_cast<long long>(Kw) * static_cast<long long>(v_grid.size()) <= kDopplerTableMax) {
     doppler.resize(Kw, static_cast<Eigen::Index>(v_grid.size()));
     const int nv = static_cast<int>(v_grid.size());
 #pragma omp parallel for schedule(static) num_threads(n_threads)

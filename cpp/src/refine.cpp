@@ -6,10 +6,13 @@
 //   dc/du_p = i sum g_p z,   d2c/du_p du_q = - sum g_p g_q z,   z = R exp(i psi),
 // and everything follows from the 15 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4).
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include <Eigen/Cholesky>
 
+#include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -27,17 +30,8 @@ constexpr Basis kBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0, 1, 0, 1.0}, {0,
 
 CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Params& u) {
   const int M = plan.n_sensors, Kw = plan.n_work;
-  // Per-sensor time moments, then the sensor moments, in a fixed order.
-  std::vector<std::complex<double>> tm(static_cast<std::size_t>(M) * 5);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
-  for (int m = 0; m < M; ++m)
-    moments_phasor(r.row(m).data(), Kw, plan.phase(u, m), plan.t0, plan.dt, 5, &tm[5 * m]);
-  std::complex<double> mu[3][5] = {};
-  for (int m = 0; m < M; ++m) {
-    double mp = 1.0;
-    for (int i = 0; i < 3; ++i, mp *= m)
-      for (int l = 0; l < 5; ++l) mu[i][l] += mp * tm[5 * m + l];
-  }
+  std::complex<double> mu[3][5];
+  atom_moments(plan, r, u, mu);
   const double k0 = plan.k0, d = plan.ula.spacing, norm = static_cast<double>(M) * Kw;
   const std::complex<double> I(0.0, 1.0);
   CostDerivatives out;
@@ -62,6 +56,8 @@ CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Param
 
 Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
   constexpr int kMaxTries = 12;
+  // J is a sum of ~M K' terms: relative changes below this are rounding, not progress (accepted).
+  constexpr double kRoundoff = 1e-12;
   Refinement res;
   res.u = u0;
   for (int p = 0; p < 4; ++p) res.u[p] = std::min(std::max(res.u[p], plan.lower[p]), plan.upper[p]);
@@ -97,19 +93,56 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
     bool accepted = false;
     double step_scaled = 0.0;
     for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
-      Eigen::LLT<Eigen::MatrixXd> llt(ns + mu * Eigen::MatrixXd::Identity(nf, nf));
-      if (llt.info() != Eigen::Success) {
+      // Damped Newton step of the free coordinates; a coordinate whose step would leave the box is pinned
+      // at that bound and the others are re-solved given its displacement (at most nf rounds).
+      Eigen::VectorXd delta_s = Eigen::VectorXd::Zero(nf);
+      std::vector<bool> pinned(nf, false);
+      bool pd = true;
+      for (int round = 0; round <= nf; ++round) {
+        std::vector<int> act;
+        for (int a = 0; a < nf; ++a)
+          if (!pinned[a]) act.push_back(a);
+        if (act.empty()) break;
+        const int na = static_cast<int>(act.size());
+        Eigen::MatrixXd sys(na, na);
+        Eigen::VectorXd rhs(na);
+        for (int x = 0; x < na; ++x) {
+          rhs(x) = gs(act[x]);
+          for (int a = 0; a < nf; ++a)
+            if (pinned[a]) rhs(x) -= ns(act[x], a) * delta_s(a);
+          for (int y = 0; y < na; ++y) sys(x, y) = ns(act[x], act[y]) + (x == y ? mu : 0.0);
+        }
+        Eigen::LLT<Eigen::MatrixXd> llt(sys);
+        if (llt.info() != Eigen::Success) {
+          pd = false;
+          break;
+        }
+        const Eigen::VectorXd sol = llt.solve(rhs);
+        bool violated = false;
+        for (int x = 0; x < na; ++x) {
+          const int a = act[x], p = free_idx[a];
+          delta_s(a) = sol(x);
+          const double target = res.u[p] + delta_s(a) * scale(a);
+          if (target < plan.lower[p] || target > plan.upper[p]) {
+            delta_s(a) = ((target < plan.lower[p] ? plan.lower[p] : plan.upper[p]) - res.u[p]) / scale(a);
+            pinned[a] = true;
+            violated = true;
+          }
+        }
+        if (!violated) break;
+      }
+      if (!pd) {
         mu *= 10.0;
         continue;
       }
-      const Eigen::VectorXd delta_s = llt.solve(gs);
       Params trial = res.u;
       for (int a = 0; a < nf; ++a) {
         const int p = free_idx[a];
         trial[p] = std::min(std::max(trial[p] + delta_s(a) * scale(a), plan.lower[p]), plan.upper[p]);
       }
       const CostDerivatives cd_trial = cost_derivatives(plan, r, trial);
-      if (cd_trial.cost < cd.cost) {
+      if (std::getenv("DSRSIC_TRACE")) std::fprintf(stderr, "it %d try %d nf %d mu %.1e J %.10g -> %.10g  u %.8f %.4f %.4f %.2f\n", it, tries, nf, mu, cd.cost, cd_trial.cost, trial[0], trial[1], trial[2], trial[3]);
+      if (cd_trial.cost < cd.cost * (1.0 - kRoundoff)) {  // worse beyond rounding: damp more
         mu *= 10.0;
         continue;
       }
@@ -121,7 +154,7 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
       res.u = trial;
       cd = cd_trial;
       accepted = true;
-      mu = std::max(mu / 3.0, 1e-9);
+      mu = std::max(mu / 10.0, 1e-12);
     }
     if (!accepted || step_scaled < plan.options.refine_step_tol) {
       res.status = RefineStatus::Converged;

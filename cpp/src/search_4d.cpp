@@ -29,7 +29,11 @@ std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r) {
       const int iv = static_cast<int>((flat / na) % nv);
       const int iw = static_cast<int>((flat / (na * nv)) % nw);
       const int ith = static_cast<int>(flat / (na * nv * nw));
-      const double p = std::norm(correlate(plan, r, plan.grid_params({ith, iw, iv, ia})));
+      // literal on-the-fly atom, one phasor recurrence per sensor row
+      const Params u = plan.grid_params({ith, iw, iv, ia});
+      std::complex<double> c = 0.0;
+      for (int m = 0; m < plan.n_sensors; ++m) c += dot_phasor(r.row(m).data(), plan.n_work, plan.phase(u, m));
+      const double p = std::norm(c);
       if (p > best_val[tid]) {
         best_val[tid] = p;
         best_idx[tid] = flat;

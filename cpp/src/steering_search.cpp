@@ -1,32 +1,48 @@
-// Step 2 (paper Eqs. 27-29): after compensating the common phase of (v_r, a_r), search (theta0, omega_e):
+// Step 2 (paper Eqs. 27-29): after compensating the common phase of (v_r, a_r), search (theta0, omega_e)
+// over the theta0 grid and the omega_e points of Plan::w_search:
 //   P2[ith, iw] = | sum_{m,j} exp(+i k0 m d (s_ith + w_iw t_j)) Xc[m, j] |^2 / (M K').
 // Factorised exactly as sum_m steer[ith, m] Q[m, iw] with Q[m, iw] = sum_j Xc[m, j] exp(+i k0 m d w t_j):
 // O(N_omega M K' + N_theta N_omega M) instead of O(N_theta N_omega M K').
+#include <cmath>
+
+#include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
 
 SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, double a_r) {
   const int M = plan.n_sensors, Kw = plan.n_work;
-  const int Nw = static_cast<int>(plan.w_grid.size());
+  // only the omega_e points of Plan::w_search (docs/algorithm.md section 3)
+  const int Nw = static_cast<int>(plan.w_search.size());
   Eigen::MatrixXcd q(M, Nw);
 #pragma omp parallel for collapse(2) schedule(static) num_threads(plan.n_threads)
   for (int m = 0; m < M; ++m)
-    for (int iw = 0; iw < Nw; ++iw)
-      q(m, iw) = dot_phasor(r.row(m).data(), Kw, plan.phase({0.0, plan.w_grid[iw], v_r, a_r}, m));
+    for (int kw = 0; kw < Nw; ++kw)
+      q(m, kw) = dot_phasor(r.row(m).data(), Kw,
+                            plan.phase({0.0, plan.w_grid[plan.w_search[kw]], v_r, a_r}, m));
   const Eigen::MatrixXd p2 = (plan.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);
   SteeringPeak best;
   best.value = -1.0;
+  int kbest = 0;
   for (int ith = 0; ith < p2.rows(); ++ith)
-    for (int iw = 0; iw < Nw; ++iw)
-      if (p2(ith, iw) > best.value) best = {ith, iw, p2(ith, iw)};
+    for (int kw = 0; kw < Nw; ++kw)
+      if (p2(ith, kw) > best.value) {
+        best.i_theta = ith;
+        best.i_omega = plan.w_search[kw];
+        best.value = p2(ith, kw);
+        kbest = kw;
+      }
+  double off = 0.0;
+  const int ith = best.i_theta;
+  if (ith > 0 && ith + 1 < p2.rows())
+    off = parabolic_offset(std::sqrt(p2(ith - 1, kbest)), std::sqrt(best.value), std::sqrt(p2(ith + 1, kbest)));
+  const Grid& g = plan.grid.theta0_deg;
+  best.s_interp = std::sin((g.point(ith) + off * g.step()) * M_PI / 180.0);
   return best;
 }
 
 std::complex<double> correlate(const Plan& plan, const CMatrix& r, const Params& u) {
-  std::complex<double> c = 0.0;
-  for (int m = 0; m < plan.n_sensors; ++m) c += dot_phasor(r.row(m).data(), plan.n_work, plan.phase(u, m));
-  return c;
+  return atom_correlate(plan, r, u);
 }
 
 }  // namespace dsrsic::detail

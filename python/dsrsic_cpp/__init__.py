@@ -18,6 +18,7 @@ import numpy as np
 
 from . import _core
 from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
+from ._crb import TargetCrb, crb
 from ._validate import as_bool, as_int, as_real, check_instance
 from .results import Result, TargetEstimate
 
@@ -36,6 +37,10 @@ __all__ = [
     "steering_atom",
     "full_atom",
     "decimation_factor",
+    "crb",
+    "TargetCrb",
+    "reference",
+    "scenarios",
     "__version__",
 ]
 
@@ -44,13 +49,16 @@ _SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.dir
 
 
 def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
-             max_refine_iterations, refine_step_tol, search, n_threads) -> _core.Options:
+             max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
+             n_threads) -> _core.Options:
     o = _core.Options()
     o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
     o.refine = as_bool(refine, "refine")
     o.backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
     o.decimation = as_int(decimation, "decimation", lo=0)
     o.max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
+    o.max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
+    o.use_fft = as_bool(use_fft, "use_fft")
     o.max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
     o.refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
     if search not in _SEARCHES:
@@ -106,6 +114,12 @@ class Estimator:
         Block-sum factor: 0 automatic (default), 1 exact full rate, or a divisor of ``n_snapshots``.
     max_decimation_loss_db : float
         Worst-case coherent loss of the automatic decimation over the search box [dB], (0, 3].
+    max_thinning_loss_db : float
+        Coherent loss [dB] allowed when the coarse searches thin a grid dimension the CPI cannot resolve
+        (a_r in Step 1, omega_e in Step 2), in [0, 3]; 0 evaluates every grid point (paper-literal).
+    use_fft : bool
+        Step 1 by one FFT per sensor when the v_r grid maps onto FFT bins (exact); False forces the direct
+        correlation.
     max_refine_iterations : int
         Levenberg-Marquardt iteration limit per target, >= 1.
     refine_step_tol : float
@@ -127,6 +141,8 @@ class Estimator:
                  backfit_cycles=_DEFAULTS.backfit_cycles,
                  decimation=_DEFAULTS.decimation,
                  max_decimation_loss_db=_DEFAULTS.max_decimation_loss_db,
+                 max_thinning_loss_db=_DEFAULTS.max_thinning_loss_db,
+                 use_fft=_DEFAULTS.use_fft,
                  max_refine_iterations=_DEFAULTS.max_refine_iterations,
                  refine_step_tol=_DEFAULTS.refine_step_tol,
                  search="decomposed",
@@ -135,7 +151,8 @@ class Estimator:
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
         opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
-                        max_refine_iterations, refine_step_tol, search, n_threads)
+                        max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
+                        n_threads)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
 
     @property
@@ -240,3 +257,6 @@ def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decima
     """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid."""
     grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
     return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))
+
+
+from . import reference, scenarios  # noqa: E402  (the NumPy oracle and the paper's scenarios)

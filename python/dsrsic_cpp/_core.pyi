@@ -61,6 +61,8 @@ class Options:
     backfit_cycles: int
     decimation: int
     max_decimation_loss_db: float
+    max_thinning_loss_db: float
+    use_fft: bool
     max_refine_iterations: int
     refine_step_tol: float
     search: Search
@@ -106,3 +108,28 @@ def full_atom(ula: ULA, sampling: Sampling, theta0_deg: float, omega_e: float, v
 def simulate(ula: ULA, sampling: Sampling, targets: list[Target], noise_power: float, seed: int,
              n_threads: int = 0) -> npt.NDArray[np.complex128]: ...
 def decimation_factor(ula: ULA, sampling: Sampling, grid: SearchGrid, max_loss_db: float) -> int: ...
+
+class Param(Enum):
+    theta0_deg = ...
+    omega_e = ...
+    v_r = ...
+    a_r = ...
+
+class CrbOptions:
+    noise_power: float
+    known: list[Param]
+    def __init__(self) -> None: ...
+    def validate(self) -> None: ...
+
+class TargetBound:
+    theta0_deg: float
+    omega_e: float
+    v_r: float
+    a_r: float
+
+class CrbResult:
+    targets: list[TargetBound]
+    fim: npt.NDArray[np.float64]
+    covariance: npt.NDArray[np.float64]
+
+def crb(ula: ULA, sampling: Sampling, targets: list[Target], options: CrbOptions) -> CrbResult: ...

@@ -29,11 +29,13 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from ._reference_crb import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
 from ._validate import as_bool, as_int, as_real
 from .results import Result, TargetEstimate
 
 __all__ = [
     "Estimator",
+    "crb",
     "decimate",
     "decimation_factor",
     "full_atom",
@@ -47,7 +49,9 @@ _CHUNK_BYTES = 64 * 2**20
 #: Initial Levenberg-Marquardt damping (reset for every refinement, algorithm.md Sec. 4).
 _LM_MU0 = 1e-3
 #: Floor of the damping and number of tries (mu x10 each) after which "no step improves J" is declared.
-_LM_MU_MIN = 1e-9
+_LM_MU_MIN = 1e-12
+#: Relative changes of J below this are rounding (J sums ~M K' terms): such a step is accepted.
+_ROUNDOFF = 1e-12
 _LM_MAX_TRIES = 12
 
 _SEARCHES = ("decomposed", "direct4d")
@@ -321,6 +325,52 @@ def decimate(X, D: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
 # ----------------------------------------------------------------------------------------------------------
 
 
+def _parabolic_offset(fm: float, f0: float, fp: float) -> float:
+    """Vertex offset in [-0.5, 0.5] (grid steps) of the parabola through three samples around a maximum."""
+    den = fm - 2.0 * f0 + fp
+    if not den < 0:
+        return 0.0
+    return float(np.clip(0.5 * (fm - fp) / den, -0.5, 0.5))
+
+
+def _block_times(K: int, D: int, fs: float) -> tuple[int, np.ndarray]:
+    """(K', t_j) of the working data: block centres t_j = (j D + (D-1)/2)/fs."""
+    Kp = K // D
+    return Kp, (np.arange(Kp) * D + (D - 1) / 2.0) / fs
+
+
+def _thinning_loss_a(da: float, k0: float, t: np.ndarray) -> float:
+    """Coherent loss [dB] of an a_r error ``da`` after the v_r search absorbed the linear part:
+    residual phase ``k0 da (t^2 - LS line through t^2)/2`` (algorithm.md Sec. 3)."""
+    if t.size < 3 or da == 0:
+        return 0.0
+    c1, c0 = np.polyfit(t, t**2, 1)
+    return float(-20 * np.log10(abs(np.mean(np.exp(0.5j * k0 * da * (t**2 - c0 - c1 * t))))))
+
+
+def _thinning_loss_w(dw: float, k0: float, d: float, M: int, t: np.ndarray) -> float:
+    """Coherent loss [dB] of an omega_e error ``dw`` after s0 and v_r absorbed the separable parts:
+    residual phase ``k0 d dw (m - mbar)(t - tbar)`` (algorithm.md Sec. 3)."""
+    if M < 2 or t.size < 2 or dw == 0:
+        return 0.0
+    m = np.arange(M)[:, None] - (M - 1) / 2
+    return float(-20 * np.log10(abs(np.mean(np.exp(1j * k0 * d * dw * m * (t[None, :] - t.mean()))))))
+
+
+def _thin(points: np.ndarray, budget_db: float, loss) -> np.ndarray:
+    """Smallest evenly spread index subset whose worst distance to a kept point costs <= budget_db."""
+    n = points.size
+    if budget_db <= 0 or n <= 1:
+        return np.arange(n)
+    for nk in range(1, n):
+        kept = np.array([(n - 1) // 2]) if nk == 1 else np.array(
+            [int(np.floor(k * (n - 1) / (nk - 1) + 0.5)) for k in range(nk)])
+        worst = np.max(np.min(np.abs(points[:, None] - points[kept][None, :]), axis=1))
+        if loss(worst) <= budget_db:
+            return kept
+    return np.arange(n)
+
+
 def _cost(R: np.ndarray, t: np.ndarray, ula, u) -> float:
     """``J(u) = |c(u)|**2 / (M K')`` with ``c(u) = sum_{m,j} R[m, j] exp(+1j*psi_m(t_j; u))``."""
     M, Kp = R.shape
@@ -397,6 +447,12 @@ class Estimator:
         ``0`` automatic, ``1`` full rate, ``D > 1`` a divisor of K (algorithm.md Sec. 2).
     max_decimation_loss_db : float
         Worst-case front-end loss allowed by the automatic choice [dB].
+    max_thinning_loss_db : float
+        Coherent-loss budget [dB] for thinning unresolvable grid dimensions in the coarse searches
+        (algorithm.md Sec. 3); 0 evaluates every grid point.
+    use_fft : bool
+        Accepted and ignored: the reference always evaluates Step 1 by direct correlation (the compiled FFT
+        path computes the same sums).
     max_refine_iterations : int
         Levenberg-Marquardt iteration limit (>= 1).
     refine_step_tol : float
@@ -418,6 +474,8 @@ class Estimator:
         backfit_cycles=2,
         decimation=0,
         max_decimation_loss_db=0.05,
+        max_thinning_loss_db=0.01,
+        use_fft=True,
         max_refine_iterations=30,
         refine_step_tol=1e-7,
         search="decomposed",
@@ -445,6 +503,11 @@ class Estimator:
         max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
         if not (0 < max_decimation_loss_db <= 3):
             raise ValueError(f"max_decimation_loss_db: expected a value in (0, 3] dB, got {max_decimation_loss_db!r}")
+        max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
+        if not (0 <= max_thinning_loss_db <= 3):
+            raise ValueError("max_thinning_loss_db: expected a value in [0, 3] dB (0 = no thinning), "
+                             f"got {max_thinning_loss_db!r}")
+        as_bool(use_fft, "use_fft")  # accepted for signature compatibility: the reference always correlates directly
         max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
         refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
         if not (math.isfinite(refine_step_tol) and refine_step_tol > 0):
@@ -472,6 +535,8 @@ class Estimator:
         self._omega = _grid_points(grid.omega_e)
         self._v = _grid_points(grid.v_r)
         self._a = _grid_points(grid.a_r)
+        self._v_step = float(self._v[1] - self._v[0]) if self._v.size > 1 else 0.0
+        self._theta_step = float(self._theta_deg[1] - self._theta_deg[0]) if self._theta_deg.size > 1 else 0.0
 
         # Refinement box: s0 in [sin theta_lo, sin theta_hi], the other three in their grid bounds.
         self._box_lo = np.array([np.sin(np.radians(float(grid.theta0_deg.lo))), float(grid.omega_e.lo),
@@ -493,6 +558,14 @@ class Estimator:
         if decimation == 0:
             decimation = decimation_factor(ula, sampling, grid, max_decimation_loss_db)
         self.decimation = int(decimation)
+
+        # Coarse-search subsets (algorithm.md Sec. 3): a_r (Step 1) and omega_e (Step 2) points that are
+        # evaluated; the others are within max_thinning_loss_db of a kept point.
+        _, t_work = _block_times(self._K, self.decimation, self._fs)
+        self.a_search = _thin(self._a, max_thinning_loss_db,
+                              lambda da: _thinning_loss_a(da, self._k0, t_work))
+        self.w_search = _thin(self._omega, max_thinning_loss_db,
+                              lambda dw: _thinning_loss_w(dw, self._k0, self._d, self._M, t_work))
 
     # ------------------------------------------------------------------------------------------------------
 
@@ -517,13 +590,16 @@ class Estimator:
         targets, params, alphas = [], [], []
         for _ in range(int(n_targets)):
             if self.search == "decomposed":
-                (ith, iw, iv, ia), beam_deg = self._decomposed_search(R, t)
+                (ith, iw, iv, ia), beam_deg, start = self._decomposed_search(R, t)
             else:
                 ith, iw, iv, ia = self._direct4d_search(R, t)
                 beam_deg = 0.0  # no Step-1 beam in the 4-D search; reported as 0.0 like the compiled estimator
+                start = None
             u = np.array([self._s[ith], self._omega[iw], self._v[iv], self._a[ia]])
+            if start is None:
+                start = u
             if self.refine:
-                u, status, n_iter = self._refine(R, t, u)
+                u, status, n_iter = self._refine(R, t, start)
             else:
                 status, n_iter = "not_refined", 0
 
@@ -605,7 +681,8 @@ class Estimator:
 
         # Step 1 (Eq. 26): explicit matrix of conjugated time atoms over the (a_r, v_r) grid (rows in C order
         # (ia, iv)) times the beam outputs. Rows are generated in chunks of at most _CHUNK_BYTES.
-        n_a, n_v = self._a.size, self._v.size
+        a_pts = self._a[self.a_search]  # only the a_r points of the thinned subset (algorithm.md Sec. 3)
+        n_a, n_v = a_pts.size, self._v.size
         P1 = np.empty((n_b, n_a, n_v))
         rows = n_a * n_v
         ia_of, iv_of = np.divmod(np.arange(rows), n_v)
@@ -613,27 +690,36 @@ class Estimator:
         for start in range(0, rows, chunk):
             sl = slice(start, min(start + chunk, rows))
             v = self._v[iv_of[sl]][:, None]
-            a = self._a[ia_of[sl]][:, None]
+            a = a_pts[ia_of[sl]][:, None]
             E = np.exp(1j * k0 * (v * t[None, :] + 0.5 * a * t[None, :] ** 2))  # conj(d_TA), (rows, K')
             Z = E @ Yb.T  # d_TA^H y_b, (rows, N_b)
             P1[:, ia_of[sl], iv_of[sl]] = (np.abs(Z) ** 2 / Kp).T
         # Global maximum; np.argmax on the C-ordered (b, ia, iv) array breaks ties to the smallest b, ia, iv.
-        b, ia, iv = np.unravel_index(int(np.argmax(P1)), P1.shape)
-
+        b, ka, iv = np.unravel_index(int(np.argmax(P1)), P1.shape)
+        ia = int(self.a_search[ka])
+        v_start = self._v[iv]
+        if 0 < iv < n_v - 1:  # parabolic interpolation of |.| over the v_r grid: the refinement's start
+            v_start += _parabolic_offset(*np.sqrt(P1[b, ka, iv - 1:iv + 2])) * self._v_step
         # Step 2 (Eqs. 27, 29): compensate the common phase, then correlate with the steering atoms.
         v_hat, a_hat = self._v[iv], self._a[ia]
         Xc = R * np.exp(1j * k0 * (v_hat * t + 0.5 * a_hat * t**2))[None, :]
         # The Frobenius inner product sum_{m,j} exp(+1j*k0*m*d*(s + omega*t_j)) Xc[m, j] is evaluated as
         # sum_m exp(+1j*k0*m*d*s) * S[omega, m] with the per-(omega, m) time sums
         # S[omega, m] = sum_j exp(+1j*k0*m*d*omega*t_j) Xc[m, j] -- the same sum, regrouped.
-        n_th, n_w = self._s.size, self._omega.size
+        w_pts = self._omega[self.w_search]  # thinned omega_e subset
+        n_th, n_w = self._s.size, w_pts.size
         S = np.empty((n_w, M), dtype=np.complex128)
         for iw_ in range(n_w):
-            S[iw_] = np.sum(np.exp(1j * k0 * m[:, None] * d * self._omega[iw_] * t[None, :]) * Xc, axis=1)
+            S[iw_] = np.sum(np.exp(1j * k0 * m[:, None] * d * w_pts[iw_] * t[None, :]) * Xc, axis=1)
         steer = np.exp(1j * k0 * m[None, None, :] * d * self._s[:, None, None])  # (N_theta, 1 -> N_omega, M)
         P2 = np.abs(np.sum(steer * S[None, :, :], axis=2)) ** 2 / (M * Kp)  # (N_theta, N_omega)
-        ith, iw = np.unravel_index(int(np.argmax(P2)), P2.shape)  # ties -> smallest ith, then iw
-        return (int(ith), int(iw), int(iv), int(ia)), float(self.beam_angles_deg[b])
+        ith, kw = np.unravel_index(int(np.argmax(P2)), P2.shape)  # ties -> smallest ith, then iw
+        iw = int(self.w_search[kw])
+        th_start = self._theta_deg[ith]
+        if 0 < ith < n_th - 1:
+            th_start += _parabolic_offset(*np.sqrt(P2[ith - 1:ith + 2, kw])) * self._theta_step
+        start = np.array([np.sin(np.radians(th_start)), self._omega[iw], v_start, self._a[ia]])
+        return (int(ith), int(iw), int(iv), int(ia)), float(self.beam_angles_deg[b]), start
 
     def _direct4d_search(self, R: np.ndarray, t: np.ndarray):
         """Exhaustive ``P4 = |<A(u), R>_F|**2/(M K')`` over the full grid; atoms generated on the fly."""
@@ -658,10 +744,37 @@ class Estimator:
         # argmax on the C-ordered (N_theta, N_omega, N_v, N_a) array: ties -> smallest index tuple.
         return tuple(int(i) for i in np.unravel_index(int(np.argmax(P4)), shape))
 
+    @staticmethod
+    def _bounded_step(damped, g, u, lo, hi):
+        """Solve ``damped @ delta = g``; a coordinate whose step leaves ``[lo, hi]`` is pinned at that bound and
+        the others are re-solved given its displacement (algorithm.md Sec. 4). None if not positive definite."""
+        n = g.size
+        delta = np.zeros(n)
+        pinned = np.zeros(n, dtype=bool)
+        for _round in range(n + 1):
+            act = ~pinned
+            if not np.any(act):
+                break
+            A = damped[np.ix_(act, act)]
+            rhs = g[act] - damped[np.ix_(act, pinned)] @ delta[pinned]
+            try:
+                np.linalg.cholesky(A)
+            except np.linalg.LinAlgError:
+                return None
+            delta[act] = np.linalg.solve(A, rhs)
+            target = u + delta
+            out = act & ((target < lo) | (target > hi))
+            if not np.any(out):
+                break
+            delta[out] = np.where(target[out] < lo[out], lo[out], hi[out]) - u[out]
+            pinned |= out
+        return delta
+
     def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray):
         """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``.
 
-        algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 and stays >= 1e-9; a damped system that is not
+        algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 (divided by 10 after an accepted step, >= 1e-12,
+        multiplied by 10 after a rejected one); a damped system that is not
         positive definite counts as a rejected try; converged when an accepted step is below
         ``refine_step_tol`` in units of the curvature width (``|delta_p| sqrt(|N_pp| / J)``) or when
         ``_LM_MAX_TRIES`` tries in a row improve nothing.
@@ -687,21 +800,20 @@ class Estimator:
             accepted = False
             for _try in range(_LM_MAX_TRIES):
                 damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
-                try:
-                    np.linalg.cholesky(damped)  # the damped system must be positive definite
-                except np.linalg.LinAlgError:
+                delta_F = self._bounded_step(damped, g_F, u[free], lo[free], hi[free])
+                if delta_F is None:  # damped system not positive definite
                     mu *= 10.0
                     continue
                 delta = np.zeros(4)
-                delta[free] = np.linalg.solve(damped, g_F)
-                u_trial = np.clip(u + delta, lo, hi)  # clip the step to the box
+                delta[free] = delta_F
+                u_trial = np.clip(u + delta, lo, hi)
                 J_trial = _cost(R, t, self.ula, u_trial)
-                if J_trial < J:
+                if J_trial < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
                     mu *= 10.0
                     continue
                 scaled_step = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
                 u = u_trial
-                mu = max(mu / 3.0, _LM_MU_MIN)
+                mu = max(mu / 10.0, _LM_MU_MIN)
                 accepted = True
                 break
             if not accepted or scaled_step < tol:

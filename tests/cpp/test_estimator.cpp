@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <thread>
 #include <vector>
 
 #include "dsrsic/dsrsic.hpp"
@@ -73,11 +74,13 @@ TEST(Estimator, SicResidualEnergyIsNonIncreasing) {
                                        Target(5.0, -0.2, 600.0, -50.0, amp(-8.0)), Target(-70.0, 0.3, 7000.0, 90.0, amp(-3.0)),
                                        Target(65.0, 0.0, -6000.0, 0.0, amp(-10.0))};
   const CMatrix x = simulate(kRefUla, kRefSampling, targets, 1.0, 5, 2);
+  std::vector<Result> results;
   for (int cycles : {0, 2}) {
     Options o;
     o.beam_spacing_deg = 10.0;
     o.backfit_cycles = cycles;
-    const Result res = Estimator(kRefUla, kRefSampling, SearchGrid{}, o).estimate(x, 5);
+    results.push_back(Estimator(kRefUla, kRefSampling, SearchGrid{}, o).estimate(x, 5));
+    const Result& res = results.back();
     ASSERT_EQ(res.targets.size(), 5u);
     double prev = res.input_energy;
     for (const TargetEstimate& t : res.targets) {
@@ -92,6 +95,35 @@ TEST(Estimator, SicResidualEnergyIsNonIncreasing) {
       EXPECT_EQ(res.residual_energy, res.targets.back().residual_energy);
     }
   }
+  // docs/algorithm.md section 4: a target's residual_energy is the one of the SIC pass (identical with
+  // and without backfitting), its refine_iterations are summed over the pass and every backfit cycle
+  // (each refinement takes >= 1 iteration).
+  for (std::size_t p = 0; p < 5; ++p) {
+    EXPECT_EQ(results[1].targets[p].residual_energy, results[0].targets[p].residual_energy) << "target " << p;
+    EXPECT_EQ(results[1].targets[p].grid_index, results[0].targets[p].grid_index) << "target " << p;
+    EXPECT_GE(results[1].targets[p].refine_iterations, results[0].targets[p].refine_iterations + 2) << "target " << p;
+  }
+}
+
+void expect_identical(const Result& a, const Result& b);
+
+TEST(Estimator, ConcurrentEstimateCallsAreSafeAndIdentical) {
+  // estimate() is const and thread-safe (estimator.hpp): two std::threads sharing one Estimator give
+  // the same bits as a serial call.
+  Options o;
+  o.beam_spacing_deg = 10.0;
+  o.n_threads = 1;
+  const Estimator est(kRefUla, kRefSampling, SearchGrid{}, o);
+  const CMatrix x1 = simulate(kRefUla, kRefSampling, table1(), 1.0, 31, 2);
+  const CMatrix x2 = simulate(kRefUla, kRefSampling, table1(), 1.0, 32, 2);
+  const Result s1 = est.estimate(x1, 4), s2 = est.estimate(x2, 4);
+  Result c1, c2;
+  std::thread t1([&] { c1 = est.estimate(x1, 4); });
+  std::thread t2([&] { c2 = est.estimate(x2, 4); });
+  t1.join();
+  t2.join();
+  expect_identical(c1, s1);
+  expect_identical(c2, s2);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -128,9 +160,14 @@ Result run_threads(const Ula& ula, const Sampling& s, const SearchGrid& g, Optio
 
 TEST(Estimator, ThreadCountInvarianceDecomposedBroadside) {
   const CMatrix x = simulate(kRefUla, kRefSampling, table1(), 1.0, 7, 2);
-  const Options o;
+  Options o;
   expect_identical(run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 1),
                    run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 2));
+  // Step 1 by the Doppler table (FFT off) and with every a_r / omega_e point searched.
+  o.use_fft = false;
+  o.max_thinning_loss_db = 0.0;
+  expect_identical(run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 1),
+                   run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 3));
 }
 
 TEST(Estimator, ThreadCountInvarianceDecomposedMultiBeam) {
@@ -139,10 +176,11 @@ TEST(Estimator, ThreadCountInvarianceDecomposedMultiBeam) {
   o.beam_spacing_deg = 10.0;
   expect_identical(run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 1),
                    run_threads(kRefUla, kRefSampling, SearchGrid{}, o, x, 4, 2));
-  // Full-rate path too (decimation 1, on-the-fly Doppler phasors since K N_v = 25000 * 201 > 4 Mi);
-  // a smaller grid keeps it cheap.
+  // The default above runs Step 1 by FFT (L = 4000). Full-rate path too, with the FFT off: on-the-fly
+  // Doppler phasors since K N_v = 25000 * 201 > 4 Mi; a smaller grid keeps it cheap.
   Options f = o;
   f.decimation = 1;
+  f.use_fft = false;
   const SearchGrid g(Grid(-90.0, 90.0, 181), Grid(-0.5, 0.5, 3), Grid(1000.0, 5000.0, 201), Grid(0.0, 0.0, 1));
   ASSERT_EQ(detail::Plan(kRefUla, kRefSampling, g, f).doppler.size(), 0);
   expect_identical(run_threads(kRefUla, kRefSampling, g, f, x, 2, 1), run_threads(kRefUla, kRefSampling, g, f, x, 2, 2));
@@ -350,11 +388,13 @@ std::vector<const TargetEstimate*> match(const std::vector<Target>& truth, const
   return out;
 }
 
-void expect_table1(const CMatrix& x, double theta_tol, double v_tol) {
+Result expect_table1(const CMatrix& x, double theta_tol, double v_tol, double amp_tol, int backfit_cycles = 2) {
   Options o;
   o.beam_spacing_deg = 10.0;  // refine + backfitting (2 cycles) by default
+  o.backfit_cycles = backfit_cycles;
   const Result r = Estimator(kRefUla, kRefSampling, SearchGrid{}, o).estimate(x, 4);
-  ASSERT_EQ(r.targets.size(), 4u);
+  EXPECT_EQ(r.targets.size(), 4u);
+  if (r.targets.size() != 4u) return r;
   EXPECT_EQ(r.decimation, 25);
   EXPECT_EQ(r.status, RefineStatus::Converged);
   const std::vector<Target> truth = table1();
@@ -362,18 +402,31 @@ void expect_table1(const CMatrix& x, double theta_tol, double v_tol) {
   for (std::size_t p = 0; p < truth.size(); ++p) {
     EXPECT_NEAR(m[p]->theta0_deg, truth[p].theta0_deg, theta_tol) << "Table-1 target " << p;
     EXPECT_NEAR(m[p]->v_r, truth[p].v_r, v_tol) << "Table-1 target " << p;
-    EXPECT_LE(m[p]->refine_iterations, 3 * o.max_refine_iterations);  // SIC pass + 2 backfit cycles
+    EXPECT_LE(std::abs(m[p]->amplitude - truth[p].amplitude), amp_tol * std::abs(truth[p].amplitude))
+        << "Table-1 target " << p;
+    EXPECT_LE(m[p]->refine_iterations, (1 + backfit_cycles) * o.max_refine_iterations);
   }
+  return r;
 }
 
 TEST(Estimator, Table1NoiseFree) {
-  // All four within 0.05 deg and 1 m/s.
-  expect_table1(simulate(kRefUla, kRefSampling, table1(), 0.0, 0, 2), 0.05, 1.0);
+  // All four within 0.05 deg and 1 m/s, complex amplitude within 1e-3 relative (refine + backfitting).
+  const CMatrix x = simulate(kRefUla, kRefSampling, table1(), 0.0, 0, 2);
+  const Result r = expect_table1(x, 0.05, 1.0, 1e-3);
+  EXPECT_LE(r.residual_energy, 1e-6 * r.input_energy);  // noise-free: almost everything is explained
+  // Without backfitting the -10 / -12 deg pair biases each other by ~0.2 deg (docs/algorithm.md
+  // section 4): the -10 deg target must then miss 0.05 deg, so backfitting is what the first check needs.
+  Options nb;
+  nb.beam_spacing_deg = 10.0;
+  nb.backfit_cycles = 0;
+  const Result rn = Estimator(kRefUla, kRefSampling, SearchGrid{}, nb).estimate(x, 4);
+  ASSERT_EQ(rn.targets.size(), 4u);
+  EXPECT_GT(std::abs(match(table1(), rn)[1]->theta0_deg - (-10.0)), 0.05);
 }
 
 TEST(Estimator, Table1Noisy) {
-  // Unit noise power (SNRs as in Table 1), seed 2025: within 0.2 deg and 10 m/s.
-  expect_table1(simulate(kRefUla, kRefSampling, table1(), 1.0, 2025, 2), 0.2, 10.0);
+  // Unit noise power (SNRs as in Table 1), seed 2025: within 0.2 deg and 10 m/s, amplitude within 10%.
+  expect_table1(simulate(kRefUla, kRefSampling, table1(), 1.0, 2025, 2), 0.2, 10.0, 0.1);
 }
 
 }  // namespace

@@ -105,10 +105,12 @@ TEST(Geometry, GridPointsAreUniformWithExactEndPoints) {
     EXPECT_EQ(p[i], g.point(i));
     EXPECT_NEAR(p[i], -90.0 + 0.5 * i, 1e-12);  // uniform spacing, 1e-12 absolute
   }
-  // An end point that lo + (n-1) step does not hit in floating point: 0.1 + 6 * 0.1 != 0.7.
-  const Grid h(0.1, 0.7, 7);
-  EXPECT_EQ(h.points().front(), 0.1);
-  EXPECT_EQ(h.points().back(), 0.7);
+  // An end point that lo + (n-1) step misses in floating point: -2 + 2 * 0.55 = -0.8999999999999999.
+  const Grid h(-2.0, -0.9, 3);
+  ASSERT_NE(h.lo + 2 * h.step(), -0.9);  // the premise of this check
+  EXPECT_EQ(h.points().front(), -2.0);
+  EXPECT_EQ(h.points().back(), -0.9);
+  EXPECT_EQ(h.point(2), -0.9);
   const Grid one(3.25, 3.25, 1);
   EXPECT_EQ(one.points(), std::vector<double>{3.25});
   EXPECT_EQ(one.step(), 0.0);
@@ -151,6 +153,9 @@ TEST(Geometry, OptionsValidateNamesEachBadField) {
   EXPECT_INVALID(bad([](Options& o) { o.max_decimation_loss_db = 0.0; }).validate(), "max_decimation_loss_db");
   EXPECT_INVALID(bad([](Options& o) { o.max_decimation_loss_db = 3.01; }).validate(), "max_decimation_loss_db");
   EXPECT_INVALID(bad([](Options& o) { o.max_decimation_loss_db = kNaN; }).validate(), "max_decimation_loss_db");
+  EXPECT_INVALID(bad([](Options& o) { o.max_thinning_loss_db = -0.01; }).validate(), "max_thinning_loss_db");
+  EXPECT_INVALID(bad([](Options& o) { o.max_thinning_loss_db = 3.5; }).validate(), "max_thinning_loss_db");
+  EXPECT_INVALID(bad([](Options& o) { o.max_thinning_loss_db = kNaN; }).validate(), "max_thinning_loss_db");
   EXPECT_INVALID(bad([](Options& o) { o.max_refine_iterations = 0; }).validate(), "max_refine_iterations");
   EXPECT_INVALID(bad([](Options& o) { o.refine_step_tol = 0.0; }).validate(), "refine_step_tol");
   EXPECT_INVALID(bad([](Options& o) { o.refine_step_tol = -1e-7; }).validate(), "refine_step_tol");
@@ -160,6 +165,7 @@ TEST(Geometry, OptionsValidateNamesEachBadField) {
   // Edges that are valid.
   EXPECT_NO_THROW(bad([](Options& o) { o.max_decimation_loss_db = 3.0; }).validate());
   EXPECT_NO_THROW(bad([](Options& o) { o.backfit_cycles = 0; }).validate());
+  EXPECT_NO_THROW(bad([](Options& o) { o.max_thinning_loss_db = 0.0; }).validate());  // 0 = no thinning
   EXPECT_NO_THROW(bad([](Options& o) { o.beam_spacing_deg = 1e-3; }).validate());
 }
 
@@ -170,6 +176,8 @@ TEST(Geometry, OptionsDefaultsAreDocumented) {
   EXPECT_EQ(o.decimation, 0);
   EXPECT_EQ(o.max_decimation_loss_db, 0.05);
   EXPECT_EQ(o.backfit_cycles, 2);
+  EXPECT_EQ(o.max_thinning_loss_db, 0.01);
+  EXPECT_TRUE(o.use_fft);
   EXPECT_EQ(o.max_refine_iterations, 30);
   EXPECT_EQ(o.refine_step_tol, 1e-7);
   EXPECT_EQ(o.search, Search::Decomposed);

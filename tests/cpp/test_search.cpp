@@ -27,9 +27,12 @@ const Sampling kSampling(1.0e6, 1000);
 SearchGrid small_grid() {
   return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
 }
+// The paper's searches: every grid point evaluated (no thinning of unresolvable a_r / omega_e), full
+// rate (Y = X exactly, so a planted grid atom is exactly a dictionary atom).
 Options full_rate(std::optional<double> beam_spacing = std::nullopt) {
   Options o;
-  o.decimation = 1;  // Y = X exactly: a planted grid atom is then exactly a dictionary atom
+  o.decimation = 1;
+  o.max_thinning_loss_db = 0.0;
   o.beam_spacing_deg = beam_spacing;
   return o;
 }
@@ -238,19 +241,55 @@ TEST(Search, BeamSetFollowsEq20) {
 }
 
 TEST(Search, TiesGoToSmallestIndices) {
-  // Zero data: every P1, P2, P4 is 0, so each winner is the first index in the documented order.
-  Options o = full_rate(10.0);
+  // Zero data: every P1, P2, P4 is 0, so each winner is the first evaluated index in the documented
+  // order, for any thread count. With thinning the first evaluated a_r / omega_e point is the first of
+  // Plan::a_search / w_search.
+  for (int threads : {1, 2, 3})
+    for (double thinning : {0.0, 0.01}) {
+      Options o = full_rate(10.0);
+      o.n_threads = threads;
+      o.max_thinning_loss_db = thinning;
+      const detail::Plan plan(kUla, kSampling, small_grid(), o);
+      ASSERT_FALSE(plan.a_search.empty());
+      ASSERT_FALSE(plan.w_search.empty());
+      const CMatrix zero = CMatrix::Zero(8, 1000);
+      const detail::RadialPeak rp = detail::radial_search(plan, zero);
+      EXPECT_EQ(rp.beam, 0);
+      EXPECT_EQ(rp.i_a, plan.a_search.front());
+      EXPECT_EQ(rp.i_v, 0);
+      EXPECT_EQ(rp.value, 0.0);
+      const detail::SteeringPeak sp = detail::steering_search(plan, zero, 0.0, 0.0);
+      EXPECT_EQ(sp.i_theta, 0);
+      EXPECT_EQ(sp.i_omega, plan.w_search.front());
+      EXPECT_EQ(detail::search_4d(plan, zero), (std::array<int, 4>{0, 0, 0, 0}));
+      if (thinning == 0.0) {
+        EXPECT_EQ(plan.a_search, (std::vector<int>{0, 1, 2}));
+        EXPECT_EQ(plan.w_search, (std::vector<int>{0, 1, 2}));
+      }
+    }
+}
+
+TEST(Search, ThinnedSearchStillFindsResolvableParameters) {
+  // Default thinning (0.01 dB): over T = 1 ms neither the 100 m/s^2 a_r step nor the 0.5 /s omega_e
+  // step is resolvable, so Steps 1-2 may evaluate a subset of those grids. The resolvable parameters
+  // (v_r, theta0) must still be found exactly for noise-free planted targets, the reported a_r / omega_e
+  // indices must be evaluated points, and the thinning must lose at most the budget: P1 and P2 at the
+  // winner >= 10^(-0.01/10) of the planted target's exact-match value |alpha|^2 K' (|alpha|^2 M K').
+  Options o = full_rate();
+  o.max_thinning_loss_db = 0.01;
   const detail::Plan plan(kUla, kSampling, small_grid(), o);
-  const CMatrix zero = CMatrix::Zero(8, 1000);
-  const detail::RadialPeak rp = detail::radial_search(plan, zero);
-  EXPECT_EQ(rp.beam, 0);
-  EXPECT_EQ(rp.i_a, 0);
-  EXPECT_EQ(rp.i_v, 0);
-  EXPECT_EQ(rp.value, 0.0);
-  const detail::SteeringPeak sp = detail::steering_search(plan, zero, 0.0, 0.0);
-  EXPECT_EQ(sp.i_theta, 0);
-  EXPECT_EQ(sp.i_omega, 0);
-  EXPECT_EQ(detail::search_4d(plan, zero), (std::array<int, 4>{0, 0, 0, 0}));
+  const double keep = std::pow(10.0, -0.01 / 10.0);
+  for (const auto& idx : {std::array<int, 4>{6, 2, 7, 2}, std::array<int, 4>{2, 0, 1, 0}, std::array<int, 4>{4, 1, 4, 1}}) {
+    const cd alpha(0.6, 0.8);
+    const CMatrix r = planted(plan, idx, alpha);
+    const detail::RadialPeak rp = detail::radial_search(plan, r);
+    EXPECT_EQ(rp.i_v, idx[2]);
+    EXPECT_NE(std::find(plan.a_search.begin(), plan.a_search.end(), rp.i_a), plan.a_search.end());
+    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+    EXPECT_EQ(sp.i_theta, idx[0]);
+    EXPECT_NE(std::find(plan.w_search.begin(), plan.w_search.end(), sp.i_omega), plan.w_search.end());
+    EXPECT_GE(sp.value, keep * std::norm(alpha) * 8 * 1000 * (1.0 - 1e-3));  // 1e-3: Step-1 a_r mismatch
+  }
 }
 
 TEST(Search, OnTheFlyDopplerPathMatchesTablePath) {
@@ -262,8 +301,10 @@ TEST(Search, OnTheFlyDopplerPathMatchesTablePath) {
   auto grid = [](double vmax, int n) {
     return SearchGrid(Grid(0.0, 0.0, 1), Grid(0.0, 0.0, 1), Grid(-vmax, vmax, n), Grid(0.0, 0.0, 1));
   };
-  const detail::Plan fly(ula, s, grid(2100.0, 211), full_rate());
-  const detail::Plan table(ula, s, grid(2080.0, 209), full_rate());
+  Options o = full_rate();
+  o.use_fft = false;  // this grid maps onto FFT bins; force the matrix-product paths
+  const detail::Plan fly(ula, s, grid(2100.0, 211), o);
+  const detail::Plan table(ula, s, grid(2080.0, 209), o);
   ASSERT_EQ(fly.doppler.size(), 0);
   ASSERT_GT(table.doppler.size(), 0);
   const CMatrix x = simulate(ula, s, {Target(12.0, 0.0, 500.0, 0.0, {1.0, -0.5})}, 0.1, 3, 1);
@@ -274,6 +315,74 @@ TEST(Search, OnTheFlyDopplerPathMatchesTablePath) {
   EXPECT_NEAR(a.value, b.value, 1e-11 * b.value);
   const double ref = direct_p1(fly, x, 0.0, 500.0, 0.0);
   EXPECT_NEAR(a.value, ref, 1e-10 * ref);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Search, FftStep1MatchesDirectCorrelation) {
+  // Step 1 by FFT (when the v_r grid maps onto DFT bins, L = lambda / (dv dt) integer >= K') against
+  // the direct matrix product: same winner, P1 within 1e-10 relative. Reference scenario: D = 25,
+  // dt = 1 us, dv = 50 m/s -> L = 4000. Noisy Table-1-like data, broadside and multi-beam.
+  const Ula ula(16, 0.1, 0.2);
+  const Sampling s(25.0e6, 25000);
+  const CMatrix x = simulate(ula, s, {Target(25.0, 0.2, 4500.0, 85.0, {0.56, 0.0}), Target(-10.0, -0.1, 2000.0, -40.0, {0.3, 0.1})},
+                             1.0, 21, 2);
+  for (std::optional<double> spacing : {std::optional<double>{}, std::optional<double>{10.0}}) {
+    Options a;
+    a.beam_spacing_deg = spacing;
+    Options b = a;
+    b.use_fft = false;
+    const detail::Plan pa(ula, s, SearchGrid{}, a), pb(ula, s, SearchGrid{}, b);
+    ASSERT_EQ(pa.decimation, 25);
+    EXPECT_EQ(pa.fft_len, 4000);
+    EXPECT_EQ(pb.fft_len, 0);
+    const CMatrix y = detail::decimate<double>(x, 25, 2);
+    const detail::RadialPeak ra = detail::radial_search(pa, y), rb = detail::radial_search(pb, y);
+    EXPECT_EQ(ra.beam, rb.beam);
+    EXPECT_EQ(ra.i_a, rb.i_a);
+    EXPECT_EQ(ra.i_v, rb.i_v);
+    EXPECT_NEAR(ra.value, rb.value, 1e-10 * rb.value);
+    const double ref = direct_p1(pa, y, pa.beam_deg[ra.beam], pa.v_grid[ra.i_v], pa.a_grid[ra.i_a]);
+    EXPECT_NEAR(ra.value, ref, 1e-10 * ref);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Search, ParabolicOffsetIsTheVertexOfThreeSamples) {
+  // f(x) = c - b (x - x0)^2 sampled at -1, 0, 1 has its vertex at x0 (exact up to rounding, 1e-14);
+  // the offset is 0 when the samples are not strictly concave.
+  for (double x0 : {-0.5, -0.31, 0.0, 0.07, 0.49})
+    for (double b : {0.1, 3.0}) {
+      auto f = [&](double x) { return 10.0 - b * (x - x0) * (x - x0); };
+      EXPECT_NEAR(detail::parabolic_offset(f(-1.0), f(0.0), f(1.0)), x0, 1e-14) << "x0=" << x0 << " b=" << b;
+    }
+  EXPECT_EQ(detail::parabolic_offset(1.0, 2.0, 9.0), 0.0);   // convex: not a peak
+  EXPECT_EQ(detail::parabolic_offset(1.0, 1.0, 1.0), 0.0);   // flat: no information
+  EXPECT_EQ(detail::parabolic_offset(0.0, 0.0, 0.0), 0.0);
+}
+
+TEST(Search, InterpolatedPeakImprovesOnTheGridPoint) {
+  // Reference scenario, one noise-free off-grid target (13.37 deg, 3210.5 m/s; grid 0.5 deg / 50 m/s):
+  // the interpolated Step-1 v_r and Step-2 sin(theta0) lie within the grid cell of the winner and closer
+  // to the truth than the grid point.
+  const Ula ula(16, 0.1, 0.2);
+  const Sampling s(25.0e6, 25000);
+  const detail::Plan plan(ula, s, SearchGrid{}, Options{});
+  const Target t(13.37, 0.0, 3210.5, 0.0, {0.6, -0.8});
+  const CMatrix y = detail::decimate<double>(simulate(ula, s, {t}, 0.0, 0, 2), plan.decimation, 2);
+  const detail::RadialPeak rp = detail::radial_search(plan, y);
+  EXPECT_EQ(plan.v_grid[rp.i_v], 3200.0);
+  EXPECT_LE(std::abs(rp.v_interp - plan.v_grid[rp.i_v]), 25.0 + 1e-9);
+  EXPECT_LT(std::abs(rp.v_interp - t.v_r), std::abs(plan.v_grid[rp.i_v] - t.v_r));
+  const detail::SteeringPeak sp = detail::steering_search(plan, y, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+  EXPECT_EQ(sp.i_theta, 207);  // 13.5 deg
+  const double s_true = std::sin(t.theta0_deg * kDeg);
+  EXPECT_LT(std::abs(sp.s_interp - s_true), std::abs(plan.s_grid[sp.i_theta] - s_true));
 }
 
 }  // namespace

@@ -243,18 +243,26 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
     ula, smp, grid = make_ula(), make_sampling(), small_grid()
     alpha = 0.7 - 0.2j
     X = reference.simulate(ula, smp, [make_target(*params, amplitude=alpha)], noise_power=0.0)
-    # coarse only: exact grid indices and grid values
+    # coarse only, paper-literal grids (no thinning of the unresolvable omega_e / a_r): exact grid indices
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, refine=False,
-                              decimation=1).estimate(X, 1)
+                              decimation=1, max_thinning_loss_db=0.0).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
     coarse = [axis_value(getattr(grid, name), i) for name, i in zip(("theta0_deg", "omega_e", "v_r", "a_r"), index)]
     np.testing.assert_allclose([tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r], coarse, rtol=0, atol=1e-9)
     assert tg.refine_status == "not_refined" and tg.refine_iterations == 0 and res.status == "not_refined"
     # with refinement: still the truth
-    res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1).estimate(X, 1)
+    res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1,
+                              max_thinning_loss_db=0.0).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
+    # default thinning: omega_e and a_r are searched at the grid centre only, the refinement still recovers
+    # the truth over the full box
+    thin = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1)
+    assert list(thin.a_search) == [1] and list(thin.w_search) == [2]
+    (tt,) = thin.estimate(X, 1).targets
+    assert (tt.grid_index[0], tt.grid_index[2]) == (index[0], index[2])
+    assert abs(tt.theta0_deg - params[0]) < 1e-6 and abs(tt.v_r - params[2]) < 1e-4
     assert abs(tg.theta0_deg - params[0]) < 1e-6
     assert abs(tg.omega_e - params[1]) < 1e-6
     assert abs(tg.v_r - params[2]) < 1e-4
@@ -399,14 +407,16 @@ def test_direct4d_agrees_with_decomposed_noise_free(refine):
     grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
     X = reference.simulate(ula, smp, [make_target(-5.0, 0.0, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
     kw = dict(refine=refine, decimation=1)
-    r_dec = reference.Estimator(ula, smp, grid, **kw).estimate(X, 1)
-    r_4d = reference.Estimator(ula, smp, grid, search="direct4d", **kw).estimate(X, 1)
+    r_dec = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0).estimate(X, 1)
+    r_4d = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0).estimate(X, 1)
     a, b = r_dec.targets[0], r_4d.targets[0]
     assert a.grid_index == (3, 1, 5, 0)
     assert b.grid_index == (3, 1, 5, 0)
-    np.testing.assert_allclose([b.theta0_deg, b.omega_e, b.v_r, b.a_r], [a.theta0_deg, a.omega_e, a.v_r, a.a_r],
-                               rtol=0, atol=1e-9)
-    np.testing.assert_allclose(b.amplitude, a.amplitude, rtol=1e-9)
+    # refined from different starts (grid point vs parabolic peak): the same maximum to within the
+    # stopping tolerance, which is loose in the weakly observable omega_e and a_r
+    np.testing.assert_allclose([b.theta0_deg, b.v_r], [a.theta0_deg, a.v_r], rtol=0, atol=1e-8)
+    np.testing.assert_allclose([b.omega_e, b.a_r], [a.omega_e, a.a_r], rtol=0, atol=1e-5)
+    np.testing.assert_allclose(b.amplitude, a.amplitude, rtol=1e-8)
     np.testing.assert_allclose(b.peak, 2 * 8 * 2000, rtol=1e-9)
     assert b.beam_theta_deg == 0.0  # the 4-D search has no Step-1 beam
 
@@ -417,8 +427,8 @@ def test_direct4d_and_decomposed_refine_to_the_same_point_when_coarse_a_differs(
     ula, smp = make_ula(), make_sampling()
     grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
     X = reference.simulate(ula, smp, [make_target(-5.0, 0.5, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
-    a = reference.Estimator(ula, smp, grid, decimation=1).estimate(X, 1).targets[0]
-    b = reference.Estimator(ula, smp, grid, decimation=1, search="direct4d").estimate(X, 1).targets[0]
+    a = reference.Estimator(ula, smp, grid, decimation=1, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
+    b = reference.Estimator(ula, smp, grid, decimation=1, search="direct4d", max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
     assert a.grid_index == (3, 2, 5, 2)
     assert b.grid_index == (3, 2, 5, 0)
     np.testing.assert_allclose([a.theta0_deg, a.omega_e, a.v_r], [-5.0, 0.5, 250.0], rtol=0, atol=1e-6)
@@ -433,8 +443,8 @@ def test_direct4d_agrees_with_decomposed_light_noise():
     X = reference.simulate(ula, smp, [make_target(9.0, 17.0, 45.0, 16000.0, 1.0)], noise_power=0.01, seed=32)
     for refine in (False, True):
         kw = dict(refine=refine, decimation=1)
-        a = reference.Estimator(ula, smp, grid, **kw).estimate(X, 1).targets[0]
-        b = reference.Estimator(ula, smp, grid, search="direct4d", **kw).estimate(X, 1).targets[0]
+        a = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
+        b = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
         # theta0 = 10 deg on the grid is best matched with omega_e = 0 (the drift partly absorbs the 1 deg offset)
         assert a.grid_index == b.grid_index == (2, 1, 3, 2)
         if refine:
@@ -452,7 +462,7 @@ def test_direct4d_agrees_with_decomposed_light_noise():
 def test_n_targets_zero(refine):
     ula, smp = make_ula(), make_sampling()
     X = reference.simulate(ula, smp, [make_target(0.0, amplitude=1.0)], noise_power=1.0, seed=41)
-    res = reference.Estimator(ula, smp, small_grid(), refine=refine).estimate(X, 0)
+    res = reference.Estimator(ula, smp, small_grid(), refine=refine, max_thinning_loss_db=0.0).estimate(X, 0)
     assert isinstance(res, Result)
     assert res.targets == []
     assert res.residual_energy == res.input_energy
@@ -463,7 +473,7 @@ def test_n_targets_zero(refine):
 
 def test_zero_data_ties_go_to_smallest_indices():
     ula, smp = make_ula(), make_sampling()
-    res = reference.Estimator(ula, smp, small_grid(), beam_spacing_deg=10.0, decimation=1).estimate(
+    res = reference.Estimator(ula, smp, small_grid(), beam_spacing_deg=10.0, decimation=1, max_thinning_loss_db=0.0).estimate(
         np.zeros((8, 2000)), 1
     )
     (tg,) = res.targets
@@ -477,7 +487,7 @@ def test_zero_data_ties_go_to_smallest_indices():
 def test_one_and_two_sensors(n_sensors):
     ula, smp, grid = make_ula(n_sensors=n_sensors), make_sampling(), small_grid()
     X = reference.simulate(ula, smp, [make_target(14.0, 0.0, -333.0, 0.0, 1.0)], noise_power=0.1, seed=51)
-    res = reference.Estimator(ula, smp, grid, beam_spacing_deg=10.0).estimate(X, 1)
+    res = reference.Estimator(ula, smp, grid, beam_spacing_deg=10.0, max_thinning_loss_db=0.0).estimate(X, 1)
     (tg,) = res.targets
     assert isinstance(tg, TargetEstimate)
     assert abs(tg.v_r + 333.0) < 1.0

@@ -26,6 +26,13 @@ struct Options {
   /// re-refined with all other targets cancelled, and cancelled again. Needs refine = true to act.
   /// Removes the bias that a still-present neighbour leaves on a target refined before it was cancelled.
   int backfit_cycles = 2;
+  /// Coherent loss [dB] allowed when the coarse searches thin a grid dimension that the CPI cannot
+  /// resolve (a_r in Step 1, omega_e in Step 2; docs/algorithm.md section 3), >= 0. 0 evaluates every grid
+  /// point as the paper does. The refinement always works over the full box.
+  double max_thinning_loss_db = 0.01;
+  /// Step 1 evaluates the v_r grid with one FFT per sensor when the grid maps onto FFT bins of the working
+  /// sampling (exact up to rounding); false forces the direct correlation (matrix product).
+  bool use_fft = true;
   /// Levenberg-Marquardt iteration limit per target, >= 1.
   int max_refine_iterations = 30;
   /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the

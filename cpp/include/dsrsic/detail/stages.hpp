@@ -14,16 +14,39 @@ namespace dsrsic::detail {
 template <class T>
 CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int decimation, int n_threads);
 
+/// Parabolic interpolation of three samples f(-1) <= f(0) >= f(1) of |peak|: offset in [-0.5, 0.5].
+double parabolic_offset(double fm, double f0, double fp);
+
 struct RadialPeak {
   int beam = 0, i_a = 0, i_v = 0;
-  double value = 0.0;  // P1 = |d_TA^H y_b|^2 / K'   (Eq. 26)
+  double value = 0.0;     // P1 = |d_TA^H y_b|^2 / K'   (Eq. 26)
+  double v_interp = 0.0;  // v_r of the peak refined by parabolic interpolation of |.| over the v_r grid
 };
 /// Step 1 (Eqs. 20, 23, 25, 26) over every beam, a_r and v_r of the grid.
 RadialPeak radial_search(const Plan& plan, const CMatrix& r);
 
+/// The Step-1 map B[ka](b, iv) = sum_j exp(+i k0 (v t_j + a t_j^2/2)) y_b[j] of the current residual,
+/// kept up to date across SIC iterations without re-transforming the data: cancelling alpha A(u) changes
+/// it by a rank-n_terms product (docs/algorithm.md section 4, "Step-1 map update"):
+///   B -= alpha sum_n G_n(b) F_n(v),  G_n(b) = sum_m conj(w_b[m]) e^{-i k0 m d (s0 + w t_c)} (-i k0 m d w)^n/n!,
+///   F_n(v) = sum_j (t_j - t_c)^n e^{-i psi_0(j)} chirp_a[j] e^{+i k0 v t_j}  (one FFT each),
+/// exact up to the truncation of the series, which is bounded by Plan::map_series_tol.
+class RadialMap {
+ public:
+  RadialMap(const Plan& plan, const CMatrix& r);
+  RadialPeak peak() const;
+  /// Applies R <- R + alpha A(u) to the map.
+  void add_atom(const Params& u, std::complex<double> alpha);
+
+ private:
+  const Plan& plan_;
+  std::vector<Eigen::MatrixXcd> b_;  // per kept a_r: (N_b, N_v)
+};
+
 struct SteeringPeak {
   int i_theta = 0, i_omega = 0;
-  double value = 0.0;  // P2 = |<A_SA, X_c>_F|^2 / (M K')   (Eq. 29)
+  double value = 0.0;     // P2 = |<A_SA, X_c>_F|^2 / (M K')   (Eq. 29)
+  double s_interp = 0.0;  // sin(theta0) of the peak refined by parabolic interpolation over the theta grid
 };
 /// Step 2 (Eqs. 27-29) after compensating the common phase of (v_r, a_r).
 SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, double a_r);

@@ -1,0 +1,45 @@
+// Cramer-Rao bound: Param enum, CrbOptions, TargetBound, CrbResult and crb() (GIL released).
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "dsrsic/crb.hpp"
+
+namespace py = pybind11;
+using namespace dsrsic;
+
+void bind_crb(py::module_& m) {
+  py::enum_<Param>(m, "Param", "Target parameter that can be declared known in crb().")
+      .value("theta0_deg", Param::Theta0)
+      .value("omega_e", Param::OmegaE)
+      .value("v_r", Param::VR)
+      .value("a_r", Param::AR);
+  py::class_<CrbOptions>(m, "CrbOptions", "Options of crb(); defaults are those of the C++ struct.")
+      .def(py::init<>())
+      .def_readwrite("noise_power", &CrbOptions::noise_power,
+                     "sigma^2, noise variance per complex sample, finite > 0")
+      .def_readwrite("known", &CrbOptions::known, "parameters known for every target (unique)")
+      .def("validate", &CrbOptions::validate);
+  py::class_<TargetBound>(m, "TargetBound", "CRB standard deviations of one target (0: known, inf: unidentifiable).")
+      .def_readonly("theta0_deg", &TargetBound::theta0_deg, "std of theta0 [deg]")
+      .def_readonly("omega_e", &TargetBound::omega_e, "std of omega_e [1/s]")
+      .def_readonly("v_r", &TargetBound::v_r, "std of v_r [m/s]")
+      .def_readonly("a_r", &TargetBound::a_r, "std of a_r [m/s^2]")
+      .def("__repr__", [](const TargetBound& b) {
+        std::ostringstream os;
+        os.precision(10);
+        os << "TargetBound(theta0_deg=" << b.theta0_deg << ", omega_e=" << b.omega_e << ", v_r=" << b.v_r
+           << ", a_r=" << b.a_r << ")";
+        return os.str();
+      });
+  py::class_<CrbResult>(m, "CrbResult")
+      .def_readonly("targets", &CrbResult::targets)
+      .def_readonly("fim", &CrbResult::fim,
+                    "full 6P x 6P FIM, order (theta0 [rad], omega_e, v_r, a_r, Re, Im) per target")
+      .def_readonly("covariance", &CrbResult::covariance,
+                    "inverse of the reduced FIM embedded in 6P x 6P (0 for known, inf diagonal if unidentifiable)");
+  m.def("crb", &crb, py::arg("ula"), py::arg("sampling"), py::arg("targets"), py::arg("options"),
+        py::call_guard<py::gil_scoped_release>());
+}

@@ -1,0 +1,24 @@
+// Fast kernels over one full atom on the working data, exploiting the sensor-separable phase
+//   psi_m(t_j; u) = psi_0(j) + m phi(j),  psi_0(j) = k0 (v_r t_j + a_r t_j^2/2),  phi(j) = k0 d (s0 + omega_e t_j)
+// (docs/algorithm.md section 1): per time sample, exp(i psi_m) = E_j P_j^m with E_j, P_j from phasor
+// recurrences, and the sensor loop is a chain of element-wise products over a time chunk -- no latency
+// chain, vectorisable. Time is split into fixed chunks whose partial sums are added in chunk order, so
+// results do not depend on the thread count.
+#pragma once
+
+#include <complex>
+
+#include "dsrsic/detail/plan.hpp"
+
+namespace dsrsic::detail {
+
+/// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)),  i <= 2, l <= 4.
+void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
+
+/// <A(u), R>_F = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u))  (mu[0][0] alone).
+std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Params& u);
+
+/// R[m, j] += alpha exp(-i psi_m(t_j; u)); returns ||R||_F^2 after the update.
+double atom_add(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha);
+
+}  // namespace dsrsic::detail

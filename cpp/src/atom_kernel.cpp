@@ -1,0 +1,181 @@
+// Fast full-atom kernels; see dsrsic/detail/atom_kernel.hpp.
+#include "dsrsic/detail/atom_kernel.hpp"
+
+#include <algorithm>
+#include <vector>
+
+#include "dsrsic/detail/phasor.hpp"
+
+namespace dsrsic::detail {
+
+namespace {
+
+constexpr int kChunk = 256;  // time samples per chunk (fixed: determines the summation order)
+
+struct Chunk {
+  int j0, len;
+};
+
+inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
+
+// The two phasor sequences of the separable phase on samples [j0, j0 + len).
+struct Phasors {
+  alignas(64) double er[kChunk], ei[kChunk];  // E_j = exp(i psi_0(j))
+  alignas(64) double pr[kChunk], pi[kChunk];  // P_j = exp(i phi(j))
+};
+
+void make_phasors(const Plan& plan, const Params& u, Chunk c, Phasors& ph) {
+  const double k0 = plan.k0, d = plan.ula.spacing, t0 = plan.time(c.j0), dt = plan.dt;
+  const double v = u[2], a = u[3], s0 = u[0], w = u[1];
+  // psi_0 = k0 (v t + a t^2/2) with t = t0 + n dt, n = 0 .. len-1
+  const QuadPhase common{k0 * (v * t0 + 0.5 * a * t0 * t0), k0 * dt * (v + a * t0), 0.5 * k0 * a * dt * dt};
+  const QuadPhase step{k0 * d * (s0 + w * t0), k0 * d * w * dt, 0.0};
+  std::complex<double> buf[kChunk];
+  quad_phasor(common, c.len, buf);
+  for (int n = 0; n < c.len; ++n) {
+    ph.er[n] = buf[n].real();
+    ph.ei[n] = buf[n].imag();
+  }
+  quad_phasor(step, c.len, buf);
+  for (int n = 0; n < c.len; ++n) {
+    ph.pr[n] = buf[n].real();
+    ph.pi[n] = buf[n].imag();
+  }
+}
+
+// Per-chunk sensor sums S_i[n] = sum_m m^i z_mn (i = 0, 1, 2) with z = R e^{i psi}.
+struct SensorSums {
+  alignas(64) double r[3][kChunk], i[3][kChunk];
+};
+
+void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
+  alignas(64) double wr[kChunk], wi[kChunk];
+  const int len = c.len;
+  for (int n = 0; n < len; ++n) {
+    wr[n] = ph.er[n];
+    wi[n] = ph.ei[n];
+    for (int q = 0; q < 3; ++q) s.r[q][n] = s.i[q][n] = 0.0;
+  }
+  for (int m = 0; m < plan.n_sensors; ++m) {
+    const double* x = reinterpret_cast<const double*>(r.row(m).data() + c.j0);
+    const double fm = m, fm2 = static_cast<double>(m) * m;
+    if (m > 0) {
+      for (int n = 0; n < len; ++n) {  // w <- w P
+        const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
+        const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
+        wr[n] = a;
+        wi[n] = b;
+      }
+    }
+    for (int n = 0; n < len; ++n) {
+      const double xr = x[2 * n], xi = x[2 * n + 1];
+      const double zr = xr * wr[n] - xi * wi[n];
+      const double zi = xr * wi[n] + xi * wr[n];
+      s.r[0][n] += zr;
+      s.i[0][n] += zi;
+      s.r[1][n] += fm * zr;
+      s.i[1][n] += fm * zi;
+      s.r[2][n] += fm2 * zr;
+      s.i[2][n] += fm2 * zi;
+    }
+  }
+}
+
+}  // namespace
+
+void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]) {
+  const int nc = n_chunks(plan.n_work);
+  std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+  for (int ic = 0; ic < nc; ++ic) {
+    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+    Phasors ph;
+    SensorSums s;
+    make_phasors(plan, u, c, ph);
+    sensor_sums(plan, r, c, ph, s);
+    for (int q = 0; q < 3; ++q) {
+      double accr[5] = {0}, acci[5] = {0};
+      for (int n = 0; n < c.len; ++n) {
+        const double t = plan.time(c.j0 + n);
+        double zr = s.r[q][n], zi = s.i[q][n];
+        for (int l = 0; l < 5; ++l) {
+          accr[l] += zr;
+          acci[l] += zi;
+          zr *= t;
+          zi *= t;
+        }
+      }
+      for (int l = 0; l < 5; ++l) part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {accr[l], acci[l]};
+    }
+  }
+  for (int q = 0; q < 3; ++q)
+    for (int l = 0; l < 5; ++l) mu[q][l] = 0.0;
+  for (int ic = 0; ic < nc; ++ic)
+    for (int q = 0; q < 3; ++q)
+      for (int l = 0; l < 5; ++l) mu[q][l] += part[static_cast<std::size_t>(ic) * 15 + q * 5 + l];
+}
+
+std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Params& u) {
+  const int nc = n_chunks(plan.n_work);
+  std::vector<std::complex<double>> part(nc);
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+  for (int ic = 0; ic < nc; ++ic) {
+    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+    Phasors ph;
+    SensorSums s;
+    make_phasors(plan, u, c, ph);
+    sensor_sums(plan, r, c, ph, s);
+    double ar = 0, ai = 0;
+    for (int n = 0; n < c.len; ++n) {
+      ar += s.r[0][n];
+      ai += s.i[0][n];
+    }
+    part[ic] = {ar, ai};
+  }
+  std::complex<double> acc = 0.0;
+  for (const auto& p : part) acc += p;
+  return acc;
+}
+
+double atom_add(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha) {
+  const int nc = n_chunks(plan.n_work);
+  std::vector<double> part(nc);
+  const double ar = alpha.real(), ai = alpha.imag();
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+  for (int ic = 0; ic < nc; ++ic) {
+    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+    Phasors ph;
+    make_phasors(plan, u, c, ph);
+    alignas(64) double wr[kChunk], wi[kChunk];
+    for (int n = 0; n < c.len; ++n) {
+      wr[n] = ph.er[n];
+      wi[n] = ph.ei[n];
+    }
+    double e = 0.0;
+    for (int m = 0; m < plan.n_sensors; ++m) {
+      double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
+      if (m > 0) {
+        for (int n = 0; n < c.len; ++n) {
+          const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
+          const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
+          wr[n] = a;
+          wi[n] = b;
+        }
+      }
+      for (int n = 0; n < c.len; ++n) {
+        // x += alpha * conj(w)
+        const double nr = x[2 * n] + ar * wr[n] + ai * wi[n];
+        const double ni = x[2 * n + 1] + ai * wr[n] - ar * wi[n];
+        x[2 * n] = nr;
+        x[2 * n + 1] = ni;
+        e += nr * nr + ni * ni;
+      }
+    }
+    part[ic] = e;
+  }
+  double e = 0.0;
+  for (double p : part) e += p;
+  return e;
+}
+
+}  // namespace dsrsic::detail

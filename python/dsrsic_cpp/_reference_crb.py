@@ -1,0 +1,194 @@
+"""NumPy reference of the exact deterministic Cramer-Rao bound (the oracle of :func:`dsrsic_cpp._crb.crb`).
+
+Built literally from the definitions, for clarity rather than speed:
+
+* mean   ``mu[m, k] = sum_p alpha_p A_p[m, k]``,
+  ``A_p[m, k] = exp(-1j*k0*(m*d*(sin(theta0_p) + omega_e_p*t_k) + v_r_p*t_k + 0.5*a_r_p*t_k**2))``,
+  ``t_k = k/fs``, ``k0 = 2*pi/lambda``, white circular noise of variance ``sigma**2 = noise_power``;
+* Jacobian ``J = d mu / d eta`` (``M*K x 6P`` complex, rows ``(m, k)``), parameters per target
+  ``eta_p = (theta0 [rad], omega_e, v_r, a_r, Re alpha_p, Im alpha_p)``, closed-form columns::
+
+      d mu/d theta0   = -1j*k0*m*d*cos(theta0) * alpha * A
+      d mu/d omega_e  = -1j*k0*m*d*t_k         * alpha * A
+      d mu/d v_r      = -1j*k0*t_k             * alpha * A
+      d mu/d a_r      = -1j*k0*0.5*t_k**2      * alpha * A
+      d mu/d Re alpha = A,     d mu/d Im alpha = 1j * A
+
+* Slepian-Bangs ``FIM = 2/sigma**2 * Re(J^H J)``;
+* rows/columns of the ``known`` parameters removed, parameters with a zero FIM diagonal (they do not enter
+  the model) reported unidentifiable, the rest scaled to unit diagonal and inverted with
+  ``np.linalg.inv`` (or, when the scaled matrix is rank deficient, ``np.linalg.pinv`` plus a null-space
+  test; parameters with more than ``1e-6`` of their squared norm in the null space are unidentifiable).
+  Unidentifiable parameters get ``inf``; known ones ``0.0``.
+
+Memory: ``J`` is never held in full. For the reference scenario (M = 16, K = 25000) it would have
+``400000 x 6P`` complex entries (154 MB for P = 4); ``J^H J`` is accumulated over blocks of snapshots of at
+most ``_CHUNK_BYTES`` of Jacobian each, so memory stays bounded (``O(_CHUNK_BYTES + P**2)``).
+
+Parameter objects are duck-typed like in :mod:`dsrsic_cpp.reference` (``ula.n_sensors, .spacing,
+.wavelength``; ``sampling.fs, .n_snapshots``; targets ``.theta0_deg, .omega_e, .v_r, .a_r, .amplitude``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._crb import TargetCrb, check_known, check_noise_power
+from ._validate import as_bool
+
+__all__ = ["crb"]
+
+#: Upper bound on one block of the Jacobian (bytes).
+_CHUNK_BYTES = 32 * 2**20
+#: Relative eigenvalue threshold of the unit-diagonal FIM (same value as dsrsic::kCrbRankTol).
+_RANK_TOL = 1e-11
+#: Squared null-space component above which a parameter is unidentifiable (dsrsic::kCrbNullTol).
+_NULL_TOL = 1e-6
+
+_NAMES = ("theta0_deg", "omega_e", "v_r", "a_r")
+
+
+def _real(name, x) -> float:
+    try:
+        value = float(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a real number, got {x!r}") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    return value
+
+
+def _is_int(x) -> bool:
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def _check_inputs(ula, sampling, targets):
+    if not all(hasattr(ula, a) for a in ("n_sensors", "spacing", "wavelength")):
+        raise TypeError(f"ula: expected ULA, got {type(ula).__name__}")
+    if not _is_int(ula.n_sensors) or ula.n_sensors < 1:
+        raise ValueError(f"ula.n_sensors: expected an integer >= 1, got {ula.n_sensors!r}")
+    d, lam = _real("ula.spacing", ula.spacing), _real("ula.wavelength", ula.wavelength)
+    if d <= 0 or lam <= 0:
+        raise ValueError(f"ula: expected spacing > 0 and wavelength > 0 [m], got {d!r}, {lam!r}")
+    if not all(hasattr(sampling, a) for a in ("fs", "n_snapshots")):
+        raise TypeError(f"sampling: expected Sampling, got {type(sampling).__name__}")
+    fs = _real("sampling.fs", sampling.fs)
+    if fs <= 0:
+        raise ValueError(f"sampling.fs: expected > 0 [Hz], got {fs!r}")
+    if not _is_int(sampling.n_snapshots) or sampling.n_snapshots < 1:
+        raise ValueError(f"sampling.n_snapshots: expected an integer >= 1, got {sampling.n_snapshots!r}")
+    if hasattr(targets, "theta0_deg"):
+        raise TypeError("targets: expected a sequence of Target, got a single Target (wrap it in a list)")
+    try:
+        targets = list(targets)
+    except TypeError:
+        raise TypeError(f"targets: expected a sequence of Target, got {type(targets).__name__}") from None
+    if not targets:
+        raise ValueError("targets: expected at least one target, got none")
+    rows = []
+    for i, t in enumerate(targets):
+        if not all(hasattr(t, a) for a in (*_NAMES, "amplitude")):
+            raise TypeError(f"targets[{i}]: expected Target, got {type(t).__name__}")
+        th = _real(f"targets[{i}].theta0_deg", t.theta0_deg)
+        if not -90.0 <= th <= 90.0:
+            raise ValueError(f"targets[{i}].theta0_deg: expected a value in [-90, 90] deg, got {th!r}")
+        amp = complex(t.amplitude)
+        if not (math.isfinite(amp.real) and math.isfinite(amp.imag)):
+            raise ValueError(f"targets[{i}].amplitude: expected a finite complex value")
+        rows.append((th, _real(f"targets[{i}].omega_e", t.omega_e), _real(f"targets[{i}].v_r", t.v_r),
+                     _real(f"targets[{i}].a_r", t.a_r), amp))
+    return int(ula.n_sensors), d, lam, fs, int(sampling.n_snapshots), rows
+
+
+def _jacobian(k0, d, m, t, rows) -> np.ndarray:
+    """J for the snapshots ``t`` (all sensors ``m``): shape (M*len(t), 6P), rows ordered (m, k)."""
+    mm, tt = m[:, None], t[None, :]
+    cols = []
+    for th_deg, om, vr, ar, alpha in rows:
+        th = np.radians(th_deg)
+        A = np.exp(-1j * k0 * (mm * d * (np.sin(th) + om * tt) + vr * tt + 0.5 * ar * tt**2))
+        cols += [
+            -1j * k0 * mm * d * np.cos(th) * alpha * A,  # d/d theta0 [rad]
+            -1j * k0 * mm * d * tt * alpha * A,          # d/d omega_e
+            -1j * k0 * tt * alpha * A,                   # d/d v_r
+            -1j * k0 * 0.5 * tt**2 * alpha * A,          # d/d a_r
+            A,                                           # d/d Re alpha
+            1j * A,                                      # d/d Im alpha
+        ]
+    return np.stack([c.ravel() for c in cols], axis=1)
+
+
+def fisher_information(ula, sampling, targets, noise_power=1.0) -> np.ndarray:
+    """Full ``6P x 6P`` FIM ``2/sigma**2 Re(J^H J)``, order (theta0 [rad], omega_e, v_r, a_r, Re, Im)."""
+    M, d, lam, fs, K, rows = _check_inputs(ula, sampling, targets)
+    sigma2 = check_noise_power(noise_power)
+    k0 = 2.0 * np.pi / lam
+    n = 6 * len(rows)
+    m = np.arange(M, dtype=np.float64)
+    chunk = max(1, _CHUNK_BYTES // (16 * n * M))
+    G = np.zeros((n, n), dtype=np.complex128)
+    for k_lo in range(0, K, chunk):
+        t = np.arange(k_lo, min(K, k_lo + chunk), dtype=np.float64) / fs
+        J = _jacobian(k0, d, m, t, rows)
+        G += J.conj().T @ J
+    return 2.0 / sigma2 * G.real
+
+
+def crb(ula, sampling, targets, *, noise_power=1.0, known=(), return_fim=False):
+    """Exact deterministic CRB, NumPy reference; same signature and outputs as :func:`dsrsic_cpp._crb.crb`.
+
+    ``FIM = 2/sigma**2 Re(J^H J)`` with the explicit Jacobian of the module docstring; the CRB of the
+    parameters not in ``known`` is the inverse of the FIM with the known rows/columns removed.
+
+    Returns
+    -------
+    list of TargetCrb
+        Standard deviations (deg, 1/s, m/s, m/s^2), ``0.0`` for known and ``inf`` for unidentifiable
+        parameters.
+    numpy.ndarray, shape (6P, 6P)
+        Only with ``return_fim=True``: the full FIM.
+    """
+    known = check_known(known)
+    return_fim = as_bool(return_fim, "return_fim")
+    F = fisher_information(ula, sampling, targets, noise_power)
+    P = F.shape[0] // 6
+
+    free, unident = [], []
+    for p in range(P):
+        for c in range(6):
+            i = 6 * p + c
+            if c < 4 and _NAMES[c] in known:
+                continue
+            (free if F[i, i] > 0.0 else unident).append(i)
+    free = np.array(free, dtype=int)
+
+    var = np.zeros(6 * P)
+    var[unident] = np.inf
+    if free.size:
+        Fr = F[np.ix_(free, free)]
+        s = 1.0 / np.sqrt(np.diag(Fr))
+        C = s[:, None] * Fr * s[None, :]
+        C = 0.5 * (C + C.T)
+        lam, V = np.linalg.eigh(C)
+        null = lam <= _RANK_TOL * lam[-1]
+        if not null.any():
+            Cinv = np.linalg.inv(C)
+            bad = np.zeros(free.size, dtype=bool)
+        else:
+            Cinv = np.linalg.pinv(C, rcond=_RANK_TOL, hermitian=True)
+            bad = np.sum(V[:, null] ** 2, axis=1) > _NULL_TOL
+        v = s**2 * np.diag(Cinv)
+        bad |= ~(v > 0)
+        var[free] = np.where(bad, np.inf, v)
+
+    std = np.sqrt(var)
+    bounds = []
+    for p in range(P):
+        th, om, vr, ar = std[6 * p: 6 * p + 4]
+        bounds.append(TargetCrb(theta0_deg=float(np.degrees(th)), omega_e=float(om), v_r=float(vr),
+                                a_r=float(ar)))
+    if return_fim:
+        return bounds, F
+    return bounds
