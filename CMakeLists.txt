@@ -27,6 +27,7 @@ option(DSRSIC_USE_OPENMP "Parallelise with OpenMP (results are thread-count inva
 option(DSRSIC_BUILD_TESTS "Build GoogleTest suite and register C++, pytest and consumer ctests" OFF)
 option(DSRSIC_BUILD_PYTHON "Build the pybind11 module dsrsic_cpp._core" OFF)
 option(DSRSIC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on dsrsic targets" OFF)
+option(DSRSIC_MULTIVERSION "Build AVX2/FMA clones of the hot kernels, chosen at load time (GCC, x86-64 Linux)" ON)
 
 # Never derive DSRSIC_BUILD_PYTHON from ${SKBUILD}: a wheel without _core would
 # build "successfully".  pyproject.toml sets it ON; refuse anything else.
@@ -86,6 +87,7 @@ target_link_libraries(dsrsic_core PUBLIC Eigen3::Eigen)
 # We parallelise ourselves (Options::n_threads); keep Eigen single-threaded.
 target_compile_definitions(dsrsic_core
   PUBLIC EIGEN_DONT_PARALLELIZE
+  PRIVATE $<$<BOOL:${DSRSIC_MULTIVERSION}>:DSRSIC_USE_MULTIVERSION>
   PRIVATE DSRSIC_VERSION_STRING="${PROJECT_VERSION}")  # for dsrsic::version()
 if(DSRSIC_HAVE_OPENMP)
   target_link_libraries(dsrsic_core PUBLIC OpenMP::OpenMP_CXX)
@@ -208,6 +210,7 @@ message(STATUS "  build type ............... ${_dsrsic_build_type}")
 message(STATUS "  C++ compiler ............. ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 message(STATUS "  Eigen3 ................... ${Eigen3_VERSION} (${Eigen3_DIR})")
 message(STATUS "  DSRSIC_USE_OPENMP ........ ${DSRSIC_USE_OPENMP} (found: ${DSRSIC_HAVE_OPENMP})")
+message(STATUS "  DSRSIC_MULTIVERSION ...... ${DSRSIC_MULTIVERSION}")
 message(STATUS "  DSRSIC_BUILD_TESTS ....... ${DSRSIC_BUILD_TESTS}")
 message(STATUS "  DSRSIC_BUILD_PYTHON ...... ${DSRSIC_BUILD_PYTHON}")
 message(STATUS "  DSRSIC_WARNINGS_AS_ERRORS  ${DSRSIC_WARNINGS_AS_ERRORS}")

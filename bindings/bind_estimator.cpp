@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <string>
+
 #include "array_policy.hpp"
 #include "dsrsic/estimator.hpp"
 
@@ -20,6 +22,21 @@ Result estimate_typed(const Estimator& est, const py::array& x, int n_targets) {
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0), a.shape(1));
   py::gil_scoped_release release;
   return est.estimate(view, n_targets);
+}
+
+template <class T>
+std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& x, int n_targets) {
+  const int M = est.ula().n_sensors, K = est.sampling().n_snapshots;
+  if (x.shape(1) != M || x.shape(2) != K) {
+    throw py::value_error("X: expected shape (B, " + std::to_string(M) + ", " + std::to_string(K) +
+                          ") (CPIs x sensors x snapshots), got (" + std::to_string(x.shape(0)) + ", " +
+                          std::to_string(x.shape(1)) + ", " + std::to_string(x.shape(2)) + ")");
+  }
+  CArray<T> a = CArray<T>::ensure(x);
+  if (!a) throw py::type_error("X: cannot convert to a complex array");
+  const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0) * a.shape(1), a.shape(2));
+  py::gil_scoped_release release;
+  return est.estimate_batch(view, n_targets);
 }
 
 }  // namespace
@@ -52,6 +69,14 @@ void bind_estimator(py::module_& m) {
             dsrsic_bindings::check_numeric(x, "X", 2, "of shape (sensors, snapshots)");
             if (dsrsic_bindings::is_complex64(x)) return estimate_typed<float>(est, x, n_targets);
             return estimate_typed<double>(est, x, n_targets);
+          },
+          py::arg("X"), py::arg("n_targets"))
+      .def(
+          "estimate_batch",
+          [](const Estimator& est, const py::array& x, int n_targets) {
+            dsrsic_bindings::check_numeric(x, "X", 3, "of shape (CPIs, sensors, snapshots)");
+            if (dsrsic_bindings::is_complex64(x)) return estimate_batch_typed<float>(est, x, n_targets);
+            return estimate_batch_typed<double>(est, x, n_targets);
           },
           py::arg("X"), py::arg("n_targets"))
       .def_property_readonly("decimation", &Estimator::decimation)

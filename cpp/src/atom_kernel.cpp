@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
 namespace dsrsic::detail {
@@ -48,7 +49,7 @@ struct SensorSums {
   alignas(64) double r[3][kChunk], i[3][kChunk];
 };
 
-void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
+inline __attribute__((always_inline)) void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
   alignas(64) double wr[kChunk], wi[kChunk];
   const int len = c.len;
   for (int n = 0; n < len; ++n) {
@@ -83,6 +84,7 @@ void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph,
 
 }  // namespace
 
+DSRSIC_TARGET_CLONES
 void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]) {
   const int nc = n_chunks(plan.n_work);
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
@@ -93,20 +95,24 @@ void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::comp
     SensorSums s;
     make_phasors(plan, u, c, ph);
     sensor_sums(plan, r, c, ph, s);
-    for (int q = 0; q < 3; ++q) {
-      double accr[5] = {0}, acci[5] = {0};
-      for (int n = 0; n < c.len; ++n) {
-        const double t = plan.time(c.j0 + n);
-        double zr = s.r[q][n], zi = s.i[q][n];
-        for (int l = 0; l < 5; ++l) {
-          accr[l] += zr;
-          acci[l] += zi;
-          zr *= t;
-          zi *= t;
+    for (int q = 0; q < 3; ++q)
+      for (int l = 0; l <= 4 - q; ++l) {  // the 12 moments the gradient and Hessian use
+        const double* tp = plan.t_pow.row(l).data() + c.j0;
+        // four interleaved partial sums: vectorisable, and a fixed summation order
+        double ar[4] = {0, 0, 0, 0}, ai[4] = {0, 0, 0, 0};
+        int n = 0;
+        for (; n + 4 <= c.len; n += 4)
+          for (int k = 0; k < 4; ++k) {
+            ar[k] += s.r[q][n + k] * tp[n + k];
+            ai[k] += s.i[q][n + k] * tp[n + k];
+          }
+        for (; n < c.len; ++n) {
+          ar[0] += s.r[q][n] * tp[n];
+          ai[0] += s.i[q][n] * tp[n];
         }
+        part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {(ar[0] + ar[1]) + (ar[2] + ar[3]),
+                                                              (ai[0] + ai[1]) + (ai[2] + ai[3])};
       }
-      for (int l = 0; l < 5; ++l) part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {accr[l], acci[l]};
-    }
   }
   for (int q = 0; q < 3; ++q)
     for (int l = 0; l < 5; ++l) mu[q][l] = 0.0;
@@ -115,6 +121,7 @@ void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::comp
       for (int l = 0; l < 5; ++l) mu[q][l] += part[static_cast<std::size_t>(ic) * 15 + q * 5 + l];
 }
 
+DSRSIC_TARGET_CLONES
 std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Params& u) {
   const int nc = n_chunks(plan.n_work);
   std::vector<std::complex<double>> part(nc);
@@ -137,6 +144,7 @@ std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Pa
   return acc;
 }
 
+DSRSIC_TARGET_CLONES
 double atom_add(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha) {
   const int nc = n_chunks(plan.n_work);
   std::vector<double> part(nc);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -22,13 +23,20 @@ void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std:
   const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
   DSRSIC_CHECK(n_targets >= 0 && n_targets <= capacity, "n_targets: expected an integer in [0, ",
                capacity, "] (M * K' samples of the working data), got ", n_targets);
-  // all finite (NaN/Inf would silently poison every correlation)
+}
+
+// NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
+// so the (small) working data is checked; only on failure is the input scanned for the exact position.
+template <class T>
+void check_finite(const CMatrix& y, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x) {
+  if (y.allFinite()) return;
   for (Eigen::Index m = 0; m < x.rows(); ++m)
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
       const std::complex<T> v = x(m, k);
       DSRSIC_CHECK(std::isfinite(v.real()) && std::isfinite(v.imag()), "X: contains NaN or Inf at (", m,
                    ", ", k, ")");
     }
+  DSRSIC_CHECK(false, "X: contains NaN or Inf (block sums overflow: values too large)");
 }
 
 void finish_target(const detail::Plan& plan, const detail::Params& u, std::complex<double> alpha_work,
@@ -114,6 +122,40 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
   return out;
 }
 
+template <class T>
+Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
+                    int n_targets) {
+  check_input<T>(plan, x, n_targets);
+  CMatrix y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
+  check_finite<T>(y, x);
+  return run(plan, std::move(y), n_targets);
+}
+
+template <class T>
+std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
+                                  int n_targets) {
+  const Eigen::Index M = plan.n_sensors;
+  DSRSIC_CHECK(x.rows() % M == 0 && x.cols() == plan.n_snapshots,
+               "X: expected a batch of shape (B, ", M, ", ", plan.n_snapshots, ") stored as (B*", M, ", ",
+               plan.n_snapshots, "), got (", x.rows(), ", ", x.cols(), ")");
+  const int batch = static_cast<int>(x.rows() / M);
+  std::vector<Result> out(batch);
+  std::vector<std::string> errors(batch);
+  // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
+  // results are identical to one-by-one calls because no stage depends on the thread count.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(plan.n_threads)
+  for (int b = 0; b < batch; ++b) {
+    try {
+      out[b] = estimate_one<T>(plan, x.middleRows(b * M, M), n_targets);
+    } catch (const std::exception& e) {
+      errors[b] = e.what();
+    }
+  }
+  for (int b = 0; b < batch; ++b)
+    DSRSIC_CHECK(errors[b].empty(), "X[", b, "]: ", errors[b]);
+  return out;
+}
+
 }  // namespace
 
 Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
@@ -121,13 +163,19 @@ Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid&
     : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, options)) {}
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, int n_targets) const {
-  check_input<double>(*plan_, x, n_targets);
-  return run(*plan_, detail::decimate<double>(x, plan_->decimation, plan_->n_threads), n_targets);
+  return estimate_one<double>(*plan_, x, n_targets);
 }
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const {
-  check_input<float>(*plan_, x, n_targets);
-  return run(*plan_, detail::decimate<float>(x, plan_->decimation, plan_->n_threads), n_targets);
+  return estimate_one<float>(*plan_, x, n_targets);
+}
+
+std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrix>& x, int n_targets) const {
+  return estimate_many<double>(*plan_, x, n_targets);
+}
+
+std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrixF>& x, int n_targets) const {
+  return estimate_many<float>(*plan_, x, n_targets);
 }
 
 const Ula& Estimator::ula() const { return plan_->ula; }

@@ -1,9 +1,41 @@
 // Block-sum decimation front end (docs/algorithm.md section 2): Y[m, j] = sum_{r<D} X[m, j D + r],
 // accumulated in double whatever the input precision (complex64 input needs no full-size copy).
+#include <cstddef>
+
+#include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
+
+namespace {
+
+// Block sums of one row: out[j] = sum_{r<D} in[j D + r] (interleaved re/im), accumulated in double.
+template <class T>
+inline __attribute__((always_inline)) void block_sums(const T* in, int Kw, int D, double* out) {
+  for (int j = 0; j < Kw; ++j) {
+    double re = 0.0, im = 0.0;
+    const T* p = in + 2 * static_cast<std::ptrdiff_t>(j) * D;
+    for (int r = 0; r < D; ++r) {
+      re += static_cast<double>(p[2 * r]);
+      im += static_cast<double>(p[2 * r + 1]);
+    }
+    out[2 * j] = re;
+    out[2 * j + 1] = im;
+  }
+}
+
+DSRSIC_TARGET_CLONES void block_sums_d(const double* in, int Kw, int D, double* out) { block_sums(in, Kw, D, out); }
+DSRSIC_TARGET_CLONES void block_sums_f(const float* in, int Kw, int D, double* out) { block_sums(in, Kw, D, out); }
+
+inline void block_sums_any(const std::complex<double>* in, int Kw, int D, std::complex<double>* out) {
+  block_sums_d(reinterpret_cast<const double*>(in), Kw, D, reinterpret_cast<double*>(out));
+}
+inline void block_sums_any(const std::complex<float>* in, int Kw, int D, std::complex<double>* out) {
+  block_sums_f(reinterpret_cast<const float*>(in), Kw, D, reinterpret_cast<double*>(out));
+}
+
+}  // namespace
 
 template <class T>
 CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, int n_threads) {
@@ -11,18 +43,8 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
   const int Kw = static_cast<int>(x.cols()) / D;
   CMatrix y(M, Kw);
 #pragma omp parallel for schedule(static) num_threads(n_threads)
-  for (int m = 0; m < M; ++m) {
-    const std::complex<T>* in = x.data() + m * x.outerStride();  // Ref of a row-major matrix: unit inner stride
-    for (int j = 0; j < Kw; ++j) {
-      double re = 0.0, im = 0.0;
-      for (int r = 0; r < D; ++r) {
-        const std::complex<T> v = in[static_cast<Eigen::Index>(j) * D + r];
-        re += static_cast<double>(v.real());
-        im += static_cast<double>(v.imag());
-      }
-      y(m, j) = {re, im};
-    }
-  }
+  for (int m = 0; m < M; ++m)  // Ref of a row-major matrix: unit inner stride
+    block_sums_any(x.data() + m * x.outerStride(), Kw, D, y.row(m).data());
   return y;
 }
 

@@ -16,6 +16,9 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 // Doppler table budget: above this many entries of (K' x N_v) the phasors are generated on the fly.
 constexpr long long kDopplerTableMax = 4LL << 20;
+// Truncation of the Step-1 map update series, relative to the cancelled atom's own map: 1e-6 is 120 dB
+// below it, far under the noise of any realistic CPI (the map only decides the next coarse peak).
+constexpr double kMapSeriesTol = 1e-6;
 
 double max_abs(const Grid& g) { return std::max(std::abs(g.lo), std::abs(g.hi)); }
 
@@ -182,7 +185,7 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     int n = 1;
     for (; n <= 8; ++n) {
       term *= x / n;  // x^n / n!: the first omitted term when n terms are kept
-      if (term <= 1e-10) break;
+      if (term <= kMapSeriesTol) break;
     }
     if (n <= 8) {
       map_terms = n;
@@ -192,6 +195,11 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
         for (int q = 0; q < n; ++q, p *= time(j) - map_tc) tau_pow(q, j) = p;
       }
     }
+  }
+  t_pow.resize(5, Kw);
+  for (int j = 0; j < Kw; ++j) {
+    double p = 1.0;
+    for (int l = 0; l < 5; ++l, p *= time(j)) t_pow(l, j) = p;
   }
   chirp.resize(static_cast<Eigen::Index>(a_grid.size()), Kw);
   for (std::size_t ia = 0; ia < a_grid.size(); ++ia)

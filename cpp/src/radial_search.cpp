@@ -97,11 +97,14 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
   const int M = plan.n_sensors, Kw = plan.n_work;
   const int Na = static_cast<int>(plan.a_search.size()), Nv = static_cast<int>(plan.v_grid.size());
   std::vector<CMatrix> dechirped(Na);
-  for (int ka = 0; ka < Na; ++ka) dechirped[ka].resize(M, Kw);
-#pragma omp parallel for collapse(2) schedule(static) num_threads(plan.n_threads)
-  for (int ka = 0; ka < Na; ++ka)
-    for (int m = 0; m < M; ++m)
-      dechirped[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
+  for (int ka = 0; ka < Na; ++ka) {
+    if (plan.a_grid[plan.a_search[ka]] == 0.0) {
+      dechirped[ka] = r;  // a_r = 0: the chirp is 1
+      continue;
+    }
+    dechirped[ka].resize(M, Kw);
+    for (int m = 0; m < M; ++m) dechirped[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
+  }
   std::vector<Eigen::MatrixXcd> z(Na, Eigen::MatrixXcd(M, Nv));
   if (plan.fft_len > 0)
     spectra_fft(plan, dechirped, z);

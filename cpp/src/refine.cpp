@@ -6,8 +6,6 @@
 //   dc/du_p = i sum g_p z,   d2c/du_p du_q = - sum g_p g_q z,   z = R exp(i psi),
 // and everything follows from the 15 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4).
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -136,12 +134,19 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
         continue;
       }
       Params trial = res.u;
+      double predicted = 0.0;  // scaled size of the proposed step
       for (int a = 0; a < nf; ++a) {
         const int p = free_idx[a];
         trial[p] = std::min(std::max(trial[p] + delta_s(a) * scale(a), plan.lower[p]), plan.upper[p]);
+        predicted = std::max(predicted, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
+      }
+      if (predicted < plan.options.refine_step_tol && mu <= 1e-2) {
+        // the (nearly undamped) Newton step is already below the tolerance: converged without evaluating it
+        accepted = true;
+        step_scaled = predicted;
+        break;
       }
       const CostDerivatives cd_trial = cost_derivatives(plan, r, trial);
-      if (std::getenv("DSRSIC_TRACE")) std::fprintf(stderr, "it %d try %d nf %d mu %.1e J %.10g -> %.10g  u %.8f %.4f %.4f %.2f\n", it, tries, nf, mu, cd.cost, cd_trial.cost, trial[0], trial[1], trial[2], trial[3]);
       if (cd_trial.cost < cd.cost * (1.0 - kRoundoff)) {  // worse beyond rounding: damp more
         mu *= 10.0;
         continue;

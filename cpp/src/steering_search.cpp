@@ -15,11 +15,25 @@ SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, dou
   // only the omega_e points of Plan::w_search (docs/algorithm.md section 3)
   const int Nw = static_cast<int>(plan.w_search.size());
   Eigen::MatrixXcd q(M, Nw);
-#pragma omp parallel for collapse(2) schedule(static) num_threads(plan.n_threads)
-  for (int m = 0; m < M; ++m)
-    for (int kw = 0; kw < Nw; ++kw)
-      q(m, kw) = dot_phasor(r.row(m).data(), Kw,
-                            plan.phase({0.0, plan.w_grid[plan.w_search[kw]], v_r, a_r}, m));
+  // Q[m, w] = sum_j R[m, j] E_j F_j^m,  E_j = exp(+i k0 (v t_j + a t_j^2/2)),  F_j = exp(+i k0 d w t_j)
+  CVector e(Kw);
+  quad_phasor(QuadPhase{plan.k0 * (v_r * plan.t0 + 0.5 * a_r * plan.t0 * plan.t0),
+                        plan.k0 * plan.dt * (v_r + a_r * plan.t0), 0.5 * plan.k0 * a_r * plan.dt * plan.dt},
+              Kw, e.data());
+  for (int kw = 0; kw < Nw; ++kw) {
+    const double w = plan.w_grid[plan.w_search[kw]];
+    if (w == 0.0) {
+      q.col(kw).noalias() = r * e;  // no drift: one matrix-vector product
+      continue;
+    }
+    CVector f(Kw), wm = e;
+    const double kdw = plan.k0 * plan.ula.spacing * w;
+    quad_phasor(QuadPhase{kdw * plan.t0, kdw * plan.dt, 0.0}, Kw, f.data());
+    for (int m = 0; m < M; ++m) {
+      if (m > 0) wm.array() *= f.array();
+      q(m, kw) = r.row(m).dot(wm.conjugate());  // Eigen's dot conjugates its first argument
+    }
+  }
   const Eigen::MatrixXd p2 = (plan.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);
   SteeringPeak best;
   best.value = -1.0;

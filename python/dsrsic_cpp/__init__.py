@@ -199,6 +199,30 @@ class Estimator:
             X = np.asarray(X)
         return _convert(self._impl.estimate(X, n_targets))
 
+    def estimate_batch(self, X, n_targets=None) -> list[Result]:
+        """Estimate every CPI of a batch, in parallel over CPIs (``n_threads`` OpenMP threads, GIL released).
+
+        Parameters
+        ----------
+        X : array_like, shape (B, M, K)
+            B CPIs, each as for :meth:`estimate` (complex64 input is decimated without a double copy).
+        n_targets : int
+            Targets per CPI (``None`` is not available yet).
+
+        Returns
+        -------
+        list of Result
+            ``results[b]`` is identical to ``estimate(X[b], n_targets)``, for any thread count.
+        """
+        if n_targets is None:
+            raise ValueError(
+                "n_targets=None (automatic target-count selection) is not implemented yet; "
+                "pass the number of targets")
+        n_targets = as_int(n_targets, "n_targets", lo=0)
+        if not isinstance(X, np.ndarray):
+            X = np.asarray(X)
+        return [_convert(r) for r in self._impl.estimate_batch(X, n_targets)]
+
 
 def simulate(ula, sampling, targets, *, noise_power=1.0, seed=None, n_threads=0) -> np.ndarray:
     """Simulate one CPI of the SPEC model (paper Eqs. 12, 14).

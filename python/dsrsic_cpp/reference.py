@@ -471,13 +471,13 @@ class Estimator:
         *,
         beam_spacing_deg=None,
         refine=True,
-        backfit_cycles=2,
+        backfit_cycles=1,
         decimation=0,
         max_decimation_loss_db=0.05,
         max_thinning_loss_db=0.01,
         use_fft=True,
         max_refine_iterations=30,
-        refine_step_tol=1e-7,
+        refine_step_tol=1e-5,
         search="decomposed",
         n_threads=0,
     ):
@@ -776,7 +776,8 @@ class Estimator:
         algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 (divided by 10 after an accepted step, >= 1e-12,
         multiplied by 10 after a rejected one); a damped system that is not
         positive definite counts as a rejected try; converged when an accepted step is below
-        ``refine_step_tol`` in units of the curvature width (``|delta_p| sqrt(|N_pp| / J)``) or when
+        ``refine_step_tol`` in units of the curvature width (``|delta_p| sqrt(|N_pp| / J)``), when a proposed
+        step with ``mu <= 1e-2`` is already below it (not evaluated), or when
         ``_LM_MAX_TRIES`` tries in a row improve nothing.
         """
         lo, hi = self._box_lo, self._box_hi
@@ -807,6 +808,10 @@ class Estimator:
                 delta = np.zeros(4)
                 delta[free] = delta_F
                 u_trial = np.clip(u + delta, lo, hi)
+                predicted = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
+                if predicted < tol and mu <= 1e-2:
+                    # the (nearly undamped) Newton step is already below the tolerance: converged, unevaluated
+                    return u, "converged", it
                 J_trial = _cost(R, t, self.ula, u_trial)
                 if J_trial < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
                     mu *= 10.0

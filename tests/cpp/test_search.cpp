@@ -386,3 +386,55 @@ TEST(Search, InterpolatedPeakImprovesOnTheGridPoint) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Search, RadialMapUpdateMatchesRecomputation) {
+  // RadialMap keeps the Step-1 map B across SIC iterations by a truncated series per cancelled atom,
+  // the first omitted term being <= kSeries = 1e-8 of the atom (stages.hpp). An atom alpha A(u)
+  // contributes at most |alpha| K' to any entry of B, so after atoms alpha_1..n the map entries are off
+  // by at most dB = 3 kSeries K' sum|alpha_i| (factor 3 >= e^x bounds the whole remainder, x <= 1), and
+  // P1 = |B|^2 / K' by at most (2 sqrt(P1 K') dB + dB^2) / K'.
+  // Sequence: the four Table-1 targets with their LS amplitudes, then an atom at the box extremes
+  // (omega_e = 0.5, a_r = 100, 80 deg). After each, map.peak() must equal radial_search on the updated
+  // residual: same (beam, a_r, v_r), P1 within the bound above. Reference scenario (FFT path), noise.
+  constexpr double kSeries = 1e-8;
+  const Ula ula(16, 0.1, 0.2);
+  const Sampling s(25.0e6, 25000);
+  Options o;
+  o.beam_spacing_deg = 10.0;
+  const detail::Plan plan(ula, s, SearchGrid{}, o);
+  ASSERT_GT(plan.fft_len, 0);
+  ASSERT_GT(plan.map_terms, 0);
+  const std::vector<Target> truth = {Target(25.0, 0.2, 4500.0, 85.0, {0.56, 0.0}), Target(-10.0, -0.1, 2000.0, -40.0, {0.32, 0.0}),
+                                     Target(-12.0, 0.15, 2500.0, 10.0, {0.32, 0.0}), Target(50.0, 0.05, 1500.0, 5.0, {0.18, 0.0})};
+  CMatrix r = detail::decimate<double>(simulate(ula, s, truth, 1.0, 41, 2), plan.decimation, 2);
+  detail::RadialMap map(plan, r);
+  const double Kw = plan.n_work;
+  double sum_alpha = 0.0;
+  auto expect_same = [&](const char* what) {
+    const detail::RadialPeak a = map.peak(), b = detail::radial_search(plan, r);
+    const double dB = 3.0 * kSeries * Kw * sum_alpha;
+    EXPECT_EQ(a.beam, b.beam) << what;
+    EXPECT_EQ(a.i_a, b.i_a) << what;
+    EXPECT_EQ(a.i_v, b.i_v) << what;
+    EXPECT_NEAR(a.value, b.value, (2.0 * std::sqrt(b.value * Kw) * dB + dB * dB) / Kw + 1e-12 * b.value) << what;
+  };
+  expect_same("initial map");
+  const double norm = 16.0 * Kw;
+  for (const Target& t : truth) {
+    const detail::Params u = {std::sin(t.theta0_deg * kDeg), t.omega_e, t.v_r, t.a_r};
+    const cd alpha = detail::correlate(plan, r, u) / norm;
+    detail::cancel(plan, r, u, alpha);
+    map.add_atom(u, -alpha);
+    sum_alpha += std::abs(alpha);
+    expect_same("after cancelling a Table-1 target");
+  }
+  const detail::Params extreme = {std::sin(80.0 * kDeg), 0.5, -7000.0, 100.0};
+  detail::cancel(plan, r, extreme, cd(-0.3, 0.4));
+  map.add_atom(extreme, -cd(-0.3, 0.4));
+  sum_alpha += 0.5;
+  expect_same("after an atom at the box extremes");
+}
+
+}  // namespace

@@ -8,8 +8,8 @@ import pytest
 import dsrsic_cpp as ds
 
 # Cross-validation tolerances, compiled vs NumPy reference, per quantity (see test_cross_validation.py).
-# Refinement stops on a scaled step of 1e-7 in both implementations, so converged parameters agree to
-# ~1e-7 of a CRB-sized step; omega_e and a_r are weakly observable and agree only loosely.
+# Refinement stops on a scaled step of 1e-5 in both implementations (Newton: the error left is far
+# smaller), so converged parameters agree closely; omega_e and a_r are weakly observable, loosely.
 TOL = {
     "theta0_deg": 1e-5,
     "v_r": 1e-3,

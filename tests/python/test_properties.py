@@ -20,15 +20,15 @@ def test_noise_free_on_grid_targets_recovered_exactly(seed, decimation):
                          ds.Grid(0.0, 0.0, 1))
     truth = random_targets(rng, 3, grid, snr_db=(0.0, 0.0), on_grid=True)
     X = ds.simulate(ula, sampling, truth, noise_power=0.0, seed=0)
-    est = ds.Estimator(ula, sampling, grid, refine=False, decimation=decimation)
+    est = ds.Estimator(ula, sampling, grid, refine=False, decimation=decimation, refine_step_tol=1e-10)
     got = sorted(est.estimate(X, 3).targets, key=lambda t: t.v_r)
     want = sorted(truth, key=lambda t: t.v_r)
     for g, w in zip(got, want):
         assert g.v_r == w.v_r  # exact grid point
         assert g.theta0_deg == pytest.approx(w.theta0_deg, abs=1e-9)
     # with refinement + backfitting the exact parameters and amplitudes come back (noise-free; RELAX cycles
-    # converge linearly, so the neighbours' cross-talk needs more than the default 2 cycles to vanish)
-    ref = sorted(ds.Estimator(ula, sampling, grid, decimation=decimation, backfit_cycles=12)
+    # converge linearly, so the neighbours' cross-talk needs more than the default single cycle to vanish)
+    ref = sorted(ds.Estimator(ula, sampling, grid, decimation=decimation, backfit_cycles=12, refine_step_tol=1e-10)
                  .estimate(X, 3).targets, key=lambda t: t.v_r)
     for g, w in zip(ref, want):
         assert g.theta0_deg == pytest.approx(w.theta0_deg, abs=1e-6)
@@ -43,7 +43,7 @@ def test_off_grid_noise_free_refinement(seed):
     grid = small_grid()
     truth = random_targets(rng, 2, grid, snr_db=(0.0, 3.0))
     X = ds.simulate(ula, sampling, truth, noise_power=0.0, seed=0)
-    got = sorted(ds.Estimator(ula, sampling, grid, backfit_cycles=4).estimate(X, 2).targets,
+    got = sorted(ds.Estimator(ula, sampling, grid, backfit_cycles=4, refine_step_tol=1e-10).estimate(X, 2).targets,
                  key=lambda t: t.v_r)
     for g, w in zip(got, sorted(truth, key=lambda t: t.v_r)):
         # theta0 and v_r are well determined even with omega_e and a_r free: 1e-3 deg, 0.05 m/s

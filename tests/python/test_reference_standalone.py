@@ -245,7 +245,7 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
     X = reference.simulate(ula, smp, [make_target(*params, amplitude=alpha)], noise_power=0.0)
     # coarse only, paper-literal grids (no thinning of the unresolvable omega_e / a_r): exact grid indices
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, refine=False,
-                              decimation=1, max_thinning_loss_db=0.0).estimate(X, 1)
+                              decimation=1, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
     coarse = [axis_value(getattr(grid, name), i) for name, i in zip(("theta0_deg", "omega_e", "v_r", "a_r"), index)]
@@ -253,12 +253,12 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
     assert tg.refine_status == "not_refined" and tg.refine_iterations == 0 and res.status == "not_refined"
     # with refinement: still the truth
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1,
-                              max_thinning_loss_db=0.0).estimate(X, 1)
+                              max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
     # default thinning: omega_e and a_r are searched at the grid centre only, the refinement still recovers
     # the truth over the full box
-    thin = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1)
+    thin = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1, refine_step_tol=1e-10)
     assert list(thin.a_search) == [1] and list(thin.w_search) == [2]
     (tt,) = thin.estimate(X, 1).targets
     assert (tt.grid_index[0], tt.grid_index[2]) == (index[0], index[2])
@@ -283,7 +283,7 @@ def test_off_grid_target_refined_to_truth(decimation):
     ula, smp, grid = make_ula(), make_sampling(), small_grid()
     params, alpha = (10.37, 0.13, 512.3, 37.0), 1.0 + 0.5j
     X = reference.simulate(ula, smp, [make_target(*params, amplitude=alpha)], noise_power=0.0)
-    est = reference.Estimator(ula, smp, grid, decimation=decimation)
+    est = reference.Estimator(ula, smp, grid, decimation=decimation, refine_step_tol=1e-10)
     res = est.estimate(X, 1)
     (tg,) = res.targets
     assert res.decimation == est.decimation
@@ -407,8 +407,8 @@ def test_direct4d_agrees_with_decomposed_noise_free(refine):
     grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
     X = reference.simulate(ula, smp, [make_target(-5.0, 0.0, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
     kw = dict(refine=refine, decimation=1)
-    r_dec = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0).estimate(X, 1)
-    r_4d = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0).estimate(X, 1)
+    r_dec = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
+    r_4d = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
     a, b = r_dec.targets[0], r_4d.targets[0]
     assert a.grid_index == (3, 1, 5, 0)
     assert b.grid_index == (3, 1, 5, 0)
@@ -427,8 +427,8 @@ def test_direct4d_and_decomposed_refine_to_the_same_point_when_coarse_a_differs(
     ula, smp = make_ula(), make_sampling()
     grid = make_grid(theta=(-20.0, 20.0, 9), omega=(-0.5, 0.5, 3), v=(-1000.0, 1000.0, 9), a=(-100.0, 100.0, 3))
     X = reference.simulate(ula, smp, [make_target(-5.0, 0.5, 250.0, -100.0, 1.0 - 1.0j)], noise_power=0.0)
-    a = reference.Estimator(ula, smp, grid, decimation=1, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
-    b = reference.Estimator(ula, smp, grid, decimation=1, search="direct4d", max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
+    a = reference.Estimator(ula, smp, grid, decimation=1, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1).targets[0]
+    b = reference.Estimator(ula, smp, grid, decimation=1, search="direct4d", max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1).targets[0]
     assert a.grid_index == (3, 2, 5, 2)
     assert b.grid_index == (3, 2, 5, 0)
     np.testing.assert_allclose([a.theta0_deg, a.omega_e, a.v_r], [-5.0, 0.5, 250.0], rtol=0, atol=1e-6)
@@ -443,8 +443,8 @@ def test_direct4d_agrees_with_decomposed_light_noise():
     X = reference.simulate(ula, smp, [make_target(9.0, 17.0, 45.0, 16000.0, 1.0)], noise_power=0.01, seed=32)
     for refine in (False, True):
         kw = dict(refine=refine, decimation=1)
-        a = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
-        b = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0).estimate(X, 1).targets[0]
+        a = reference.Estimator(ula, smp, grid, **kw, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1).targets[0]
+        b = reference.Estimator(ula, smp, grid, search="direct4d", **kw, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1).targets[0]
         # theta0 = 10 deg on the grid is best matched with omega_e = 0 (the drift partly absorbs the 1 deg offset)
         assert a.grid_index == b.grid_index == (2, 1, 3, 2)
         if refine:

@@ -29,6 +29,11 @@ class Estimator {
   /// complex64 input: decimated straight into double precision, no full-size double copy.
   Result estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const;
 
+  /// A batch of B CPIs, C-contiguous (B, M, K) viewed as (B*M, K) rows: one CPI per OpenMP thread
+  /// (Options::n_threads), results identical to B calls of estimate(). Throws naming the first bad CPI.
+  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrix>& x, int n_targets) const;
+  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrixF>& x, int n_targets) const;
+
   const Ula& ula() const;
   const Sampling& sampling() const;
   const SearchGrid& grid() const;

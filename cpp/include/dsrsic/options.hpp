@@ -25,7 +25,7 @@ struct Options {
   /// RELAX-style backfitting cycles after the SIC pass, >= 0: each target is added back to the residual,
   /// re-refined with all other targets cancelled, and cancelled again. Needs refine = true to act.
   /// Removes the bias that a still-present neighbour leaves on a target refined before it was cancelled.
-  int backfit_cycles = 2;
+  int backfit_cycles = 1;
   /// Coherent loss [dB] allowed when the coarse searches thin a grid dimension that the CPI cannot
   /// resolve (a_r in Step 1, omega_e in Step 2; docs/algorithm.md section 3), >= 0. 0 evaluates every grid
   /// point as the paper does. The refinement always works over the full box.
@@ -37,7 +37,7 @@ struct Options {
   int max_refine_iterations = 30;
   /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the
   /// cost's curvature width, dimensionless) drops below this, > 0.
-  double refine_step_tol = 1e-7;
+  double refine_step_tol = 1e-5;
   /// Coarse search kind.
   Search search = Search::Decomposed;
   /// OpenMP threads, >= 0 (0 = the OpenMP default). Results do not depend on it.

@@ -12,7 +12,8 @@
 
 namespace dsrsic::detail {
 
-/// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)),  i <= 2, l <= 4.
+/// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)) for i <= 2, l <= 4 - i (the moments the
+/// cost's gradient and Hessian use); the others are set to 0.
 void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
 
 /// <A(u), R>_F = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u))  (mu[0][0] alone).
