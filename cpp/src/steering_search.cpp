@@ -31,7 +31,7 @@ SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, dou
     quad_phasor(QuadPhase{kdw * plan.t0, kdw * plan.dt, 0.0}, Kw, f.data());
     for (int m = 0; m < M; ++m) {
       if (m > 0) wm.array() *= f.array();
-      q(m, kw) = r.row(m).dot(wm.conjugate());  // Eigen's dot conjugates its first argument
+      q(m, kw) = (r.row(m) * wm).value();  // sum_j R[m, j] wm[j] (not dot(): that conjugates)
     }
   }
   const Eigen::MatrixXd p2 = (plan.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);

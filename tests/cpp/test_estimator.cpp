@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -198,6 +199,40 @@ TEST(Estimator, ThreadCountInvarianceDirect4D) {
   const Result a = run_threads(kSmallUla, kSmallSampling, small_grid(), o, x, 2, 1);
   expect_identical(a, run_threads(kSmallUla, kSmallSampling, small_grid(), o, x, 2, 2));
   EXPECT_EQ(a.status, RefineStatus::NotRefined);
+}
+
+TEST(Estimator, BatchEqualsOneByOneCalls) {
+  // estimate_batch over a C-contiguous (B, M, K) batch viewed as (B*M, K): results bit-identical to B
+  // calls of estimate(), for n_threads 1 and 2, complex128 and complex64; a bad CPI is named.
+  const int B = 3;
+  CMatrix xb(B * 16, 25000);
+  for (int b = 0; b < B; ++b) xb.middleRows(b * 16, 16) = simulate(kRefUla, kRefSampling, table1(), 1.0, 50 + b, 2);
+  const CMatrixF xf = xb.cast<cfloat>();
+  for (int threads : {1, 2}) {
+    Options o;
+    o.beam_spacing_deg = 10.0;
+    o.n_threads = threads;
+    const Estimator est(kRefUla, kRefSampling, SearchGrid{}, o);
+    const std::vector<Result> rb = est.estimate_batch(xb, 4);
+    const std::vector<Result> rf = est.estimate_batch(xf, 4);
+    ASSERT_EQ(rb.size(), static_cast<std::size_t>(B));
+    ASSERT_EQ(rf.size(), static_cast<std::size_t>(B));
+    for (int b = 0; b < B; ++b) {
+      expect_identical(rb[b], est.estimate(CMatrix(xb.middleRows(b * 16, 16)), 4));
+      expect_identical(rf[b], est.estimate(CMatrixF(xf.middleRows(b * 16, 16)), 4));
+    }
+  }
+  const Estimator est(kRefUla, kRefSampling);
+  EXPECT_TRUE(est.estimate_batch(CMatrix(0, 25000), 1).empty());
+  EXPECT_THROW(est.estimate_batch(CMatrix(CMatrix::Zero(17, 25000)), 1), std::invalid_argument);  // not B*M rows
+  CMatrix bad = xb;
+  bad(2 * 16 + 5, 123) = {std::nan(""), 0.0};
+  try {
+    est.estimate_batch(bad, 1);
+    ADD_FAILURE() << "no exception for a NaN in CPI 2";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("X[2]"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------

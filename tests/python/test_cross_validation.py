@@ -50,6 +50,20 @@ def test_decomposed_matches_reference(seed, decimation, beam_spacing_deg, refine
     assert_results_agree(got, want, refined=refine)
 
 
+@pytest.mark.parametrize("seed", [5, 6])
+def test_unthinned_grids_match_reference(seed):
+    """max_thinning_loss_db=0: Steps 1 and 2 over every a_r and omega_e point (paper-literal)."""
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup()
+    grid = small_grid()
+    X = ds.simulate(ula, sampling, random_targets(rng, 3, grid), noise_power=1.0, seed=seed)
+    for refine in (False, True):
+        kw = dict(max_thinning_loss_db=0.0, refine=refine, beam_spacing_deg=20.0)
+        got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
+        want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
+        assert_results_agree(got, want, refined=refine)
+
+
 @pytest.mark.parametrize("seed", [3, 4])
 @pytest.mark.parametrize("refine", [False, True])
 def test_direct4d_matches_reference(seed, refine):
