@@ -5,11 +5,15 @@ Scenario: paper Table 1 (4 targets, M = 16, K = 25000, T = 1 ms), default grid a
 see the same sequence of CPIs, interleaved repeat by repeat so that load changes hit them alike); one
 untimed warm-up call per configuration. Reported: median over the repeats.
 
-* compiled  : ``dsrsic_cpp.Estimator(..., beam_spacing_deg=10)``, n_threads = 1 and 2, default options.
-* reference : ``dsrsic_cpp.reference.Estimator`` with the same options (automatic decimation; with
-  ``--full-rate`` also decimation = 1, timed against the compiled estimator at decimation = 1). Options the
-  reference does not accept (e.g. ``backfit_cycles``) are set to the reference's behaviour in an extra
-  compiled configuration, "compiled matched", which is then the one compared and timed against it.
+* compiled  : ``dsrsic_cpp.Estimator(..., beam_spacing_deg=10)``, n_threads = 1 and 2, default options (the
+  fast path: automatic decimation, grid thinning, FFT Step 1).
+* reference : ``dsrsic_cpp.reference.Estimator`` with the same settings: every option of the compiled
+  facade is passed explicitly. An option the reference does not accept is set, in an extra compiled
+  configuration "compiled matched 1 thread", to the value that reproduces the reference's behaviour
+  (``REFERENCE_BEHAVIOUR``); that configuration is then the one compared with and timed against it. With
+  the current reference (it has every option) there is no such configuration.
+* ``--full-rate``: also the literal path on both sides, ``decimation=1, max_thinning_loss_db=0`` (compiled
+  additionally ``use_fft=False``: "compiled exact path"), a few seconds per reference call.
 * MUSIC     : sample covariance ``X X^H / K``, ``np.linalg.eigh``, 181-point spectrum over [-90, 90] deg with
   a P = 4 signal subspace (for context: the classical subspace method's cost on the same CPI).
 * X.sum()   : one streaming pass over the CPI (memory-bandwidth floor).
@@ -17,8 +21,15 @@ untimed warm-up call per configuration. Reported: median over the repeats.
 BLAS threads (NumPy reference and MUSIC) are set by ``--blas-threads`` (default 1) before NumPy is
 imported, so the 1-thread ratios compare single-threaded code on both sides.
 
-Acceptance: reference / compiled >= 20 at 1 thread (same settings, automatic decimation), and compiled and
-reference agree on every benchmarked CPI (grid indices equal, theta0 within 0.01 deg, v_r within 0.5 m/s).
+Acceptance (issue "Fast path"):
+
+* reference / compiled >= 20 at 1 thread, same settings (automatic decimation), and compiled and reference
+  agree on every CPI the reference was timed on (grid indices equal, theta0 within 0.01 deg, v_r within
+  0.5 m/s; with ``--full-rate`` also compiled exact path vs reference literal);
+* compiled 1 thread <= 1.0 x NumPy MUSIC (INFO line for the stretch goal 0.5 x);
+* with ``--full-rate``: reference literal (decimation = 1, max_thinning_loss_db = 0) / compiled default at
+  1 thread >= 1000;
+* every timed compiled call finds all four Table-1 targets within 0.2 deg and 10 m/s.
 """
 
 from __future__ import annotations
@@ -33,23 +44,44 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "experiments"))
 
+#: The exact (paper-literal) path: full rate, every grid point, direct Step-1 correlation.
+EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False}
+
+#: Options a (possibly older) reference may not accept -> compiled value reproducing the reference's
+#: behaviour without that option (an older reference had no backfitting).
+REFERENCE_BEHAVIOUR = {"backfit_cycles": 0}
+
 
 def parse(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--repeats", type=int, default=10, help="timed calls of compiled/MUSIC/sum (default 10)")
-    p.add_argument("--ref-repeats", type=int, default=2, help="timed calls of the reference (default 2)")
+    p.add_argument("--repeats", type=int, default=30, help="timed calls of compiled/MUSIC/sum (default 30)")
+    p.add_argument("--ref-repeats", type=int, default=5, help="timed calls of the reference (default 5)")
     p.add_argument("--full-rate", action="store_true",
-                   help="also time reference and compiled at decimation = 1 (reference: several s per call)")
-    p.add_argument("--full-ref-repeats", type=int, default=1, help="reference calls at full rate (default 1)")
-    p.add_argument("--full-repeats", type=int, default=3, help="compiled calls at full rate (default 3)")
+                   help="also time the literal path (decimation = 1, no thinning) of reference and compiled"
+                        " (reference: several s per call)")
+    p.add_argument("--full-ref-repeats", type=int, default=1, help="reference literal calls (default 1)")
+    p.add_argument("--full-repeats", type=int, default=3, help="compiled exact-path calls (default 3)")
     p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
     p.add_argument("--beam-spacing", type=float, default=10.0, help="multi-beam spacing [deg] (default 10)")
     p.add_argument("--blas-threads", type=int, default=1, help="OpenBLAS/MKL threads (default 1)")
     p.add_argument("--reference-file", default=None,
                    help="load dsrsic_cpp.reference from this file instead of the installed package")
     p.add_argument("--min-ratio", type=float, default=20.0, help="acceptance: reference/compiled at 1 thread")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "bench_table1.json", help="JSON output")
-    return p.parse_args(argv)
+    p.add_argument("--max-music-ratio", type=float, default=1.0,
+                   help="acceptance: compiled 1 thread / MUSIC (default 1.0)")
+    p.add_argument("--stretch-music-ratio", type=float, default=0.5,
+                   help="stretch goal (INFO): compiled 1 thread / MUSIC (default 0.5)")
+    p.add_argument("--min-full-ratio", type=float, default=1000.0,
+                   help="acceptance (--full-rate): reference literal / compiled default 1 thread")
+    p.add_argument("--theta-tol", type=float, default=0.2, help="detection tolerance on theta0 [deg]")
+    p.add_argument("--v-tol", type=float, default=10.0, help="detection tolerance on v_r [m/s]")
+    p.add_argument("--out", type=Path, default=None,
+                   help="JSON output (default results/bench_table1.json, with --full-rate"
+                        " results/bench_table1_full_rate.json)")
+    args = p.parse_args(argv)
+    if args.out is None:
+        args.out = HERE / "results" / ("bench_table1_full_rate.json" if args.full_rate else "bench_table1.json")
+    return args
 
 
 def music_spectrum(X, ula, n_signals: int = 4, n_points: int = 181):
@@ -79,6 +111,31 @@ def agreement(res_c, res_r, th_tol=0.01, v_tol=0.5):
     return ok, rows
 
 
+def same_settings(ds, ref, opts: dict):
+    """Reference keyword arguments for the compiled options ``opts`` (compiled defaults for the rest).
+
+    Returns ``(ref_kw, compiled_kw, notes)``: ``compiled_kw`` equals ``opts`` unless the reference lacks an
+    option, in which case it is set to the value in ``REFERENCE_BEHAVIOUR``.
+    """
+    comp = {k: q.default for k, q in inspect.signature(ds.Estimator.__init__).parameters.items()
+            if q.kind is inspect.Parameter.KEYWORD_ONLY and k != "n_threads"}
+    ref_params = inspect.signature(ref.Estimator.__init__).parameters
+    any_kw = any(q.kind is inspect.Parameter.VAR_KEYWORD for q in ref_params.values())
+    ref_kw, compiled_kw, notes = {}, dict(opts), []
+    for k, default in comp.items():
+        value = opts.get(k, default)
+        if k in ref_params or any_kw:
+            ref_kw[k] = value
+        elif k in REFERENCE_BEHAVIOUR:
+            if value != REFERENCE_BEHAVIOUR[k]:
+                compiled_kw[k] = REFERENCE_BEHAVIOUR[k]
+                notes.append(f"the reference has no {k} option: it is compared with the compiled estimator at"
+                             f" {k}={REFERENCE_BEHAVIOUR[k]!r} ('compiled matched'); compiled value {value!r}")
+        else:
+            notes.append(f"the reference has no {k} option and its behaviour is unknown: settings may differ")
+    return ref_kw, compiled_kw, notes
+
+
 def main(args) -> int:
     import numpy as np  # imported here: BLAS thread variables are set first
 
@@ -90,21 +147,7 @@ def main(args) -> int:
     ula, sampling = scenarios.reference_array()
     P = len(scenarios.TABLE1)
     base = {"beam_spacing_deg": args.beam_spacing}
-    defaults = ds.Options()
-
-    # Same settings on both sides; options the reference lacks fall back to the reference's behaviour.
-    ref_params = inspect.signature(ref.Estimator.__init__).parameters
-    if any(q.kind is inspect.Parameter.VAR_KEYWORD for q in ref_params.values()):
-        ref_params = {**ref_params, "beam_spacing_deg": None, "decimation": None}  # **kwargs takes them
-    matched, ref_extra, notes = dict(base), {}, []
-    if "backfit_cycles" in ref_params:
-        ref_extra["backfit_cycles"] = defaults.backfit_cycles  # pass the compiled default explicitly
-    elif defaults.backfit_cycles != 0:
-        matched["backfit_cycles"] = 0
-        notes.append(f"reference has no backfit_cycles option (no backfitting): it is compared with the"
-                     f" compiled estimator at backfit_cycles=0 ('compiled matched'); the compiled default is"
-                     f" {defaults.backfit_cycles}")
-    ref_kw = {k: v for k, v in matched.items() if k in ref_params} | ref_extra
+    ref_kw, matched, notes = same_settings(ds, ref, base)
 
     configs = {  # name -> (estimator, repeats)
         "compiled 1 thread": (ds.Estimator(ula, sampling, **base, n_threads=1), args.repeats),
@@ -112,30 +155,48 @@ def main(args) -> int:
     }
     key_c1 = "compiled 1 thread"
     if matched != base:
-        configs["compiled matched 1 thread"] = (ds.Estimator(ula, sampling, **matched, n_threads=1),
-                                                args.repeats)
         key_c1 = "compiled matched 1 thread"
+        configs[key_c1] = (ds.Estimator(ula, sampling, **matched, n_threads=1), args.repeats)
     configs["reference"] = (ref.Estimator(ula, sampling, **ref_kw), args.ref_repeats)
+    pairs = [("reference", key_c1)]
+    ref_full_kw = {}
     if args.full_rate:
-        configs["compiled full rate 1 thread"] = (
-            ds.Estimator(ula, sampling, **matched, decimation=1, n_threads=1), args.full_repeats)
-        configs["reference full rate"] = (ref.Estimator(ula, sampling, **ref_kw, decimation=1),
-                                          args.full_ref_repeats)
+        ref_full_kw, matched_full, notes_full = same_settings(ds, ref, base | EXACT)
+        notes += [n for n in notes_full if n not in notes]
+        configs["compiled exact path 1 thread"] = (ds.Estimator(ula, sampling, **matched_full, n_threads=1),
+                                                   args.full_repeats)
+        configs["reference literal"] = (ref.Estimator(ula, sampling, **ref_full_kw), args.full_ref_repeats)
+        pairs.append(("reference literal", "compiled exact path 1 thread"))
     configs["MUSIC (numpy)"] = (lambda X, n_targets: music_spectrum(X, ula, n_targets), args.repeats)
     configs["X.sum() (numpy)"] = (lambda X, n_targets: X.sum(), args.repeats)
+    compiled_keys = [k for k in configs if k.startswith("compiled")]
+    estimator_keys = [k for k in configs if k.startswith(("compiled", "reference"))]
 
-    env = C.environment("1 and 2 (compiled), reference single-threaded",
-                        blas_threads=args.blas_threads, reference=ref_info["file"],
-                        reference_matches_source_tree=ref_info["matches_source_tree"])
+    try:
+        blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
+        blas_name = f"{blas.get('name')} {blas.get('version', '')}".strip()
+    except Exception:  # noqa: BLE001 -- informational only
+        blas_name = "unknown"
+    env = C.environment("1 and 2 (compiled), reference and MUSIC single-threaded unless --blas-threads",
+                        blas_threads=args.blas_threads, blas=blas_name, reference=ref_info["file"],
+                        reference_matches_source_tree=ref_info["matches_source_tree"],
+                        reference_matches_git_head=ref_info["matches_git_head"])
     print(f"bench_table1: one Table-1 CPI (M = 16, K = 25000, {P} targets), multi-beam"
           f" {args.beam_spacing:g} deg, default grid/refinement, decimation D ="
           f" {configs[key_c1][0].decimation}")
     C.print_environment(env)
+    print(f"reference options: {ref_kw}")
+    if args.full_rate:
+        print(f"reference literal options: {ref_full_kw}")
     if not ref_info["matches_source_tree"]:
-        print("NOTE: the imported reference differs from python/dsrsic_cpp/reference.py (reinstall the package"
+        print("NOTE: the imported reference differs from python/dsrsic_cpp/reference.py in the working tree"
+              f" ({'it matches git HEAD: uncommitted edits' if ref_info['matches_git_head'] else 'and from git HEAD: reinstall the package'}"
               " or pass --reference-file)")
     for n in notes:
         print("NOTE: " + n)
+    print(f"NOTE: MUSIC, X.sum() and the reference run with BLAS threads = {args.blas_threads}"
+          f" (OPENBLAS_NUM_THREADS/MKL_NUM_THREADS set before NumPy is imported; {blas_name})")
+    print()
 
     rng = np.random.default_rng(args.seed)
     n_cpi = max(r for _, r in configs.values())
@@ -146,6 +207,9 @@ def main(args) -> int:
 
     times = {k: [] for k in configs}
     results = {k: [] for k in configs}
+    detect = {k: [] for k in estimator_keys}  # per timed call: all P targets within tolerance
+    worst = {k: [0.0, 0.0] for k in estimator_keys}  # max |dtheta|, max |dv_r| over timed calls
+    t_loop = time.perf_counter()
     for i, (truth, seed) in enumerate(cpis):
         for name, (est, reps) in configs.items():
             if i > reps:
@@ -158,13 +222,22 @@ def main(args) -> int:
             if i > 0:  # i = 0: warm-up
                 times[name].append(dt)
                 results[name].append(r)
+                if name in detect:
+                    e = C.matched_errors(truth, r.targets)
+                    th = [abs(x["theta0_deg"]) for x in e]
+                    vv = [abs(x["v_r"]) for x in e]
+                    detect[name].append(bool(all(a <= args.theta_tol and b <= args.v_tol
+                                                 for a, b in zip(th, vv))))
+                    worst[name] = [max(worst[name][0], *th), max(worst[name][1], *vv)]
             del X
+    wall = time.perf_counter() - t_loop
     med = {k: float(np.median(v)) for k, v in times.items()}
 
     print(f"{'configuration':<30} {'calls':>5} {'median ms':>11} {'min ms':>10} {'max ms':>10}")
     print("-" * 70)
     for k, v in times.items():
         print(f"{k:<30} {len(v):5d} {med[k] * 1e3:11.2f} {min(v) * 1e3:10.2f} {max(v) * 1e3:10.2f}")
+    print(f"(loop wall time {wall:.1f} s, simulation included)")
     print()
 
     c1, c2, cd = med[key_c1], med["compiled 2 threads"], med["compiled 1 thread"]
@@ -177,22 +250,20 @@ def main(args) -> int:
         "MUSIC / X.sum()": med["MUSIC (numpy)"] / med["X.sum() (numpy)"],
     }
     if key_c1 != "compiled 1 thread":
-        ratios["compiled 1 thread (default) / compiled matched 1 thread"] = cd / c1
+        ratios[f"compiled 1 thread (default) / {key_c1}"] = cd / c1
     if args.full_rate:
-        ratios["reference full rate / compiled full rate 1 thread"] = (
-            med["reference full rate"] / med["compiled full rate 1 thread"])
-        ratios[f"reference full rate / {key_c1}"] = med["reference full rate"] / c1
+        ratios["reference literal / compiled exact path 1 thread"] = (
+            med["reference literal"] / med["compiled exact path 1 thread"])
+        ratios["reference literal / compiled 1 thread"] = med["reference literal"] / cd
+        ratios["compiled exact path / compiled 1 thread"] = med["compiled exact path 1 thread"] / cd
     print("ratios (medians, this run):")
     for k, v in ratios.items():
         print(f"  {k:<58} {v:10.2f}")
     print()
 
-    # Agreement on the CPIs the reference was timed on (same CPI index -> same data).
     checks = C.Checks()
+    # Agreement on the CPIs the reference was timed on (same CPI index -> same data).
     agree = {}
-    pairs = [("reference", key_c1)]
-    if args.full_rate:
-        pairs.append(("reference full rate", "compiled full rate 1 thread"))
     for rk, ck in pairs:
         rows_all, ok_all = [], True
         for j, rr in enumerate(results[rk]):
@@ -211,19 +282,48 @@ def main(args) -> int:
                                                        results["compiled 2 threads"]))
     print(f"compiled 1 thread vs 2 threads bit-identical on all {len(results['compiled 2 threads'])} CPIs:"
           f" {'yes' if same else 'NO'}")
+    print(f"detection vs truth (all {P} targets within {args.theta_tol:g} deg and {args.v_tol:g} m/s), per"
+          " timed call:")
+    for k in estimator_keys:
+        print(f"  {k:<30} {sum(detect[k]):3d}/{len(detect[k]):<3d} calls complete; worst |dtheta| ="
+              f" {worst[k][0]:.4f} deg, worst |dv_r| = {worst[k][1]:.3f} m/s")
     print()
+
     r1 = ratios[f"reference / {key_c1}"]
-    checks.add(f"reference / compiled at 1 thread >= {args.min_ratio:g}", r1 >= args.min_ratio,
-               f"{r1:.2f} = {med['reference'] * 1e3:.1f} ms / {c1 * 1e3:.1f} ms")
+    checks.add(f"reference / {key_c1} >= {args.min_ratio:g} (same settings)", r1 >= args.min_ratio,
+               f"{r1:.2f} = {med['reference'] * 1e3:.1f} ms / {c1 * 1e3:.2f} ms")
+    rm = ratios["compiled 1 thread / MUSIC"]
+    checks.add(f"compiled 1 thread <= {args.max_music_ratio:g} x NumPy MUSIC (BLAS threads ="
+               f" {args.blas_threads})", rm <= args.max_music_ratio,
+               f"{rm:.2f} x = {cd * 1e3:.2f} ms / {med['MUSIC (numpy)'] * 1e3:.2f} ms")
+    if args.full_rate:
+        rf = ratios["reference literal / compiled 1 thread"]
+        checks.add(f"reference literal (decimation=1, max_thinning_loss_db=0) / compiled 1 thread (default)"
+                   f" >= {args.min_full_ratio:g}", rf >= args.min_full_ratio,
+                   f"{rf:.0f} = {med['reference literal']:.2f} s / {cd * 1e3:.2f} ms")
+    n_calls = sum(len(detect[k]) for k in compiled_keys)
+    n_ok = sum(sum(detect[k]) for k in compiled_keys)
+    checks.add(f"every timed compiled call finds all {P} targets within {args.theta_tol:g} deg and"
+               f" {args.v_tol:g} m/s", n_ok == n_calls,
+               f"{n_ok}/{n_calls} calls; worst |dtheta| {max(worst[k][0] for k in compiled_keys):.4f} deg,"
+               f" worst |dv_r| {max(worst[k][1] for k in compiled_keys):.3f} m/s")
+    checks.add("compiled 1 thread and 2 threads bit-identical", same)
     rc = checks.report()
+    stretch = rm <= args.stretch_music_ratio
+    print(f"INFO: stretch goal compiled 1 thread <= {args.stretch_music_ratio:g} x NumPy MUSIC:"
+          f" {'met' if stretch else 'not met'} ({rm:.2f} x)")
 
     C.write_json(args.out, {
         "name": "bench_table1",
         "args": {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
-        "environment": env, "reference": ref_info, "notes": notes,
-        "decimation": configs[key_c1][0].decimation, "matched_options": matched, "reference_options": ref_kw,
+        "environment": env, "loadavg_end": C._loadavg(), "reference": ref_info, "notes": notes,
+        "decimation": configs[key_c1][0].decimation, "compiled_options": base, "matched_options": matched,
+        "reference_options": ref_kw, "reference_literal_options": ref_full_kw,
         "times_s": times, "median_s": med, "ratios": ratios,
         "agreement": agree, "threads_bit_identical": same,
+        "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
+                          "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},
+        "stretch_music": {"bound": args.stretch_music_ratio, "met": stretch},
         "checks": checks.items, "passed": checks.passed,
     })
     return rc

@@ -16,7 +16,7 @@ using dsrsic_bindings::CArray;
 namespace {
 
 template <class T>
-Result estimate_typed(const Estimator& est, const py::array& x, int n_targets) {
+Result estimate_typed(const Estimator& est, const py::array& x, std::optional<int> n_targets) {
   CArray<T> a = CArray<T>::ensure(x);
   if (!a) throw py::type_error("X: cannot convert to a complex array");
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0), a.shape(1));
@@ -25,7 +25,7 @@ Result estimate_typed(const Estimator& est, const py::array& x, int n_targets) {
 }
 
 template <class T>
-std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& x, int n_targets) {
+std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& x, std::optional<int> n_targets) {
   const int M = est.ula().n_sensors, K = est.sampling().n_snapshots;
   if (x.shape(1) != M || x.shape(2) != K) {
     throw py::value_error("X: expected shape (B, " + std::to_string(M) + ", " + std::to_string(K) +
@@ -50,6 +50,7 @@ void bind_estimator(py::module_& m) {
       .def_readonly("amplitude", &TargetEstimate::amplitude)
       .def_readonly("residual_energy", &TargetEstimate::residual_energy)
       .def_readonly("peak", &TargetEstimate::peak)
+      .def_readonly("detection_statistic", &TargetEstimate::detection_statistic)
       .def_readonly("beam_theta_deg", &TargetEstimate::beam_theta_deg)
       .def_readonly("grid_index", &TargetEstimate::grid_index)
       .def_readonly("refine_status", &TargetEstimate::refine_status)
@@ -59,13 +60,16 @@ void bind_estimator(py::module_& m) {
       .def_readonly("decimation", &Result::decimation)
       .def_readonly("input_energy", &Result::input_energy)
       .def_readonly("residual_energy", &Result::residual_energy)
+      .def_readonly("noise_power", &Result::noise_power)
+      .def_readonly("threshold", &Result::threshold)
+      .def_readonly("automatic_count", &Result::automatic_count)
       .def_readonly("status", &Result::status);
   py::class_<Estimator>(m, "Estimator")
       .def(py::init<const Ula&, const Sampling&, const SearchGrid&, const Options&>(), py::arg("ula"),
            py::arg("sampling"), py::arg("grid"), py::arg("options"))
       .def(
           "estimate",
-          [](const Estimator& est, const py::array& x, int n_targets) {
+          [](const Estimator& est, const py::array& x, std::optional<int> n_targets) {
             dsrsic_bindings::check_numeric(x, "X", 2, "of shape (sensors, snapshots)");
             if (dsrsic_bindings::is_complex64(x)) return estimate_typed<float>(est, x, n_targets);
             return estimate_typed<double>(est, x, n_targets);
@@ -73,7 +77,7 @@ void bind_estimator(py::module_& m) {
           py::arg("X"), py::arg("n_targets"))
       .def(
           "estimate_batch",
-          [](const Estimator& est, const py::array& x, int n_targets) {
+          [](const Estimator& est, const py::array& x, std::optional<int> n_targets) {
             dsrsic_bindings::check_numeric(x, "X", 3, "of shape (CPIs, sensors, snapshots)");
             if (dsrsic_bindings::is_complex64(x)) return estimate_batch_typed<float>(est, x, n_targets);
             return estimate_batch_typed<double>(est, x, n_targets);

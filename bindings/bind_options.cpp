@@ -28,6 +28,8 @@ void bind_options(py::module_& m) {
       .def_readwrite("max_refine_iterations", &Options::max_refine_iterations)
       .def_readwrite("refine_step_tol", &Options::refine_step_tol)
       .def_readwrite("search", &Options::search)
+      .def_readwrite("false_alarm", &Options::false_alarm)
+      .def_readwrite("max_targets", &Options::max_targets)
       .def_readwrite("n_threads", &Options::n_threads)
       .def("validate", &Options::validate);
 }

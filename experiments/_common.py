@@ -250,5 +250,19 @@ def load_reference(path: str | None = None):
     used = Path(ref.__file__).resolve()
     source = REPO / "python" / "dsrsic_cpp" / "reference.py"
     info = {"file": str(used), "sha256": _sha(used), "source_tree_file": str(source),
-            "matches_source_tree": _sha(used) == _sha(source)}
+            "matches_source_tree": _sha(used) == _sha(source),
+            "matches_git_head": _sha_head("python/dsrsic_cpp/reference.py") == _sha(used)}
     return ref, info
+
+
+def _sha_head(relpath: str) -> str | None:
+    """sha256 of ``relpath`` as committed at ``HEAD`` (None without git): tells an installed copy that
+    matches the last commit from one that is merely stale while the working tree is being edited."""
+    import subprocess
+
+    try:
+        blob = subprocess.run(["git", "-C", str(REPO), "show", f"HEAD:{relpath}"], capture_output=True,
+                              check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return hashlib.sha256(blob).hexdigest()

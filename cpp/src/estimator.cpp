@@ -16,13 +16,14 @@ namespace {
 
 template <class T>
 void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                 int n_targets) {
+                 std::optional<int> n_targets) {
   DSRSIC_CHECK(x.rows() == plan.n_sensors && x.cols() == plan.n_snapshots, "X: expected shape (",
                plan.n_sensors, ", ", plan.n_snapshots, ") (sensors x snapshots), got (", x.rows(), ", ",
                x.cols(), ")");
   const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
-  DSRSIC_CHECK(n_targets >= 0 && n_targets <= capacity, "n_targets: expected an integer in [0, ",
-               capacity, "] (M * K' samples of the working data), got ", n_targets);
+  if (n_targets)
+    DSRSIC_CHECK(*n_targets >= 0 && *n_targets <= capacity, "n_targets: expected an integer in [0, ",
+                 capacity, "] (M * K' samples of the working data) or None (automatic), got ", *n_targets);
 }
 
 // NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
@@ -48,7 +49,34 @@ void finish_target(const detail::Plan& plan, const detail::Params& u, std::compl
   est.amplitude = plan.full_rate_amplitude(alpha_work, u);
 }
 
-Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
+// RELAX-style backfitting (docs/algorithm.md section 4): Options::backfit_cycles cycles, each re-refining
+// every target with all the others cancelled.
+void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& params,
+             std::vector<std::complex<double>>& alphas, Result& out) {
+  const int n = static_cast<int>(params.size());
+  const int cycles = plan.options.refine && n > 1 ? plan.options.backfit_cycles : 0;
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work, D = plan.decimation;
+  for (int cycle = 0; cycle < cycles; ++cycle) {
+    for (int p = 0; p < n; ++p) {
+      detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
+      const detail::Refinement rf = detail::refine(plan, r, params[p]);
+      params[p] = rf.u;
+      alphas[p] = rf.c / norm;
+      TargetEstimate& est = out.targets[p];
+      est.peak = rf.cost;
+      est.refine_status = rf.status;
+      est.refine_iterations += rf.iterations;
+      out.residual_energy = detail::cancel(plan, r, params[p], alphas[p]) / D;
+      finish_target(plan, params[p], alphas[p], est);
+    }
+  }
+}
+
+Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) {
+  const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
+  const bool automatic = !n_requested;
+  const int cap = automatic ? static_cast<int>(std::min<long long>(plan.options.max_targets, capacity))
+                            : *n_requested;
   Result out;
   out.decimation = plan.decimation;
   const double D = plan.decimation;
@@ -60,16 +88,26 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
   std::vector<std::complex<double>> alphas;
   // Step-1 map kept across SIC iterations (updated per cancelled atom) when the FFT path allows it.
   std::optional<detail::RadialMap> map;
-  if (plan.options.search == Search::Decomposed && plan.map_terms > 0 && n_targets > 0) map.emplace(plan, r);
-  for (int p = 0; p < n_targets; ++p) {
+  if (plan.map_terms > 0 && cap > 0) map.emplace(plan, r);
+  const long long n_cells = static_cast<long long>(plan.beam_conj.rows()) *
+                            static_cast<long long>(plan.a_search.size()) * static_cast<long long>(plan.v_grid.size());
+  out.threshold = std::log(static_cast<double>(n_cells) / plan.options.false_alarm);
+  out.automatic_count = automatic;
+  int n_targets = 0;
+  for (int p = 0; p < cap; ++p) {
     TargetEstimate est;
     std::array<int, 4> index{};
     detail::Params start{};
+    // Step 1 (also the detection statistic of the stopping rule, docs/algorithm.md section 5)
+    const detail::RadialPeak rp = map ? map->peak() : detail::radial_search(plan, r);
+    est.detection_statistic = rp.noise_work > 0 ? rp.value * plan.n_sensors / rp.noise_work
+                                                : (rp.value > 0 ? HUGE_VAL : 0.0);
+    if (automatic && !(est.detection_statistic >= out.threshold)) break;
+    ++n_targets;
     if (plan.options.search == Search::Direct4D) {
       index = detail::search_4d(plan, r);
       start = plan.grid_params(index);
     } else {
-      const detail::RadialPeak rp = map ? map->peak() : detail::radial_search(plan, r);
       const detail::SteeringPeak sp =
           detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
       index = {sp.i_theta, sp.i_omega, rp.i_v, rp.i_a};
@@ -93,29 +131,24 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
     const std::complex<double> alpha_work = c / norm;
     est.peak = std::norm(c) / norm;
     est.residual_energy = detail::cancel(plan, r, u, alpha_work) / D;
-    if (map && p + 1 < n_targets) map->add_atom(u, -alpha_work);
     out.residual_energy = est.residual_energy;
     finish_target(plan, u, alpha_work, est);
     out.targets.push_back(est);
     params.push_back(u);
     alphas.push_back(alpha_work);
-  }
-  // RELAX-style backfitting: re-refine each target with every other one cancelled.
-  const int cycles = refine && n_targets > 1 ? plan.options.backfit_cycles : 0;
-  for (int cycle = 0; cycle < cycles; ++cycle) {
-    for (int p = 0; p < n_targets; ++p) {
-      detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
-      const detail::Refinement rf = detail::refine(plan, r, params[p]);
-      params[p] = rf.u;
-      alphas[p] = rf.c / norm;
-      TargetEstimate& est = out.targets[p];
-      est.peak = rf.cost;
-      est.refine_status = rf.status;
-      est.refine_iterations += rf.iterations;
-      out.residual_energy = detail::cancel(plan, r, params[p], alphas[p]) / D;
-      finish_target(plan, params[p], alphas[p], est);
+    if (automatic && n_targets > 1 && refine && plan.options.backfit_cycles > 0) {
+      // RELAX: re-fit every target found so far before testing the residual for the next one, so that
+      // the imperfect cancellation of a biased estimate is not mistaken for a new target; the map is then
+      // rebuilt from the residual (several atoms changed).
+      backfit(plan, r, params, alphas, out);
+      if (map) map.emplace(plan, r);
+    } else if (map && (automatic || p + 1 < cap)) {
+      map->add_atom(u, -alpha_work);
     }
   }
+  if (!automatic) backfit(plan, r, params, alphas, out);
+  const double dof = static_cast<double>(capacity) - 6.0 * n_targets;
+  out.noise_power = dof > 0 ? out.residual_energy / dof : 0.0;  // ||R||^2 / (D (M K' - 6 P))
   out.status = refine ? RefineStatus::Converged : RefineStatus::NotRefined;
   for (const TargetEstimate& est : out.targets)
     if (est.refine_status == RefineStatus::MaxIterationsReached) out.status = est.refine_status;
@@ -124,7 +157,7 @@ Result run(const detail::Plan& plan, CMatrix r, int n_targets) {
 
 template <class T>
 Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                    int n_targets) {
+                    std::optional<int> n_targets) {
   check_input<T>(plan, x, n_targets);
   CMatrix y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
   check_finite<T>(y, x);
@@ -133,7 +166,7 @@ Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<s
 
 template <class T>
 std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                                  int n_targets) {
+                                  std::optional<int> n_targets) {
   const Eigen::Index M = plan.n_sensors;
   DSRSIC_CHECK(x.rows() % M == 0 && x.cols() == plan.n_snapshots,
                "X: expected a batch of shape (B, ", M, ", ", plan.n_snapshots, ") stored as (B*", M, ", ",
@@ -162,19 +195,21 @@ Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid&
                      const Options& options)
     : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, options)) {}
 
-Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, int n_targets) const {
+Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
   return estimate_one<double>(*plan_, x, n_targets);
 }
 
-Result Estimator::estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const {
+Result Estimator::estimate(const Eigen::Ref<const CMatrixF>& x, std::optional<int> n_targets) const {
   return estimate_one<float>(*plan_, x, n_targets);
 }
 
-std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrix>& x, int n_targets) const {
+std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrix>& x,
+                                              std::optional<int> n_targets) const {
   return estimate_many<double>(*plan_, x, n_targets);
 }
 
-std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrixF>& x, int n_targets) const {
+std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrixF>& x,
+                                              std::optional<int> n_targets) const {
   return estimate_many<float>(*plan_, x, n_targets);
 }
 

@@ -26,6 +26,9 @@ void Options::validate() const {
   DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,
                "refine_step_tol: expected a finite value > 0, got ", refine_step_tol);
   DSRSIC_CHECK(backfit_cycles >= 0, "backfit_cycles: expected an integer >= 0, got ", backfit_cycles);
+  DSRSIC_CHECK(std::isfinite(false_alarm) && false_alarm > 0 && false_alarm <= 0.5,
+               "false_alarm: expected a probability in (0, 0.5], got ", false_alarm);
+  DSRSIC_CHECK(max_targets >= 1, "max_targets: expected an integer >= 1, got ", max_targets);
   DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ",
                n_threads);
 }

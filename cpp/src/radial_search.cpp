@@ -123,10 +123,13 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   RadialPeak best;
   best.value = -1.0;
   int kbest = 0;
+  std::vector<double> cells;
+  cells.reserve(static_cast<std::size_t>(Nb) * Na * Nv);
   for (int ib = 0; ib < Nb; ++ib)
     for (int ka = 0; ka < Na; ++ka)
       for (int iv = 0; iv < Nv; ++iv) {
         const double p = std::norm(b[ka](ib, iv)) / Kw;
+        cells.push_back(p);
         if (p > best.value) {
           best.beam = ib;
           best.i_v = iv;
@@ -140,6 +143,10 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
                            std::abs(b[kbest](best.beam, best.i_v + 1)));
   best.v_interp = plan.v_grid[best.i_v] + off * plan.grid.v_r.step();
   best.i_a = plan.a_search[kbest];
+  best.n_cells = static_cast<long long>(cells.size());
+  auto mid = cells.begin() + static_cast<std::ptrdiff_t>(cells.size() / 2);
+  std::nth_element(cells.begin(), mid, cells.end());
+  best.noise_work = plan.n_sensors * *mid / std::log(2.0);
   return best;
 }
 

@@ -50,7 +50,7 @@ _SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.dir
 
 def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
              max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
-             n_threads) -> _core.Options:
+             false_alarm, max_targets, n_threads) -> _core.Options:
     o = _core.Options()
     o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
     o.refine = as_bool(refine, "refine")
@@ -64,6 +64,8 @@ def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimatio
     if search not in _SEARCHES:
         raise ValueError(f"search: expected one of {sorted(_SEARCHES)}, got {search!r}")
     o.search = _SEARCHES[search]
+    o.false_alarm = as_real(false_alarm, "false_alarm")
+    o.max_targets = as_int(max_targets, "max_targets", lo=1)
     o.n_threads = as_int(n_threads, "n_threads", lo=0)
     o.validate()
     return o
@@ -79,6 +81,7 @@ def _convert(r: _core.Result) -> Result:
             amplitude=complex(t.amplitude),
             residual_energy=t.residual_energy,
             peak=t.peak,
+            detection_statistic=t.detection_statistic,
             beam_theta_deg=t.beam_theta_deg,
             grid_index=tuple(int(i) for i in t.grid_index),
             refine_status=t.refine_status.name,
@@ -87,7 +90,8 @@ def _convert(r: _core.Result) -> Result:
         for t in r.targets
     ]
     return Result(targets=targets, decimation=r.decimation, input_energy=r.input_energy,
-                  residual_energy=r.residual_energy, status=r.status.name)
+                  residual_energy=r.residual_energy, noise_power=r.noise_power, threshold=r.threshold,
+                  automatic_count=r.automatic_count, status=r.status.name)
 
 
 class Estimator:
@@ -126,6 +130,11 @@ class Estimator:
         Stopping tolerance on the scaled step, > 0.
     search : {"decomposed", "direct4d"}
         The two 2-D searches of the paper, or the direct 4-D search baseline (Sec. 3.3).
+    false_alarm : float
+        Automatic target count (``n_targets=None``): per-CPI false-alarm probability of the stopping rule,
+        in (0, 0.5] (docs/algorithm.md section 5).
+    max_targets : int
+        Automatic target count: at most this many targets, >= 1.
     n_threads : int
         OpenMP threads (0: OpenMP default). Results are identical for any value.
 
@@ -146,13 +155,15 @@ class Estimator:
                  max_refine_iterations=_DEFAULTS.max_refine_iterations,
                  refine_step_tol=_DEFAULTS.refine_step_tol,
                  search="decomposed",
+                 false_alarm=_DEFAULTS.false_alarm,
+                 max_targets=_DEFAULTS.max_targets,
                  n_threads=_DEFAULTS.n_threads):
         check_instance(ula, ULA, "ula")
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
         opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
                         max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
-                        n_threads)
+                        false_alarm, max_targets, n_threads)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
 
     @property
@@ -181,20 +192,17 @@ class Estimator:
         X : array_like, shape (M, K)
             Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64 (other numeric
             dtypes are converted; non-contiguous input costs a copy). Must be finite.
-        n_targets : int
-            Number of targets to extract, 0 <= n_targets <= M * K'. ``None`` (automatic target count) is
-            not available yet and raises ValueError.
+        n_targets : int or None
+            Number of targets to extract, 0 <= n_targets <= M * K'. ``None``: extract while the normalised
+            Step-1 peak of the residual exceeds the threshold of ``false_alarm`` (at most ``max_targets``).
 
         Returns
         -------
         Result
             Targets in extraction order (strongest matched-filter peak first).
         """
-        if n_targets is None:
-            raise ValueError(
-                "n_targets=None (automatic target-count selection) is not implemented yet; "
-                "pass the number of targets")
-        n_targets = as_int(n_targets, "n_targets", lo=0)
+        if n_targets is not None:
+            n_targets = as_int(n_targets, "n_targets", lo=0)
         if not isinstance(X, np.ndarray):
             X = np.asarray(X)
         return _convert(self._impl.estimate(X, n_targets))
@@ -206,19 +214,16 @@ class Estimator:
         ----------
         X : array_like, shape (B, M, K)
             B CPIs, each as for :meth:`estimate` (complex64 input is decimated without a double copy).
-        n_targets : int
-            Targets per CPI (``None`` is not available yet).
+        n_targets : int or None
+            Targets per CPI, or ``None`` for the automatic count.
 
         Returns
         -------
         list of Result
             ``results[b]`` is identical to ``estimate(X[b], n_targets)``, for any thread count.
         """
-        if n_targets is None:
-            raise ValueError(
-                "n_targets=None (automatic target-count selection) is not implemented yet; "
-                "pass the number of targets")
-        n_targets = as_int(n_targets, "n_targets", lo=0)
+        if n_targets is not None:
+            n_targets = as_int(n_targets, "n_targets", lo=0)
         if not isinstance(X, np.ndarray):
             X = np.asarray(X)
         return [_convert(r) for r in self._impl.estimate_batch(X, n_targets)]

@@ -66,6 +66,8 @@ class Options:
     max_refine_iterations: int
     refine_step_tol: float
     search: Search
+    false_alarm: float
+    max_targets: int
     n_threads: int
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
@@ -78,6 +80,7 @@ class TargetEstimate:
     amplitude: complex
     residual_energy: float
     peak: float
+    detection_statistic: float
     beam_theta_deg: float
     grid_index: tuple[int, int, int, int]
     refine_status: RefineStatus
@@ -88,6 +91,9 @@ class Result:
     decimation: int
     input_energy: float
     residual_energy: float
+    noise_power: float
+    threshold: float
+    automatic_count: bool
     status: RefineStatus
 
 class Estimator:
@@ -98,8 +104,8 @@ class Estimator:
     grid: SearchGrid
     options: Options
     def __init__(self, ula: ULA, sampling: Sampling, grid: SearchGrid, options: Options) -> None: ...
-    def estimate(self, X: npt.ArrayLike, n_targets: int) -> Result: ...
-    def estimate_batch(self, X: npt.ArrayLike, n_targets: int) -> list[Result]: ...
+    def estimate(self, X: npt.ArrayLike, n_targets: int | None) -> Result: ...
+    def estimate_batch(self, X: npt.ArrayLike, n_targets: int | None) -> list[Result]: ...
 
 def time_atom(ula: ULA, sampling: Sampling, v_r: float, a_r: float) -> npt.NDArray[np.complex128]: ...
 def steering_atom(ula: ULA, sampling: Sampling, theta0_deg: float,

@@ -459,6 +459,8 @@ class Estimator:
         Convergence threshold on the scaled step ``max_p |delta_p| sqrt(|N_pp|)``.
     search : {"decomposed", "direct4d"}
         Two 2-D searches (Steps 1-2) or the exhaustive 4-D baseline (Sec. 3.3).
+    false_alarm, max_targets : float, int
+        Automatic target count (``n_targets=None``): false-alarm probability per CPI and cap (Sec. 5).
     n_threads : int
         Accepted for signature compatibility and ignored (the reference is single-threaded).
     """
@@ -479,6 +481,8 @@ class Estimator:
         max_refine_iterations=30,
         refine_step_tol=1e-5,
         search="decomposed",
+        false_alarm=1e-3,
+        max_targets=8,
         n_threads=0,
     ):
         # Same checks and messages as the compiled facade (dsrsic_cpp._validate, C++ Options::validate).
@@ -514,6 +518,10 @@ class Estimator:
             raise ValueError(f"refine_step_tol: expected a finite value > 0, got {refine_step_tol!r}")
         if search not in _SEARCHES:
             raise ValueError(f"search: expected one of {list(_SEARCHES)}, got {search!r}")
+        false_alarm = as_real(false_alarm, "false_alarm")
+        if not (0 < false_alarm <= 0.5):
+            raise ValueError(f"false_alarm: expected a probability in (0, 0.5], got {false_alarm!r}")
+        max_targets = as_int(max_targets, "max_targets", lo=1)
         n_threads = as_int(n_threads, "n_threads", lo=0)
 
         self.ula = ula
@@ -522,6 +530,8 @@ class Estimator:
         self.beam_spacing_deg = beam_spacing_deg
         self.refine = bool(refine)
         self.backfit_cycles = int(backfit_cycles)
+        self.false_alarm = float(false_alarm)
+        self.max_targets = int(max_targets)
         self.max_decimation_loss_db = max_decimation_loss_db
         self.max_refine_iterations = int(max_refine_iterations)
         self.refine_step_tol = refine_step_tol
@@ -571,26 +581,31 @@ class Estimator:
 
     def estimate(self, X, n_targets=None) -> Result:
         """Extract ``n_targets`` targets from one CPI ``X`` of shape (M, K) (Algorithm 1)."""
-        if n_targets is None:
-            raise ValueError(
-                "n_targets=None: automatic target-count selection is not implemented yet "
-                "(it belongs to a later issue); pass an integer n_targets >= 0"
-            )
-        if not _is_int(n_targets):
-            raise TypeError(f"n_targets: expected an integer >= 0, got {n_targets!r}")
         M, K, D = self._M, self._K, self.decimation
         Kp = K // D
-        if n_targets < 0 or n_targets > M * Kp:
-            raise ValueError(f"n_targets: expected 0 <= n_targets <= M*K' = {M * Kp}, got {n_targets}")
+        automatic = n_targets is None
+        if automatic:
+            cap = min(self.max_targets, M * Kp)
+        else:
+            n_targets = as_int(n_targets, "n_targets", lo=0)
+            if n_targets > M * Kp:
+                raise ValueError(f"n_targets: expected 0 <= n_targets <= M*K' = {M * Kp}, got {n_targets}")
+            cap = n_targets
         X = _as_data(X, M, K)
 
         Y, t = decimate(X, D, self._fs)
         input_energy = float(np.vdot(Y, Y).real) / D
         R = Y.copy()
         targets, params, alphas = [], [], []
-        for _ in range(int(n_targets)):
+        n_cells = self.beam_angles_deg.size * self.a_search.size * self._v.size
+        threshold = float(np.log(n_cells / self.false_alarm))
+        for _ in range(int(cap)):
+            P1 = self._step1_map(R, t)  # Step 1, also the stopping-rule statistic
+            stat = self._detection(P1)
+            if automatic and not stat >= threshold:
+                break
             if self.search == "decomposed":
-                (ith, iw, iv, ia), beam_deg, start = self._decomposed_search(R, t)
+                (ith, iw, iv, ia), beam_deg, start = self._decomposed_search(R, t, P1)
             else:
                 ith, iw, iv, ia = self._direct4d_search(R, t)
                 beam_deg = 0.0  # no Step-1 beam in the 4-D search; reported as 0.0 like the compiled estimator
@@ -609,20 +624,13 @@ class Estimator:
             params.append(u)
             alphas.append(alpha_work)
             targets.append(self._target(u, alpha_work, peak, residual_energy, beam_deg, (ith, iw, iv, ia),
-                                        status, n_iter))
+                                        status, n_iter, stat))
+            if automatic:
+                # RELAX: re-fit all targets found so far before testing the residual for the next one
+                R = self._backfit(R, t, targets, params, alphas)
 
-        # RELAX-style backfitting (algorithm.md Sec. 4): add target p back, re-refine it with every other
-        # target cancelled, cancel it again; in extraction order, backfit_cycles times.
-        cycles = self.backfit_cycles if (self.refine and n_targets > 1) else 0
-        for _cycle in range(cycles):
-            for p in range(int(n_targets)):
-                R = R + alphas[p] * self._atom(params[p], t)
-                u, status, n_iter = self._refine(R, t, params[p])
-                alpha_work, peak, R = self._cancel(R, t, u)
-                params[p], alphas[p] = u, alpha_work
-                old = targets[p]
-                targets[p] = self._target(u, alpha_work, peak, old.residual_energy, old.beam_theta_deg,
-                                          old.grid_index, status, old.refine_iterations + n_iter)
+        if not automatic:
+            R = self._backfit(R, t, targets, params, alphas)
 
         if not self.refine:
             status = "not_refined"
@@ -630,10 +638,30 @@ class Estimator:
             status = "max_iterations"
         else:
             status = "converged"
-        return Result(targets=targets, decimation=D, input_energy=input_energy,
-                      residual_energy=float(np.vdot(R, R).real) / D, status=status)
+        residual_energy = float(np.vdot(R, R).real) / D
+        dof = M * Kp - 6 * len(targets)
+        return Result(targets=targets, decimation=D, input_energy=input_energy, residual_energy=residual_energy,
+                      noise_power=residual_energy / dof if dof > 0 else 0.0, threshold=threshold,
+                      automatic_count=automatic, status=status)
 
     # ------------------------------------------------------------------------------------------------------
+
+    def _backfit(self, R, t, targets, params, alphas):
+        """RELAX-style backfitting (algorithm.md Sec. 4): ``backfit_cycles`` cycles, each target re-refined
+        with all the others cancelled, in extraction order. Updates the lists in place, returns R."""
+        n = len(targets)
+        cycles = self.backfit_cycles if (self.refine and n > 1) else 0
+        for _cycle in range(cycles):
+            for p in range(n):
+                R = R + alphas[p] * self._atom(params[p], t)
+                u, status, n_iter = self._refine(R, t, params[p])
+                alpha_work, peak, R = self._cancel(R, t, u)
+                params[p], alphas[p] = u, alpha_work
+                old = targets[p]
+                targets[p] = self._target(u, alpha_work, peak, old.residual_energy, old.beam_theta_deg,
+                                          old.grid_index, status, old.refine_iterations + n_iter,
+                                          old.detection_statistic)
+        return R
 
     def _atom(self, u, t):
         """Full atom A(u) on the working time axis (Eq. 17)."""
@@ -648,7 +676,7 @@ class Estimator:
         alpha_work = inner / A.size
         return alpha_work, float(abs(inner) ** 2 / A.size), R - alpha_work * A
 
-    def _target(self, u, alpha_work, peak, residual_energy, beam_deg, index, status, n_iter):
+    def _target(self, u, alpha_work, peak, residual_energy, beam_deg, index, status, n_iter, stat):
         """A TargetEstimate with the full-rate amplitude alpha_work / (D G_D(f_bar)) (algorithm.md Sec. 2)."""
         M, K, D = self._M, self._K, self.decimation
         f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
@@ -661,14 +689,15 @@ class Estimator:
             amplitude=complex(alpha),
             residual_energy=float(residual_energy),
             peak=float(peak),
+            detection_statistic=float(stat),
             beam_theta_deg=float(beam_deg),
             grid_index=tuple(int(i) for i in index),
             refine_status=status,
             refine_iterations=int(n_iter),
         )
 
-    def _decomposed_search(self, R: np.ndarray, t: np.ndarray):
-        """Steps 1 and 2: returns ``((ith, iw, iv, ia), beam_theta_deg)``."""
+    def _step1_map(self, R: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Step 1 (Eqs. 20, 25, 26): ``P1[b, ka, iv]`` over the beams, the a_r subset and the v_r grid."""
         M, Kp = R.shape
         k0, d = self._k0, self._d
         m = np.arange(M, dtype=np.float64)
@@ -694,6 +723,24 @@ class Estimator:
             E = np.exp(1j * k0 * (v * t[None, :] + 0.5 * a * t[None, :] ** 2))  # conj(d_TA), (rows, K')
             Z = E @ Yb.T  # d_TA^H y_b, (rows, N_b)
             P1[:, ia_of[sl], iv_of[sl]] = (np.abs(Z) ** 2 / Kp).T
+        return P1
+
+    def _detection(self, P1: np.ndarray) -> float:
+        """Stopping-rule statistic (algorithm.md Sec. 5): the map maximum over the noise estimate
+        ``sigma_w^2 / M = median(P1) / ln 2`` (P1 ~ sigma_w^2/M Exp(1) for noise alone)."""
+        # element size//2 of the sorted cells (the upper median for an even count, as the compiled code)
+        med = float(np.partition(P1.ravel(), P1.size // 2)[P1.size // 2])
+        peak = float(P1.max())
+        if med > 0:
+            return peak * np.log(2.0) / med
+        return np.inf if peak > 0 else 0.0
+
+    def _decomposed_search(self, R: np.ndarray, t: np.ndarray, P1: np.ndarray):
+        """Steps 1 and 2 from the Step-1 map: returns ``((ith, iw, iv, ia), beam_theta_deg, start)``."""
+        M, Kp = R.shape
+        k0, d = self._k0, self._d
+        m = np.arange(M, dtype=np.float64)
+        n_v = self._v.size
         # Global maximum; np.argmax on the C-ordered (b, ia, iv) array breaks ties to the smallest b, ia, iv.
         b, ka, iv = np.unravel_index(int(np.argmax(P1)), P1.shape)
         ia = int(self.a_search[ka])

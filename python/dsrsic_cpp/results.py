@@ -34,6 +34,9 @@ class TargetEstimate:
         ||residual||_F^2 / D of the working data after this target's cancellation (Eq. 31).
     peak : float
         Matched-filter cost J(u) = |<A(u), R>|^2 / (M K') at the final parameters, working units.
+    detection_statistic : float
+        Step-1 peak of the residual when the target was detected, divided by the map's noise estimate
+        (unit mean for noise alone); the automatic target count compares it with ``Result.threshold``.
     beam_theta_deg : float
         Steering angle [deg] of the Step-1 beam that won (0 for the broadside sum).
     grid_index : tuple of int
@@ -51,6 +54,7 @@ class TargetEstimate:
     amplitude: complex
     residual_energy: float
     peak: float
+    detection_statistic: float
     beam_theta_deg: float
     grid_index: tuple[int, int, int, int]
     refine_status: str
@@ -71,6 +75,12 @@ class Result:
         ||Y||_F^2 / D of the working data before any cancellation (same units as residual_energy).
     residual_energy : float
         ||R||_F^2 / D of the working data after all cancellations (and backfitting cycles).
+    noise_power : float
+        Noise power per full-rate sample estimated from the final residual, ||R||^2 / (D (M K' - 6 P)).
+    threshold : float
+        Detection threshold ln(N_cells / false_alarm) of the stopping rule (docs/algorithm.md section 5).
+    automatic_count : bool
+        True when the number of targets was chosen by the stopping rule (``n_targets=None``).
     status : str
         ``"not_refined"`` if refinement was off, ``"max_iterations"`` if any target's refinement hit the
         iteration limit, else ``"converged"``.
@@ -80,4 +90,7 @@ class Result:
     decimation: int = 1
     input_energy: float = 0.0
     residual_energy: float = 0.0
+    noise_power: float = 0.0
+    threshold: float = 0.0
+    automatic_count: bool = False
     status: str = "not_refined"

@@ -18,7 +18,7 @@ def test_facade_defaults_equal_cpp_options():
     sig = inspect.signature(ds.Estimator.__init__).parameters
     for name in ("beam_spacing_deg", "refine", "backfit_cycles", "decimation", "max_decimation_loss_db",
                  "max_thinning_loss_db", "use_fft", "max_refine_iterations", "refine_step_tol",
-                 "n_threads"):
+                 "false_alarm", "max_targets", "n_threads"):
         assert sig[name].default == getattr(o, name), name
         assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
     assert sig["search"].default == o.search.name
@@ -99,6 +99,9 @@ def small():
     ({"backfit_cycles": -1}, ValueError, "backfit_cycles"),
     ({"search": "music"}, ValueError, "search"),
     ({"n_threads": -2}, ValueError, "n_threads"),
+    ({"false_alarm": 0.0}, ValueError, "false_alarm"),
+    ({"false_alarm": 0.9}, ValueError, "false_alarm"),
+    ({"max_targets": 0}, ValueError, "max_targets"),
     ({"n_threads": True}, TypeError, "n_threads"),
 ])
 @pytest.mark.parametrize("module", ["cpp", "reference"])
@@ -149,8 +152,8 @@ def test_estimate_rejects_bad_data(small, module):
         est.estimate(X, 1.5)
     with pytest.raises(TypeError, match="n_targets"):
         est.estimate(X, True)
-    with pytest.raises(ValueError, match="not implemented yet"):
-        est.estimate(X, None)
+    # n_targets=None is the automatic count (test_target_count.py)
+    assert est.estimate(X, None).automatic_count
 
 
 def test_simulate_rejects_bad_input():

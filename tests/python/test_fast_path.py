@@ -97,6 +97,5 @@ def test_batch_rejects_bad_input():
         est.estimate_batch(bad, 1)
     with pytest.raises(ValueError, match="n_targets"):
         est.estimate_batch(np.stack([X]), -1)
-    with pytest.raises(ValueError, match="not implemented yet"):
-        est.estimate_batch(np.stack([X]), None)
+    assert est.estimate_batch(np.stack([X]), None)[0].automatic_count
     assert est.estimate_batch(np.zeros((0, 8, 2000), complex), 1) == []

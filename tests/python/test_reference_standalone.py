@@ -579,7 +579,6 @@ def test_bad_data(X, exc, match):
 @pytest.mark.parametrize(
     ("n_targets", "exc", "match"),
     [
-        (None, ValueError, "not implemented yet"),
         (-1, ValueError, "n_targets"),
         (16001, ValueError, r"n_targets: expected 0 <= n_targets <= M\*K' = 16000"),
         (1.0, TypeError, "n_targets"),

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "dsrsic/geometry.hpp"
@@ -24,15 +25,18 @@ class Estimator {
   Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid = SearchGrid{},
             const Options& options = Options{});
 
-  /// Extracts n_targets targets (0 <= n_targets <= M * K') from one CPI of shape (M, K).
-  Result estimate(const Eigen::Ref<const CMatrix>& x, int n_targets) const;
+  /// Extracts n_targets targets (0 <= n_targets <= M * K') from one CPI of shape (M, K); without a count
+  /// (std::nullopt) the stopping rule of Options::false_alarm / max_targets decides it.
+  Result estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets = std::nullopt) const;
   /// complex64 input: decimated straight into double precision, no full-size double copy.
-  Result estimate(const Eigen::Ref<const CMatrixF>& x, int n_targets) const;
+  Result estimate(const Eigen::Ref<const CMatrixF>& x, std::optional<int> n_targets = std::nullopt) const;
 
   /// A batch of B CPIs, C-contiguous (B, M, K) viewed as (B*M, K) rows: one CPI per OpenMP thread
   /// (Options::n_threads), results identical to B calls of estimate(). Throws naming the first bad CPI.
-  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrix>& x, int n_targets) const;
-  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrixF>& x, int n_targets) const;
+  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrix>& x,
+                                     std::optional<int> n_targets = std::nullopt) const;
+  std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrixF>& x,
+                                     std::optional<int> n_targets = std::nullopt) const;
 
   const Ula& ula() const;
   const Sampling& sampling() const;

@@ -40,6 +40,12 @@ struct Options {
   double refine_step_tol = 1e-5;
   /// Coarse search kind.
   Search search = Search::Decomposed;
+  /// Automatic target count (estimate() without n_targets): per-CPI false-alarm probability of the stopping
+  /// rule, in (0, 0.5]. Extraction stops when the Step-1 peak of the residual, normalised by the noise
+  /// power estimated from the map, falls below ln(N_cells / false_alarm) (docs/algorithm.md section 5).
+  double false_alarm = 1e-3;
+  /// Automatic target count: at most this many targets, >= 1.
+  int max_targets = 8;
   /// OpenMP threads, >= 0 (0 = the OpenMP default). Results do not depend on it.
   int n_threads = 0;
 
