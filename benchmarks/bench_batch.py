@@ -90,6 +90,7 @@ def main(argv=None) -> int:
     input_mib = X.nbytes / 2**20
 
     times = {k: [] for k in configs}
+    meter = C.CpuMeter()
     identical_threads, identical_single, n_complete, n_cpi = [], [], 0, 0
     worst = [0.0, 0.0]
     t_loop = time.perf_counter()
@@ -103,9 +104,10 @@ def main(argv=None) -> int:
             rss["batch_filled_mib"] = maxrss_mib()
         out = {}
         for name, f in configs.items():
-            t0 = time.perf_counter()
-            out[name] = f(X)
-            dt = time.perf_counter() - t0
+            with meter.section(name if rep > 0 else "warm-up"):
+                t0 = time.perf_counter()
+                out[name] = f(X)
+                dt = time.perf_counter() - t0
             if rep > 0:
                 times[name].append(dt)
             if rep == 0:
@@ -126,17 +128,20 @@ def main(argv=None) -> int:
     load_after = loadavg()
 
     med = {k: float(np.median(v)) for k, v in times.items()}
+    cpu = meter.summary()
     rate = {k: B / v for k, v in med.items()}
     print(f"{args.repeats} timed batches of B = {B} (interleaved; medians); input {input_mib:.1f} MiB"
           f" ({args.dtype}, {X.nbytes / B / 2**20:.2f} MiB per CPI)")
     hdr = (f"{'configuration':<26} {'median s':>9} {'min s':>8} {'max s':>8} {'ms/CPI':>7} {'CPIs/s':>8}"
-           f" {'real-time x':>11}")
+           f" {'real-time x':>11} {'own cores':>9} {'others':>6}")
     print(hdr)
     print("-" * len(hdr))
     for k, v in times.items():
         print(f"{k:<26} {med[k]:9.3f} {min(v):8.3f} {max(v):8.3f} {med[k] / B * 1e3:7.2f} {rate[k]:8.1f}"
-              f" {rate[k] / 1000:11.3f}")
+              f" {rate[k] / 1000:11.3f} {cpu[k]['own_cores']:9.2f} {cpu[k]['other_cores']:6.2f}")
     print("real-time x = CPIs/s / 1000 (a CPI is 1 ms of data; > 1 keeps up with a continuous stream)")
+    print("own cores = this process's CPU time / wall time during the timed calls; others = busy time of all"
+          " other processes / wall time (from /proc/stat): the load they put on the 2 cores meanwhile")
     speedup = med["estimate_batch 1 thread"] / med["estimate_batch 2 threads"]
     per_rep = [a / b for a, b in zip(times["estimate_batch 1 thread"], times["estimate_batch 2 threads"])]
     print(f"speed-up estimate_batch 2 vs 1 thread: {speedup:.2f} (median times; per repeat"
@@ -153,7 +158,8 @@ def main(argv=None) -> int:
 
     checks = C.Checks()
     checks.add(f"speed-up estimate_batch 2 vs 1 thread >= {args.min_speedup:g}", speedup >= args.min_speedup,
-               f"{speedup:.2f}; load {load_before[0]:.2f} before, {load_after[0]:.2f} after")
+               f"{speedup:.2f}; load {load_before[0]:.2f} before, {load_after[0]:.2f} after; other processes"
+               f" {cpu['estimate_batch 2 threads']['other_cores']:.2f} cores busy during the 2-thread calls")
     checks.add("estimate_batch results identical at 1 and 2 threads", all(identical_threads),
                f"{sum(identical_threads)}/{len(identical_threads)} batches")
     checks.add("estimate_batch results equal one-by-one estimate()", all(identical_single),
@@ -167,7 +173,7 @@ def main(argv=None) -> int:
         "args": {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
         "environment": env, "decimation": est[1].decimation, "loadavg_before": load_before,
         "loadavg_after": load_after, "input_mib": input_mib, "maxrss_mib": rss,
-        "times_s": times, "median_s": med, "cpis_per_s": rate,
+        "times_s": times, "median_s": med, "cpu": cpu, "cpis_per_s": rate,
         "real_time_factor": {k: v / 1000 for k, v in rate.items()}, "speedup_2_vs_1": speedup,
         "speedup_per_repeat": per_rep, "identical_threads": identical_threads,
         "identical_one_by_one": identical_single, "detection": {"complete": n_complete, "cpis": n_cpi,

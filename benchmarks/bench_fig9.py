@@ -3,12 +3,25 @@
 Both searches of the compiled estimator with ``refine=False``, one target, one thread, on the reference array
 (M = 16, K = 25000) with the default automatic decimation (D = 25, K' = 1000). The same N_g is used for all
 four grids: theta0 Grid(-60, 60, N), omega_e Grid(-0.5, 0.5, N), v_r Grid(-8000, 8000, N),
-a_r Grid(-100, 100, N). Each timed call gets a freshly simulated CPI (simulation outside the timer); one
-untimed warm-up call per point; median of ``--repeats``. Log-log slopes are least-squares fits over the
-points with N >= ``--fit-min-4d`` / ``--fit-min-dec`` (the expected orders are 4 and 2: O(M K' N^4) against
-O(K' N^2 + M K' N + M N^2)).
+a_r Grid(-100, 100, N). Three series:
 
-No acceptance criterion (the slopes are printed); exits non-zero only on errors.
+* ``direct4d``: the exhaustive 4-D search, O(M K' N^4) (it never thins a grid);
+* ``decomposed``: Steps 1-2 with the default options. Grid thinning (``max_thinning_loss_db`` = 0.01 dB)
+  collapses the a_r grid of Step 1 and the omega_e grid of Step 2 to their centre point (a 1 ms CPI cannot
+  resolve them, docs/algorithm.md section 3), so both coarse searches are linear in N here: there is no
+  N^2 term to measure, and a fixed per-call part (the decimation front end, one pass over the 16 x 25000
+  input) dominates the smaller N;
+* ``decomposed literal``: Steps 1-2 with ``max_thinning_loss_db = 0`` (every grid point, as in the paper):
+  O(N_b K' N_v N_a + M K' N_theta N_omega), the N^2 behaviour of the paper's Fig. 9.
+
+The FFT evaluation of Step 1 applies only when L = lambda / (dv_r * D / fs) = 12.5 (N - 1) is an integer
+>= K' (none of the default N; the column "FFT" shows the rule's prediction per point). Each timed call gets
+a freshly simulated CPI (simulation outside the timer); one untimed warm-up call per point; median of
+``--repeats``. Log-log slopes are least-squares fits over the points with N >= ``--fit-min-4d`` /
+``--fit-min-dec`` (the range where the N^4 / N^2 terms dominate the fixed per-call cost).
+
+Acceptance (issue "Fast path"): direct 4-D slope within 4 +- 0.3; decomposed slope <= 2.3 (checked for both
+decomposed series; a slope well below 2 - linear terms or fixed costs - passes and is printed as measured).
 """
 
 from __future__ import annotations
@@ -57,6 +70,9 @@ def main(argv=None) -> int:
     p.add_argument("--fit-min-dec", type=int, default=75, help="fit the decomposed slope on N >= this"
                                                                " (default 75)")
     p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    p.add_argument("--slope-4d", type=float, nargs=2, default=[3.7, 4.3], metavar=("LO", "HI"),
+                   help="acceptance interval of the direct 4-D slope (default 3.7 4.3)")
+    p.add_argument("--max-slope-dec", type=float, default=2.3, help="acceptance: decomposed slope <= this")
     p.add_argument("--out", type=Path, default=HERE / "results" / "bench_fig9.json", help="JSON output")
     args = p.parse_args(argv)
 
@@ -68,10 +84,17 @@ def main(argv=None) -> int:
           f" (M = 16, K = 25000), target ({th:g} deg, {w:g} 1/s, {v:g} m/s, {a:g} m/s^2, {snr:g} dB)")
     C.print_environment(env)
 
+    series = {"direct4d": ("direct4d", {}), "decomposed": ("decomposed", {}),
+              "literal": ("decomposed", {"max_thinning_loss_db": 0.0})}
     rows = []
-    for search, ns in (("direct4d", args.n4d), ("decomposed", args.ndec)):
+    for name, ns in (("direct4d", args.n4d), ("decomposed", args.ndec), ("literal", args.ndec)):
+        search, extra = series[name]
         for n in ns:
-            est = ds.Estimator(ula, sampling, grid(n), refine=False, search=search, n_threads=1)
+            est = ds.Estimator(ula, sampling, grid(n), refine=False, search=search, n_threads=1, **extra)
+            dt_work = est.decimation / sampling.fs
+            L = ula.wavelength / ((16000.0 / (n - 1)) * dt_work)
+            fft = (search == "decomposed" and est.options.use_fft and abs(L - round(L)) < 1e-9
+                   and round(L) >= sampling.n_snapshots // est.decimation)
             ts = []
             for i in range(args.repeats + 1):  # i = 0: warm-up
                 phase = float(rng.uniform(0, 2 * np.pi))
@@ -82,49 +105,72 @@ def main(argv=None) -> int:
                 dt = time.perf_counter() - t0
                 if i > 0:
                     ts.append(dt)
-            rows.append({"search": search, "n_g": n, "decimation": est.decimation,
-                         "n_beams": len(est.beam_angles_deg), "times_s": ts,
-                         "median_s": float(np.median(ts))})
-            print(f"  {search:<10} N_g = {n:4d}: median {np.median(ts) * 1e3:10.2f} ms"
-                  f" (D = {est.decimation})", flush=True)
+            rows.append({"series": name, "search": search, "options": extra, "n_g": n,
+                         "decimation": est.decimation, "n_beams": len(est.beam_angles_deg),
+                         "fft_step1_predicted": bool(fft), "times_s": ts, "median_s": float(np.median(ts))})
+            print(f"  {name:<10} N_g = {n:4d}: median {np.median(ts) * 1e3:10.2f} ms"
+                  f" (D = {est.decimation}{', FFT Step 1' if fft else ''})", flush=True)
     print()
 
-    med = {(r["search"], r["n_g"]): r["median_s"] for r in rows}
+    med = {(r["series"], r["n_g"]): r["median_s"] for r in rows}
+    fft_at = {r["n_g"] for r in rows if r["fft_step1_predicted"]}
 
-    def local_slopes(ns, search):
-        """Slope between each point and the previous one of the same search."""
+    def local_slopes(ns, name):
+        """Slope between each point and the previous one of the same series."""
         ns = sorted(ns)
         out = {ns[0]: float("nan")}
         for n0, n1 in zip(ns, ns[1:]):
-            out[n1] = float(np.log(med[(search, n1)] / med[(search, n0)]) / np.log(n1 / n0))
+            out[n1] = float(np.log(med[(name, n1)] / med[(name, n0)]) / np.log(n1 / n0))
         return out
 
-    loc4, locd = local_slopes(args.n4d, "direct4d"), local_slopes(args.ndec, "decomposed")
+    loc = {"direct4d": local_slopes(args.n4d, "direct4d"), "decomposed": local_slopes(args.ndec, "decomposed"),
+           "literal": local_slopes(args.ndec, "literal")}
     all_n = sorted({r["n_g"] for r in rows})
-    print("times are medians; 'slope' is the local log-log slope from the previous N_g of the same search")
-    print(f"{'N_g':>5} | {'direct4d ms':>12} {'slope':>6} | {'decomposed ms':>13} {'slope':>6} | {'4d/dec':>8}")
-    print("-" * 63)
+    print("times are medians; 'slope' is the local log-log slope from the previous N_g of the same series;"
+          " 'literal' = decomposed with max_thinning_loss_db = 0")
+    hdr = (f"{'N_g':>5} | {'direct4d ms':>12} {'slope':>6} | {'decomposed ms':>13} {'slope':>6} |"
+           f" {'literal ms':>11} {'slope':>6} | {'FFT':>3} | {'4d/dec':>8} {'4d/lit':>7}")
+    print(hdr)
+    print("-" * len(hdr))
     for n in all_n:
-        t4, td = med.get(("direct4d", n)), med.get(("decomposed", n))
-        c4 = f"{t4 * 1e3:12.2f} {C.fmt(loc4[n], '6.2f'):>6}" if t4 else f"{'-':>12} {'':>6}"
-        cd = f"{td * 1e3:13.2f} {C.fmt(locd[n], '6.2f'):>6}" if td else f"{'-':>13} {'':>6}"
-        ratio = f"{t4 / td:8.0f}" if t4 and td else f"{'':>8}"
-        print(f"{n:5d} | {c4} | {cd} | {ratio}")
+        cols = []
+        for name, w in (("direct4d", 12), ("decomposed", 13), ("literal", 11)):
+            t = med.get((name, n))
+            cols.append(f"{t * 1e3:{w}.2f} {C.fmt(loc[name][n], '6.2f'):>6}" if t else f"{'-':>{w}} {'':>6}")
+        t4, td, tl = med.get(("direct4d", n)), med.get(("decomposed", n)), med.get(("literal", n))
+        r_d = f"{t4 / td:8.0f}" if t4 and td else f"{'':>8}"
+        r_l = f"{t4 / tl:7.0f}" if t4 and tl else f"{'':>7}"
+        fft = "yes" if n in fft_at else ("no" if td else "")
+        print(f"{n:5d} | {cols[0]} | {cols[1]} | {cols[2]} | {fft:>3} | {r_d} {r_l}")
     k4, n4 = slope(args.n4d, [med[("direct4d", n)] for n in args.n4d], args.fit_min_4d)
     kd, nd = slope(args.ndec, [med[("decomposed", n)] for n in args.ndec], args.fit_min_dec)
-    print(f"\nlog-log slope direct4d   : {k4:.2f} (fit on N_g = {n4}; expected ~4)")
-    print(f"log-log slope decomposed : {kd:.2f} (fit on N_g = {nd}; expected ~2)")
+    kl, nl = slope(args.ndec, [med[("literal", n)] for n in args.ndec], args.fit_min_dec)
+    print(f"\nlog-log slope direct4d           : {k4:.2f} (least squares on N_g = {n4}; expected ~4)")
+    print(f"log-log slope decomposed         : {kd:.2f} (least squares on N_g = {nd}; default options: a_r"
+          " and omega_e thinned to one point, coarse searches linear in N_g)")
+    print(f"log-log slope decomposed literal : {kl:.2f} (least squares on N_g = {nl}; every grid point:"
+          " expected ~2)")
     print(f"paper at N_g = 10: direct 4-D about {PAPER_N10['direct4d_s']:g} s, D-SR-SIC about"
-          f" {PAPER_N10['decomposed_s']:g} s (their implementation and machine)")
-    print("INFO: no acceptance criterion for this benchmark; slopes reported only")
+          f" {PAPER_N10['decomposed_s']:g} s (their implementation and machine)\n")
+
+    checks = C.Checks()
+    lo, hi = args.slope_4d
+    checks.add(f"direct 4-D slope within [{lo:g}, {hi:g}]", lo <= k4 <= hi, f"{k4:.2f} on N_g = {n4}")
+    checks.add(f"decomposed slope (default options) <= {args.max_slope_dec:g}", kd <= args.max_slope_dec,
+               f"{kd:.2f} on N_g = {nd}")
+    checks.add(f"decomposed literal slope (max_thinning_loss_db = 0) <= {args.max_slope_dec:g}",
+               kl <= args.max_slope_dec, f"{kl:.2f} on N_g = {nl}")
+    rc = checks.report()
 
     C.write_json(args.out, {
         "name": "bench_fig9",
         "args": {k: str(v_) if isinstance(v_, Path) else v_ for k, v_ in vars(args).items()},
         "environment": env, "paper_n10": PAPER_N10, "points": rows,
-        "slopes": {"direct4d": {"slope": k4, "fit_n_g": n4}, "decomposed": {"slope": kd, "fit_n_g": nd}},
+        "slopes": {"direct4d": {"slope": k4, "fit_n_g": n4}, "decomposed": {"slope": kd, "fit_n_g": nd},
+                   "literal": {"slope": kl, "fit_n_g": nl}},
+        "checks": checks.items, "passed": checks.passed,
     })
-    return 0
+    return rc
 
 
 if __name__ == "__main__":

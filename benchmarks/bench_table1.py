@@ -209,6 +209,7 @@ def main(args) -> int:
     results = {k: [] for k in configs}
     detect = {k: [] for k in estimator_keys}  # per timed call: all P targets within tolerance
     worst = {k: [0.0, 0.0] for k in estimator_keys}  # max |dtheta|, max |dv_r| over timed calls
+    meter = C.CpuMeter()
     t_loop = time.perf_counter()
     for i, (truth, seed) in enumerate(cpis):
         for name, (est, reps) in configs.items():
@@ -216,9 +217,10 @@ def main(args) -> int:
                 continue
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)  # fresh, outside the timer
             f = est.estimate if hasattr(est, "estimate") else est
-            t0 = time.perf_counter()
-            r = f(X, n_targets=P)
-            dt = time.perf_counter() - t0
+            with meter.section(name if i > 0 else "warm-up"):
+                t0 = time.perf_counter()
+                r = f(X, n_targets=P)
+                dt = time.perf_counter() - t0
             if i > 0:  # i = 0: warm-up
                 times[name].append(dt)
                 results[name].append(r)
@@ -232,12 +234,17 @@ def main(args) -> int:
             del X
     wall = time.perf_counter() - t_loop
     med = {k: float(np.median(v)) for k, v in times.items()}
+    cpu = meter.summary()
 
-    print(f"{'configuration':<30} {'calls':>5} {'median ms':>11} {'min ms':>10} {'max ms':>10}")
-    print("-" * 70)
+    print(f"{'configuration':<30} {'calls':>5} {'median ms':>11} {'min ms':>10} {'max ms':>10} {'own cores':>9}"
+          f" {'others':>6}")
+    print("-" * 87)
     for k, v in times.items():
-        print(f"{k:<30} {len(v):5d} {med[k] * 1e3:11.2f} {min(v) * 1e3:10.2f} {max(v) * 1e3:10.2f}")
-    print(f"(loop wall time {wall:.1f} s, simulation included)")
+        print(f"{k:<30} {len(v):5d} {med[k] * 1e3:11.2f} {min(v) * 1e3:10.2f} {max(v) * 1e3:10.2f}"
+              f" {cpu[k]['own_cores']:9.2f} {cpu[k]['other_cores']:6.2f}")
+    print("own cores = this process's CPU time / wall time during the timed calls; others = busy time of all"
+          " other processes / wall time (/proc/stat, 10 ms resolution: rough for ms-scale calls)")
+    print(f"(loop wall time {wall:.1f} s, simulation included; load average at the end {C._loadavg()})")
     print()
 
     c1, c2, cd = med[key_c1], med["compiled 2 threads"], med["compiled 1 thread"]
@@ -319,7 +326,7 @@ def main(args) -> int:
         "environment": env, "loadavg_end": C._loadavg(), "reference": ref_info, "notes": notes,
         "decimation": configs[key_c1][0].decimation, "compiled_options": base, "matched_options": matched,
         "reference_options": ref_kw, "reference_literal_options": ref_full_kw,
-        "times_s": times, "median_s": med, "ratios": ratios,
+        "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios,
         "agreement": agree, "threads_bit_identical": same,
         "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
                           "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},

@@ -76,6 +76,54 @@ def _loadavg() -> str | None:
         return None
 
 
+class CpuMeter:
+    """CPU time of this process and of the whole machine over timed sections (Linux ``/proc/stat``).
+
+    ``with meter.section(name): ...`` accumulates, per name, the wall time, this process's CPU time (all
+    threads) and the machine's busy time; ``summary()`` gives per name ``own_cores`` (CPU / wall: how many
+    cores this process kept busy) and ``other_cores`` (busy time of everything else / wall: the load other
+    processes put on the machine while the section ran; jiffy resolution, 10 ms). NaN without /proc/stat.
+    """
+
+    def __init__(self) -> None:
+        self.acc: dict[str, list[float]] = {}
+        self._hz = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+    def _busy(self) -> float:
+        try:
+            with open("/proc/stat", encoding="utf-8") as f:
+                v = [int(x) for x in f.readline().split()[1:9]]  # user nice system idle iowait irq softirq steal
+        except (OSError, ValueError):
+            return math.nan
+        return (sum(v) - v[3] - v[4]) / self._hz
+
+    def section(self, name: str):
+        import contextlib
+        import time
+
+        @contextlib.contextmanager
+        def cm():
+            t, b = os.times(), self._busy()
+            w = time.perf_counter()
+            try:
+                yield
+            finally:
+                w1, b1, t1 = time.perf_counter(), self._busy(), os.times()
+                a = self.acc.setdefault(name, [0.0, 0.0, 0.0])
+                a[0] += w1 - w
+                a[1] += (t1.user + t1.system) - (t.user + t.system)
+                a[2] += b1 - b
+
+        return cm()
+
+    def summary(self) -> dict:
+        out = {}
+        for k, (wall, own, busy) in self.acc.items():
+            out[k] = {"wall_s": wall, "own_cores": own / wall if wall > 0 else math.nan,
+                      "other_cores": max(busy - own, 0.0) / wall if wall > 0 else math.nan}
+        return out
+
+
 def print_environment(env: dict) -> None:
     print(f"command     : {env['command']}")
     print(f"cpu         : {env['cpu_model']} ({env['cpu_count']} logical cores, load {env['loadavg']})")

@@ -1,6 +1,8 @@
 #include "dsrsic/grid.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "dsrsic/detail/check.hpp"
 
@@ -18,7 +20,8 @@ Grid::Grid(double lo_, double hi_, int n_) : lo(lo_), hi(hi_), n(n_) {
 double Grid::step() const { return n > 1 ? (hi - lo) / (n - 1) : 0.0; }
 
 double Grid::point(int i) const {
-  DSRSIC_CHECK(i >= 0 && i < n, "Grid.point: index ", i, " outside [0, ", n, ")");
+  if (i < 0 || i >= n)
+    throw std::out_of_range("Grid.point: index " + std::to_string(i) + " outside [0, " + std::to_string(n) + ")");
   if (i == n - 1) return hi;  // exact end point
   return lo + i * step();
 }

@@ -16,6 +16,9 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 // Doppler table budget: above this many entries of (K' x N_v) the phasors are generated on the fly.
 constexpr long long kDopplerTableMax = 4LL << 20;
+// The automatic decimation keeps at least this many working samples (a time axis that can carry v_r and
+// the a_r curvature; K' = 1 would make v_r unobservable whatever the gain loss).
+constexpr int kMinWorkSamples = 4;
 // Truncation of the Step-1 map update series, relative to the cancelled atom's own map: 1e-6 is 120 dB
 // below it, far under the noise of any realistic CPI (the map only decides the next coarse peak).
 constexpr double kMapSeriesTol = 1e-6;
@@ -98,7 +101,7 @@ int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid
   const double f_max = (max_abs(grid.v_r) + max_abs(grid.a_r) * (K - 1) / fs +
                         (ula.n_sensors - 1) * ula.spacing * max_abs(grid.omega_e)) /
                        ula.wavelength;
-  for (int D = K; D > 1; --D) {
+  for (int D = K / kMinWorkSamples; D > 1; --D) {
     if (K % D != 0) continue;
     if (f_max * D / fs >= 0.5) continue;  // beyond half the first Dirichlet null: never acceptable
     const double g = dirichlet_gain(f_max, D, fs);

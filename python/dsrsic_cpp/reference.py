@@ -291,6 +291,8 @@ def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
     f_max = _f_max(M, d, lam, fs, K, grid)
     best = 1
     for D in _divisors(K):
+        if K // D < 4:  # keep at least 4 working samples (algorithm.md Sec. 2)
+            continue
         G = _dirichlet_gain(f_max, D, fs)
         if G <= 0.0:
             continue

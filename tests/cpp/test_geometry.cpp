@@ -170,17 +170,20 @@ TEST(Geometry, OptionsValidateNamesEachBadField) {
 }
 
 TEST(Geometry, OptionsDefaultsAreDocumented) {
+  // the values documented in options.hpp and docs/algorithm.md
   const Options o;
   EXPECT_FALSE(o.beam_spacing_deg.has_value());
   EXPECT_TRUE(o.refine);
   EXPECT_EQ(o.decimation, 0);
   EXPECT_EQ(o.max_decimation_loss_db, 0.05);
-  EXPECT_EQ(o.backfit_cycles, 2);
+  EXPECT_EQ(o.backfit_cycles, 1);
   EXPECT_EQ(o.max_thinning_loss_db, 0.01);
   EXPECT_TRUE(o.use_fft);
   EXPECT_EQ(o.max_refine_iterations, 30);
-  EXPECT_EQ(o.refine_step_tol, 1e-7);
+  EXPECT_EQ(o.refine_step_tol, 1e-5);
   EXPECT_EQ(o.search, Search::Decomposed);
+  EXPECT_EQ(o.false_alarm, 1e-3);
+  EXPECT_EQ(o.max_targets, 8);
   EXPECT_EQ(o.n_threads, 0);
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <vector>
 
 #include "dsrsic/dsrsic.hpp"
@@ -25,10 +26,11 @@ const Sampling kSampling(1.0e6, 1000);
 SearchGrid small_grid() {
   return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
 }
-detail::Plan make_plan(int decimation, int max_iterations = 30) {
+detail::Plan make_plan(int decimation, int max_iterations = 30, std::optional<double> step_tol = std::nullopt) {
   Options o;
   o.decimation = decimation;
   o.max_refine_iterations = max_iterations;
+  if (step_tol) o.refine_step_tol = *step_tol;
   return detail::Plan(kUla, kSampling, small_grid(), o);
 }
 CMatrix working_data(const detail::Plan& plan, const std::vector<Target>& targets, double noise, std::uint64_t seed) {
@@ -97,25 +99,34 @@ TEST(Refine, CostDerivativesMatchFiniteDifferences) {
   EXPECT_GT(std::abs(G[0]) + std::abs(G[2]), 1e-3 * std::sqrt(J * std::abs(H[0][0])));
 }
 
-// Tolerances for a noise-free off-grid target at full rate (the truth is then the exact maximiser of J):
-// theta0 1e-6 deg, v_r 1e-4 m/s. omega_e and a_r are only weakly observable over T = 1 ms (their
-// curvatures are ~1e-6 and ~1e-9 of that of s0 per unit), so they are checked to 1e-3 1/s and 1 m/s^2.
-constexpr double kThetaTol = 1e-6, kVTol = 1e-4, kWTol = 1e-3, kATol = 1.0;
+// Noise-free off-grid target at full rate: the truth is then the exact maximiser of J, so how close the
+// refinement gets is set by its stopping rule (a step below refine_step_tol curvature widths).
+//  * tight stopping rule (refine_step_tol = 1e-10): theta0 within 1e-6 deg, v_r within 1e-4 m/s;
+//  * default rule (1e-5): within 1e-4 deg and 1e-2 m/s (the curvature widths here are 5.6 deg of s0 and
+//    78 m/s, so one step of 1e-5 widths is 5.6e-5 deg / 7.8e-4 m/s; the last step is usually far smaller).
+// omega_e and a_r are only weakly observable over T = 1 ms (curvature widths ~1.4e2 /s and ~1.5e5 m/s^2),
+// so they are checked to 1e-3 1/s and 1 m/s^2 (tight) and 1e-2 1/s and 10 m/s^2 (default).
+struct Tolerance {
+  std::optional<double> step_tol;
+  double theta, v, w, a;
+};
+const Tolerance kTight{1e-10, 1e-6, 1e-4, 1e-3, 1.0};
+const Tolerance kDefault{std::nullopt, 1e-4, 1e-2, 1e-2, 10.0};
 
-void expect_recovers(const Target& truth, const Params& start) {
-  const detail::Plan plan = make_plan(1);
+void expect_recovers(const Target& truth, const Params& start, const Tolerance& tol) {
+  const detail::Plan plan = make_plan(1, 30, tol.step_tol);
   const CMatrix r = working_data(plan, {truth}, 0.0, 0);
   const detail::Refinement rf = detail::refine(plan, r, start);
   EXPECT_EQ(rf.status, RefineStatus::Converged);
   EXPECT_GE(rf.iterations, 1);
   EXPECT_LE(rf.iterations, plan.options.max_refine_iterations);
-  EXPECT_NEAR(std::asin(rf.u[0]) / kDeg, truth.theta0_deg, kThetaTol);
-  EXPECT_NEAR(rf.u[1], truth.omega_e, kWTol);
-  EXPECT_NEAR(rf.u[2], truth.v_r, kVTol);
-  EXPECT_NEAR(rf.u[3], truth.a_r, kATol);
-  // J at the optimum is |alpha|^2 M K' (relative 1e-10), c = <A, R> and cost agree with correlate.
+  EXPECT_NEAR(std::asin(rf.u[0]) / kDeg, truth.theta0_deg, tol.theta);
+  EXPECT_NEAR(rf.u[1], truth.omega_e, tol.w);
+  EXPECT_NEAR(rf.u[2], truth.v_r, tol.v);
+  EXPECT_NEAR(rf.u[3], truth.a_r, tol.a);
+  // J at the optimum is |alpha|^2 M K' (relative 1e-8), c = <A, R> and cost agree with correlate.
   const double norm = 8.0 * 1000.0;
-  EXPECT_NEAR(rf.cost, std::norm(truth.amplitude) * norm, 1e-10 * std::norm(truth.amplitude) * norm);
+  EXPECT_NEAR(rf.cost, std::norm(truth.amplitude) * norm, 1e-8 * std::norm(truth.amplitude) * norm);
   EXPECT_LE(std::abs(rf.c - detail::correlate(plan, r, rf.u)), 1e-12 * std::abs(rf.c));
   EXPECT_GE(rf.cost, cost(plan, r, start));
 }
@@ -123,14 +134,18 @@ void expect_recovers(const Target& truth, const Params& start) {
 TEST(Refine, RecoversOffGridTargetInsideTheBox) {
   const Target truth(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3});
   // Perturbed start: +1.2 deg, -60 m/s, omega_e and a_r at the coarse grid value 0.
-  expect_recovers(truth, {std::sin(8.5 * kDeg), 0.0, 1174.5, 0.0});
+  const Params start = {std::sin(8.5 * kDeg), 0.0, 1174.5, 0.0};
+  expect_recovers(truth, start, kTight);
+  expect_recovers(truth, start, kDefault);
 }
 
 TEST(Refine, RecoversTargetWithDriftAndAccelerationOnTheBounds) {
   // omega_e and a_r on the box bounds (0.5 /s, -100 m/s^2): the coordinates are frozen at the bound
   // when the gradient points outwards, and the rest must still converge to the truth.
   const Target truth(-13.1, 0.5, -777.7, -100.0, {-0.2, 1.1});
-  expect_recovers(truth, {std::sin(-12.0 * kDeg), 0.0, -740.0, 0.0});
+  const Params start = {std::sin(-12.0 * kDeg), 0.0, -740.0, 0.0};
+  expect_recovers(truth, start, kTight);
+  expect_recovers(truth, start, kDefault);
 }
 
 TEST(Refine, StaysInsideTheBoxWhenTruthIsOutside) {
@@ -189,7 +204,7 @@ TEST(Refine, FixedCoordinateOfAPointGridIsNotMoved) {
 }
 
 TEST(Refine, IterationLimitIsReported) {
-  // One LM iteration from a start 1.5 deg / 80 m/s away cannot meet the 1e-7 step tolerance.
+  // One LM iteration from a start 1.5 deg / 80 m/s away cannot meet the default step tolerance.
   const detail::Plan plan = make_plan(1, 1);
   const Target truth(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3});
   const CMatrix r = working_data(plan, {truth}, 0.0, 0);

@@ -1,7 +1,8 @@
 // Phasor recurrences for quadratic phases psi_j = c0 + c1 j + c2 j^2 (every atom of the SPEC model is one
 // on a uniform time axis). exp(i psi_{j+1}) = exp(i psi_j) q_j and q_{j+1} = q_j exp(2 i c2), with an
 // exact sincos re-seed every kResync samples, so a sample costs two complex multiplications instead of
-// a sincos (~20 ns) while the phase error stays below 1e-13 rad.
+// a sincos (~20 ns). The error is that of evaluating the phase itself in double (~1e-16 |psi|, e.g.
+// 5e-13 rad at |psi| = 3e3) plus < 2e-13 of modulus drift between re-seeds.
 #pragma once
 
 #include <complex>
