@@ -174,11 +174,12 @@ def test_decimation_factor_reference_scenario(max_loss_db, expected):
     assert est.decimation == expected
 
 
-@pytest.mark.parametrize("n_snapshots", [1, 7, 2000])
-def test_decimation_factor_without_dynamics_is_K(n_snapshots):
-    # v_r = a_r = omega_e = 0 only: f_max = 0, every divisor has zero loss, the largest (K) wins at any budget
+@pytest.mark.parametrize(("n_snapshots", "expected"), [(1, 1), (7, 1), (8, 2), (2000, 500)])
+def test_decimation_factor_without_dynamics_keeps_four_samples(n_snapshots, expected):
+    # v_r = a_r = omega_e = 0 only: f_max = 0, every divisor has zero loss; the largest divisor that leaves
+    # at least 4 working samples wins at any budget (K' = 1 would leave no time axis)
     grid = make_grid(theta=(-30.0, 30.0, 61), omega=(0.0, 0.0, 1), v=(0.0, 0.0, 1), a=(0.0, 0.0, 1))
-    assert reference.decimation_factor(make_ula(), make_sampling(n_snapshots=n_snapshots), grid, 1e-6) == n_snapshots
+    assert reference.decimation_factor(make_ula(), make_sampling(n_snapshots=n_snapshots), grid, 1e-6) == expected
 
 
 def test_decimation_factor_default_is_25_for_reference_scenario():
