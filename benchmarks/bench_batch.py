@@ -59,8 +59,11 @@ def main(argv=None) -> int:
     p.add_argument("--min-speedup", type=float, default=1.7, help="acceptance: 2-thread speed-up")
     p.add_argument("--theta-tol", type=float, default=0.2, help="detection tolerance on theta0 [deg]")
     p.add_argument("--v-tol", type=float, default=10.0, help="detection tolerance on v_r [m/s]")
+    p.add_argument("--malloc-default", action="store_true",
+                   help="keep glibc's dynamic mmap/trim thresholds (default: pinned, _common.pin_malloc)")
     p.add_argument("--out", type=Path, default=None,
-                   help="JSON output (default results/bench_batch.json, complex64: bench_batch_complex64.json)")
+                   help="JSON output (default results/bench_batch.json; complex64:"
+                        " results/bench_batch_complex64.json)")
     args = p.parse_args(argv)
     if args.repeats < 3:
         p.error("--repeats: expected at least 3")
@@ -68,6 +71,7 @@ def main(argv=None) -> int:
         args.out = HERE / "results" / ("bench_batch.json" if args.dtype == "complex128"
                                        else f"bench_batch_{args.dtype}.json")
 
+    malloc = "glibc default (dynamic)" if args.malloc_default else C.pin_malloc()
     ula, sampling = scenarios.reference_array()
     M, K = ula.n_sensors, sampling.n_snapshots
     B, P = args.batch, len(scenarios.TABLE1)
@@ -78,7 +82,7 @@ def main(argv=None) -> int:
         "estimate_batch 2 threads": lambda X: est[2].estimate_batch(X, P),
         "estimate() loop 1 thread": lambda X: [est[1].estimate(x, P) for x in X],
     }
-    env = C.environment("1 and 2")
+    env = C.environment("1 and 2", malloc=malloc)
     load_before = loadavg()
     print(f"bench_batch: {B} Table-1 CPIs per batch (M = {M}, K = {K}, {P} targets), {args.dtype}, multi-beam"
           f" {args.beam_spacing:g} deg, default options, decimation D = {est[1].decimation}")
@@ -114,7 +118,8 @@ def main(argv=None) -> int:
                 rss[f"after_{name.replace(' ', '_').replace('()', '')}_mib"] = maxrss_mib()
         if rep == 0:
             continue
-        r1, r2, rs = out["estimate_batch 1 thread"], out["estimate_batch 2 threads"], out["estimate() loop 1 thread"]
+        r1, r2 = out["estimate_batch 1 thread"], out["estimate_batch 2 threads"]
+        rs = out["estimate() loop 1 thread"]
         identical_threads.append(len(r1) == len(r2) == B and all(a == b for a, b in zip(r1, r2)))
         identical_single.append(len(rs) == B and all(a == b for a, b in zip(r1, rs)))
         for truth, r in zip(truths, r1):
@@ -146,7 +151,8 @@ def main(argv=None) -> int:
     per_rep = [a / b for a, b in zip(times["estimate_batch 1 thread"], times["estimate_batch 2 threads"])]
     print(f"speed-up estimate_batch 2 vs 1 thread: {speedup:.2f} (median times; per repeat"
           f" {', '.join(f'{x:.2f}' for x in per_rep)})")
-    print(f"estimate() loop / estimate_batch, 1 thread: {med['estimate() loop 1 thread'] / med['estimate_batch 1 thread']:.3f}")
+    loop_ratio = med["estimate() loop 1 thread"] / med["estimate_batch 1 thread"]
+    print(f"estimate() loop / estimate_batch, 1 thread: {loop_ratio:.3f}")
     print(f"load average (1, 5, 15 min): before {load_before}, after {load_after} (2 logical cores)")
     print(f"peak RSS (ru_maxrss) [MiB]: start {rss['start_mib']:.1f}, batch filled"
           f" {rss['batch_filled_mib']:.1f} (+{rss['batch_filled_mib'] - rss['start_mib']:.1f}; input"

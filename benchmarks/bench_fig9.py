@@ -16,8 +16,10 @@ a_r Grid(-100, 100, N). Three series:
 
 The FFT evaluation of Step 1 applies only when L = lambda / (dv_r * D / fs) = 12.5 (N - 1) is an integer
 >= K' (none of the default N; the column "FFT" shows the rule's prediction per point). Each timed call gets
-a freshly simulated CPI (simulation outside the timer); one untimed warm-up call per point; median of
-``--repeats``. Log-log slopes are least-squares fits over the points with N >= ``--fit-min-4d`` /
+a freshly simulated CPI (simulation outside the timer); one untimed warm-up call per point; the points are
+timed round robin (one call each per round, so that load changes hit all of them alike), at least
+``--repeats`` calls each and more for short points (until ``--min-time`` of timed calls, at most
+``--max-calls``); medians. Log-log slopes are least-squares fits over the points with N >= ``--fit-min-4d`` /
 ``--fit-min-dec`` (the range where the N^4 / N^2 terms dominate the fixed per-call cost).
 
 Acceptance (issue "Fast path"): direct 4-D slope within 4 +- 0.3; decomposed slope <= 2.3 (checked for both
@@ -65,7 +67,11 @@ def main(argv=None) -> int:
                    help="N_g of the direct 4-D search (default 4 5 6 8 10 12)")
     p.add_argument("--ndec", type=int, nargs="+", default=[10, 12, 15, 20, 30, 50, 75, 100, 150, 200],
                    help="N_g of the decomposed search (default 10 12 15 20 30 50 75 100 150 200)")
-    p.add_argument("--repeats", type=int, default=5, help="timed calls per point (default 5)")
+    p.add_argument("--repeats", type=int, default=5, help="minimum timed calls per point (default 5)")
+    p.add_argument("--min-time", type=float, default=0.25,
+                   help="time short points until their timed calls add up to this [s] (default 0.25)")
+    p.add_argument("--max-calls", type=int, default=50, help="at most this many timed calls per point"
+                                                             " (default 50)")
     p.add_argument("--fit-min-4d", type=int, default=6, help="fit the 4-D slope on N >= this (default 6)")
     p.add_argument("--fit-min-dec", type=int, default=75, help="fit the decomposed slope on N >= this"
                                                                " (default 75)")
@@ -73,20 +79,23 @@ def main(argv=None) -> int:
     p.add_argument("--slope-4d", type=float, nargs=2, default=[3.7, 4.3], metavar=("LO", "HI"),
                    help="acceptance interval of the direct 4-D slope (default 3.7 4.3)")
     p.add_argument("--max-slope-dec", type=float, default=2.3, help="acceptance: decomposed slope <= this")
+    p.add_argument("--malloc-default", action="store_true",
+                   help="keep glibc's dynamic mmap/trim thresholds (default: pinned, _common.pin_malloc)")
     p.add_argument("--out", type=Path, default=HERE / "results" / "bench_fig9.json", help="JSON output")
     args = p.parse_args(argv)
+    malloc = "glibc default (dynamic)" if args.malloc_default else C.pin_malloc()
 
     ula, sampling = scenarios.reference_array()
     th, w, v, a, snr = scenarios.TABLE1[0]
     rng = np.random.default_rng(args.seed)
-    env = C.environment(1)
+    env = C.environment(1, malloc=malloc)
     print("bench_fig9: runtime vs N_g (paper Fig. 9), refine=False, 1 target, 1 thread, reference array"
           f" (M = 16, K = 25000), target ({th:g} deg, {w:g} 1/s, {v:g} m/s, {a:g} m/s^2, {snr:g} dB)")
     C.print_environment(env)
 
     series = {"direct4d": ("direct4d", {}), "decomposed": ("decomposed", {}),
               "literal": ("decomposed", {"max_thinning_loss_db": 0.0})}
-    rows = []
+    points = []
     for name, ns in (("direct4d", args.n4d), ("decomposed", args.ndec), ("literal", args.ndec)):
         search, extra = series[name]
         for n in ns:
@@ -95,21 +104,44 @@ def main(argv=None) -> int:
             L = ula.wavelength / ((16000.0 / (n - 1)) * dt_work)
             fft = (search == "decomposed" and est.options.use_fft and abs(L - round(L)) < 1e-9
                    and round(L) >= sampling.n_snapshots // est.decimation)
-            ts = []
-            for i in range(args.repeats + 1):  # i = 0: warm-up
-                phase = float(rng.uniform(0, 2 * np.pi))
-                truth = [ds.Target(th, w, v, a, scenarios.amplitude_for_snr(snr, 1.0, phase))]
-                X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=C.new_seed(rng))
+            points.append({"name": name, "n": n, "est": est, "extra": extra, "search": search, "fft": fft,
+                           "calls": 0, "ts": []})
+
+    def needs(pt) -> bool:
+        ts = pt["ts"]
+        return len(ts) < args.repeats or (sum(ts) < args.min_time and len(ts) < args.max_calls)
+
+    # Round robin over all points, one call each per round, so that load changes hit every point alike;
+    # short points get more calls (until --min-time of timed calls or --max-calls).
+    meter = C.CpuMeter()
+    while any(needs(pt) for pt in points):
+        for pt in points:
+            if not needs(pt):
+                continue
+            phase = float(rng.uniform(0, 2 * np.pi))
+            truth = [ds.Target(th, w, v, a, scenarios.amplitude_for_snr(snr, 1.0, phase))]
+            X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=C.new_seed(rng))
+            with meter.section(pt["name"] if pt["calls"] > 0 else "warm-up"):
                 t0 = time.perf_counter()
-                est.estimate(X, n_targets=1)
+                pt["est"].estimate(X, n_targets=1)
                 dt = time.perf_counter() - t0
-                if i > 0:
-                    ts.append(dt)
-            rows.append({"series": name, "search": search, "options": extra, "n_g": n,
-                         "decimation": est.decimation, "n_beams": len(est.beam_angles_deg),
-                         "fft_step1_predicted": bool(fft), "times_s": ts, "median_s": float(np.median(ts))})
-            print(f"  {name:<10} N_g = {n:4d}: median {np.median(ts) * 1e3:10.2f} ms"
-                  f" (D = {est.decimation}{', FFT Step 1' if fft else ''})", flush=True)
+            if pt["calls"] > 0:  # first call: warm-up
+                pt["ts"].append(dt)
+            pt["calls"] += 1
+    cpu = meter.summary()
+    rows = []
+    for pt in points:
+        est, ts = pt["est"], pt["ts"]
+        rows.append({"series": pt["name"], "search": pt["search"], "options": pt["extra"], "n_g": pt["n"],
+                     "decimation": est.decimation, "n_beams": len(est.beam_angles_deg),
+                     "fft_step1_predicted": bool(pt["fft"]), "times_s": ts, "median_s": float(np.median(ts))})
+    print("timed calls per point: " + ", ".join(
+        f"{nm} {min(len(pt['ts']) for pt in points if pt['name'] == nm)}-"
+        f"{max(len(pt['ts']) for pt in points if pt['name'] == nm)}" for nm in series)
+          + f" (at least --repeats {args.repeats}, more for short points up to --min-time {args.min_time:g} s"
+            f" or --max-calls {args.max_calls}); other processes kept "
+          + ", ".join(f"{cpu[nm]['other_cores']:.2f}" for nm in series)
+          + " cores busy during the timed calls of " + " / ".join(series) + " (/proc/stat)")
     print()
 
     med = {(r["series"], r["n_g"]): r["median_s"] for r in rows}
@@ -165,7 +197,7 @@ def main(argv=None) -> int:
     C.write_json(args.out, {
         "name": "bench_fig9",
         "args": {k: str(v_) if isinstance(v_, Path) else v_ for k, v_ in vars(args).items()},
-        "environment": env, "paper_n10": PAPER_N10, "points": rows,
+        "environment": env, "paper_n10": PAPER_N10, "points": rows, "cpu": cpu,
         "slopes": {"direct4d": {"slope": k4, "fit_n_g": n4}, "decomposed": {"slope": kd, "fit_n_g": nd},
                    "literal": {"slope": kl, "fit_n_g": nl}},
         "checks": checks.items, "passed": checks.passed,

@@ -21,6 +21,15 @@ untimed warm-up call per configuration. Reported: median over the repeats.
 BLAS threads (NumPy reference and MUSIC) are set by ``--blas-threads`` (default 1) before NumPy is
 imported, so the 1-thread ratios compare single-threaded code on both sides.
 
+Allocator: glibc serves a 6.4 MB array (one CPI, or MUSIC's ``X.conj()`` temporary) by a fresh ``mmap``
+or from the heap depending on its dynamic mmap threshold, i.e. on which large blocks the process happened
+to free before. With fresh mappings every call pays the page faults of its temporaries (measured: MUSIC
+4.0 ms instead of 2.9 ms, X.sum() 0.50 instead of 0.28 ms, compiled 3.65 instead of 3.4 ms), and the
+default and ``--full-rate`` runs disagreed by that much. The script therefore pins the thresholds with
+``mallopt`` (mmap threshold 32 MiB, trim threshold 128 MiB) before anything is allocated: the steady state
+of a long-running process, the same for every configuration and both modes. ``--malloc-default`` keeps
+glibc's dynamic behaviour.
+
 Acceptance (issue "Fast path"):
 
 * reference / compiled >= 20 at 1 thread, same settings (automatic decimation), and compiled and reference
@@ -64,6 +73,8 @@ def parse(argv=None):
     p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
     p.add_argument("--beam-spacing", type=float, default=10.0, help="multi-beam spacing [deg] (default 10)")
     p.add_argument("--blas-threads", type=int, default=1, help="OpenBLAS/MKL threads (default 1)")
+    p.add_argument("--malloc-default", action="store_true",
+                   help="keep glibc's dynamic mmap/trim thresholds (default: pinned, see the docstring)")
     p.add_argument("--reference-file", default=None,
                    help="load dsrsic_cpp.reference from this file instead of the installed package")
     p.add_argument("--min-ratio", type=float, default=20.0, help="acceptance: reference/compiled at 1 thread")
@@ -143,6 +154,7 @@ def main(args) -> int:
     import dsrsic_cpp as ds
     from dsrsic_cpp import scenarios
 
+    args.malloc_state = "glibc default (dynamic)" if args.malloc_default else C.pin_malloc()
     ref, ref_info = C.load_reference(args.reference_file)
     ula, sampling = scenarios.reference_array()
     P = len(scenarios.TABLE1)
@@ -178,7 +190,8 @@ def main(args) -> int:
     except Exception:  # noqa: BLE001 -- informational only
         blas_name = "unknown"
     env = C.environment("1 and 2 (compiled), reference and MUSIC single-threaded unless --blas-threads",
-                        blas_threads=args.blas_threads, blas=blas_name, reference=ref_info["file"],
+                        blas_threads=args.blas_threads, blas=blas_name, malloc=args.malloc_state,
+                        reference=ref_info["file"],
                         reference_matches_source_tree=ref_info["matches_source_tree"],
                         reference_matches_git_head=ref_info["matches_git_head"])
     print(f"bench_table1: one Table-1 CPI (M = 16, K = 25000, {P} targets), multi-beam"
@@ -189,9 +202,10 @@ def main(args) -> int:
     if args.full_rate:
         print(f"reference literal options: {ref_full_kw}")
     if not ref_info["matches_source_tree"]:
+        why = ("it matches git HEAD: uncommitted edits" if ref_info["matches_git_head"]
+               else "and from git HEAD: reinstall the package")
         print("NOTE: the imported reference differs from python/dsrsic_cpp/reference.py in the working tree"
-              f" ({'it matches git HEAD: uncommitted edits' if ref_info['matches_git_head'] else 'and from git HEAD: reinstall the package'}"
-              " or pass --reference-file)")
+              f" ({why} or pass --reference-file)")
     for n in notes:
         print("NOTE: " + n)
     print(f"NOTE: MUSIC, X.sum() and the reference run with BLAS threads = {args.blas_threads}"
@@ -211,6 +225,8 @@ def main(args) -> int:
     worst = {k: [0.0, 0.0] for k in estimator_keys}  # max |dtheta|, max |dv_r| over timed calls
     meter = C.CpuMeter()
     t_loop = time.perf_counter()
+    loop_section = meter.section("whole loop")
+    loop_section.__enter__()
     for i, (truth, seed) in enumerate(cpis):
         for name, (est, reps) in configs.items():
             if i > reps:
@@ -232,6 +248,7 @@ def main(args) -> int:
                                                  for a, b in zip(th, vv))))
                     worst[name] = [max(worst[name][0], *th), max(worst[name][1], *vv)]
             del X
+    loop_section.__exit__(None, None, None)
     wall = time.perf_counter() - t_loop
     med = {k: float(np.median(v)) for k, v in times.items()}
     cpu = meter.summary()
@@ -240,11 +257,16 @@ def main(args) -> int:
           f" {'others':>6}")
     print("-" * 87)
     for k, v in times.items():
-        print(f"{k:<30} {len(v):5d} {med[k] * 1e3:11.2f} {min(v) * 1e3:10.2f} {max(v) * 1e3:10.2f}"
-              f" {cpu[k]['own_cores']:9.2f} {cpu[k]['other_cores']:6.2f}")
+        c = cpu[k]
+        cores = (f" {c['own_cores']:9.2f} {c['other_cores']:6.2f}" if c["wall_s"] >= 1.0
+                 else f" {'-':>9} {'-':>6}")
+        print(f"{k:<30} {len(v):5d} {med[k] * 1e3:11.2f} {min(v) * 1e3:10.2f} {max(v) * 1e3:10.2f}{cores}")
     print("own cores = this process's CPU time / wall time during the timed calls; others = busy time of all"
-          " other processes / wall time (/proc/stat, 10 ms resolution: rough for ms-scale calls)")
-    print(f"(loop wall time {wall:.1f} s, simulation included; load average at the end {C._loadavg()})")
+          " other processes / wall time (/proc/stat); shown when the timed calls add up to >= 1 s (10 ms"
+          " accounting ticks)")
+    print(f"(loop wall time {wall:.1f} s, simulation included; other processes kept"
+          f" {cpu['whole loop']['other_cores']:.2f} cores busy on average during the loop; load average at the"
+          f" end {C._loadavg()})")
     print()
 
     c1, c2, cd = med[key_c1], med["compiled 2 threads"], med["compiled 1 thread"]
@@ -319,6 +341,10 @@ def main(args) -> int:
     stretch = rm <= args.stretch_music_ratio
     print(f"INFO: stretch goal compiled 1 thread <= {args.stretch_music_ratio:g} x NumPy MUSIC:"
           f" {'met' if stretch else 'not met'} ({rm:.2f} x)")
+    if c2 > cd:
+        print(f"INFO: compiled 2 threads ({c2 * 1e3:.1f} ms) slower than 1 thread ({cd * 1e3:.1f} ms): another"
+              " process probably held a core (libgomp's default spin-wait makes every barrier wait for the"
+              " descheduled thread; OMP_WAIT_POLICY=passive avoids it, see benchmarks/README.md)")
 
     C.write_json(args.out, {
         "name": "bench_table1",

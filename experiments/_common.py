@@ -76,6 +76,28 @@ def _loadavg() -> str | None:
         return None
 
 
+def pin_malloc(mmap_threshold: int = 32 << 20, trim_threshold: int = 128 << 20) -> str:
+    """Pin glibc's mmap and trim thresholds (``mallopt``) for timing; returns what was done.
+
+    glibc serves a block of several MB (one CPI is 6.4 MB) by a fresh ``mmap`` or from the heap depending on
+    a threshold that moves with the blocks the process freed before, so the same call costs more or less
+    page faults depending on history (MUSIC on one CPI: 4.0 vs 2.9 ms). Pinned, every block below 32 MiB
+    comes from the heap and freed memory is kept: the steady state of a long-running process.
+    """
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        m_trim_threshold, m_mmap_threshold = -1, -3  # <malloc.h>
+        ok = (libc.mallopt(m_mmap_threshold, mmap_threshold) == 1
+              and libc.mallopt(m_trim_threshold, trim_threshold) == 1)
+    except (OSError, AttributeError) as e:
+        return f"not pinned ({e})"
+    return (f"glibc mmap threshold {mmap_threshold >> 20} MiB, trim threshold {trim_threshold >> 20} MiB"
+            f" (mallopt){'' if ok else ' FAILED'}")
+
+
 class CpuMeter:
     """CPU time of this process and of the whole machine over timed sections (Linux ``/proc/stat``).
 
@@ -92,7 +114,8 @@ class CpuMeter:
     def _busy(self) -> float:
         try:
             with open("/proc/stat", encoding="utf-8") as f:
-                v = [int(x) for x in f.readline().split()[1:9]]  # user nice system idle iowait irq softirq steal
+                # user nice system idle iowait irq softirq steal
+                v = [int(x) for x in f.readline().split()[1:9]]
         except (OSError, ValueError):
             return math.nan
         return (sum(v) - v[3] - v[4]) / self._hz

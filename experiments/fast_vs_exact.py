@@ -155,7 +155,8 @@ def main(argv=None) -> int:
         for i, tr in enumerate(r["targets"]):
             for p_ in REPORTED:
                 x = tr[p_]
-                checks.add(f"{r['snr_db']:g} dB target {i + 1} {label[p_].split()[0]} RMSE: fast within {args.max_rel:.0%} of exact",
+                checks.add(f"{r['snr_db']:g} dB target {i + 1} {label[p_].split()[0]} RMSE: fast within"
+                           f" {args.max_rel:.0%} of exact",
                            abs(x["rel_diff"]) <= args.max_rel,
                            f"{x['rmse_fast']:.4f} vs {x['rmse_exact']:.4f} {units[p_]}, {x['rel_diff']:+.2%}")
     rc = checks.report()

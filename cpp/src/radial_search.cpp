@@ -39,24 +39,30 @@ template <class Seq, class Out>
 void transform(const Plan& plan, const Seq& seq, Out&& out) {
   const int Kw = plan.n_work, L = plan.fft_len, Nv = static_cast<int>(plan.v_grid.size());
   thread_local std::vector<std::complex<double>> in, res;
-  in.assign(L, 0.0);
-  res.resize(L);
+  thread_local int zero_from = 0;  // in[zero_from ..) is known to be zero
+  if (static_cast<int>(in.size()) != L) {
+    in.assign(L, 0.0);
+    res.resize(L);
+    zero_from = 0;
+  }
   for (int j = 0; j < Kw; ++j) in[j] = seq(j) * plan.fft_pre(j);
+  if (zero_from > Kw) std::fill(in.begin() + Kw, in.begin() + zero_from, std::complex<double>(0.0));
+  zero_from = Kw;
   thread_fft().inv(res, in);  // unscaled: res[i] = sum_j in[j] exp(+2 pi i i j / L)
   for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.fft_post(i);
 }
 
-void spectra_fft(const Plan& plan, const std::vector<CMatrix>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
+void spectra_fft(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = plan.n_sensors;
   const int Na = static_cast<int>(dechirped.size());
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads)
   for (int task = 0; task < Na * M; ++task) {
     const int ka = task / M, m = task % M;
-    transform(plan, [&](int j) { return dechirped[ka](m, j); }, [&](int i) -> std::complex<double>& { return z[ka](m, i); });
+    transform(plan, [&](int j) { return (*dechirped[ka])(m, j); }, [&](int i) -> std::complex<double>& { return z[ka](m, i); });
   }
 }
 
-void spectra_direct(const Plan& plan, const std::vector<CMatrix>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
+void spectra_direct(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = plan.n_sensors, Kw = plan.n_work;
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
@@ -65,7 +71,7 @@ void spectra_direct(const Plan& plan, const std::vector<CMatrix>& dechirped, std
   for (int task = 0; task < Na * nvb; ++task) {
     const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
     if (table) {
-      z[ka].middleCols(v0, nv).noalias() = dechirped[ka] * plan.doppler.middleCols(v0, nv);
+      z[ka].middleCols(v0, nv).noalias() = *dechirped[ka] * plan.doppler.middleCols(v0, nv);
     } else {
       Eigen::MatrixXcd acc = Eigen::MatrixXcd::Zero(M, nv);
       Eigen::MatrixXcd e(kTimeChunk, nv);
@@ -75,7 +81,7 @@ void spectra_direct(const Plan& plan, const std::vector<CMatrix>& dechirped, std
           const double w = plan.k0 * plan.v_grid[v0 + c];
           quad_phasor(QuadPhase{w * plan.time(j0), w * plan.dt, 0.0}, len, e.col(c).data());
         }
-        acc.noalias() += dechirped[ka].middleCols(j0, len) * e.topRows(len);
+        acc.noalias() += dechirped[ka]->middleCols(j0, len) * e.topRows(len);
       }
       z[ka].middleCols(v0, nv) = acc;
     }
@@ -96,14 +102,13 @@ namespace {
 std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
   const int M = plan.n_sensors, Kw = plan.n_work;
   const int Na = static_cast<int>(plan.a_search.size()), Nv = static_cast<int>(plan.v_grid.size());
-  std::vector<CMatrix> dechirped(Na);
+  std::vector<CMatrix> storage(Na);
+  std::vector<const CMatrix*> dechirped(Na, &r);  // a_r = 0: the chirp is 1, use R itself
   for (int ka = 0; ka < Na; ++ka) {
-    if (plan.a_grid[plan.a_search[ka]] == 0.0) {
-      dechirped[ka] = r;  // a_r = 0: the chirp is 1
-      continue;
-    }
-    dechirped[ka].resize(M, Kw);
-    for (int m = 0; m < M; ++m) dechirped[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
+    if (plan.a_grid[plan.a_search[ka]] == 0.0) continue;
+    storage[ka].resize(M, Kw);
+    for (int m = 0; m < M; ++m) storage[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
+    dechirped[ka] = &storage[ka];
   }
   std::vector<Eigen::MatrixXcd> z(Na, Eigen::MatrixXcd(M, Nv));
   if (plan.fft_len > 0)
