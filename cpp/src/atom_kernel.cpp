@@ -19,6 +19,13 @@ struct Chunk {
 
 inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
+// A pass over the working data is ~1-2 ns per sample: below this many samples an OpenMP region costs more
+// than it saves (and a spinning team suffers badly when another process holds a core).
+constexpr long long kParallelMinSamples = 1 << 17;
+inline bool worth_threads(const Plan& plan) {
+  return plan.n_threads > 1 && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
+}
+
 // The two phasor sequences of the separable phase on samples [j0, j0 + len).
 struct Phasors {
   alignas(64) double er[kChunk], ei[kChunk];  // E_j = exp(i psi_0(j))
@@ -88,7 +95,7 @@ DSRSIC_TARGET_CLONES
 void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]) {
   const int nc = n_chunks(plan.n_work);
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     Phasors ph;
@@ -125,7 +132,7 @@ DSRSIC_TARGET_CLONES
 std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Params& u) {
   const int nc = n_chunks(plan.n_work);
   std::vector<std::complex<double>> part(nc);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     Phasors ph;
@@ -149,7 +156,7 @@ double atom_add(const Plan& plan, CMatrix& r, const Params& u, std::complex<doub
   const int nc = n_chunks(plan.n_work);
   std::vector<double> part(nc);
   const double ar = alpha.real(), ai = alpha.imag();
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     Phasors ph;

@@ -54,7 +54,7 @@ template CMatrix decimate<float>(const Eigen::Ref<const RowMatrix<std::complex<f
 double energy(const CMatrix& r, int n_threads) {
   const int M = static_cast<int>(r.rows());
   std::vector<double> row(M);
-#pragma omp parallel for schedule(static) num_threads(n_threads)
+#pragma omp parallel for schedule(static) num_threads(n_threads) if (r.size() >= (1 << 17))
   for (int m = 0; m < M; ++m) row[m] = r.row(m).squaredNorm();
   double e = 0.0;
   for (double v : row) e += v;

@@ -19,9 +19,10 @@ constexpr long long kDopplerTableMax = 4LL << 20;
 // The automatic decimation keeps at least this many working samples (a time axis that can carry v_r and
 // the a_r curvature; K' = 1 would make v_r unobservable whatever the gain loss).
 constexpr int kMinWorkSamples = 4;
-// Truncation of the Step-1 map update series, relative to the cancelled atom's own map: 1e-6 is 120 dB
-// below it, far under the noise of any realistic CPI (the map only decides the next coarse peak).
-constexpr double kMapSeriesTol = 1e-6;
+// Truncation of the Step-1 map update series, relative to the cancelled atom's own map: 1e-4 is 80 dB
+// below it, under the noise of any realistic CPI (the map only decides the next coarse peak; the estimates
+// come from the refinement on the residual itself).
+constexpr double kMapSeriesTol = 1e-4;
 
 double max_abs(const Grid& g) { return std::max(std::abs(g.lo), std::abs(g.hi)); }
 

@@ -53,7 +53,7 @@ void transform(const Plan& plan, const Seq& seq, Out&& out) {
 }
 
 void spectra_fft(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
-  const int M = plan.n_sensors;
+  const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads)
   for (int task = 0; task < Na * M; ++task) {
@@ -110,12 +110,25 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
     for (int m = 0; m < M; ++m) storage[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
     dechirped[ka] = &storage[ka];
   }
+  const int Nb = static_cast<int>(plan.beam_conj.rows());
+  std::vector<Eigen::MatrixXcd> b(Na);
+  if (plan.fft_len > 0 && Nb < M) {
+    // fewer beams than sensors (e.g. the broadside sum): beamform first, one FFT per beam
+    std::vector<CMatrix> beams(Na);
+    std::vector<const CMatrix*> src(Na);
+    for (int ka = 0; ka < Na; ++ka) {
+      beams[ka].noalias() = plan.beam_conj * *dechirped[ka];
+      src[ka] = &beams[ka];
+      b[ka].resize(Nb, Nv);
+    }
+    spectra_fft(plan, src, b);
+    return b;
+  }
   std::vector<Eigen::MatrixXcd> z(Na, Eigen::MatrixXcd(M, Nv));
   if (plan.fft_len > 0)
     spectra_fft(plan, dechirped, z);
   else
     spectra_direct(plan, dechirped, z);
-  std::vector<Eigen::MatrixXcd> b(Na);
   for (int ka = 0; ka < Na; ++ka) b[ka].noalias() = plan.beam_conj * z[ka];
   return b;
 }

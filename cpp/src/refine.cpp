@@ -141,7 +141,12 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
         predicted = std::max(predicted, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
       }
       if (predicted < plan.options.refine_step_tol && mu <= 1e-2) {
-        // the (nearly undamped) Newton step is already below the tolerance: converged without evaluating it
+        // the (nearly undamped) Newton step is already below the tolerance: take it without evaluating the
+        // derivatives there (the error left is of the order of its square); c is recomputed at the final
+        // point so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31)
+        res.u = trial;
+        cd.c = correlate(plan, r, trial);
+        cd.cost = std::norm(cd.c) / (static_cast<double>(plan.n_sensors) * plan.n_work);
         accepted = true;
         step_scaled = predicted;
         break;

@@ -481,7 +481,7 @@ class Estimator:
         max_thinning_loss_db=0.01,
         use_fft=True,
         max_refine_iterations=30,
-        refine_step_tol=1e-5,
+        refine_step_tol=1e-3,
         search="decomposed",
         false_alarm=1e-3,
         max_targets=8,
@@ -859,8 +859,8 @@ class Estimator:
                 u_trial = np.clip(u + delta, lo, hi)
                 predicted = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
                 if predicted < tol and mu <= 1e-2:
-                    # the (nearly undamped) Newton step is already below the tolerance: converged, unevaluated
-                    return u, "converged", it
+                    # the (nearly undamped) Newton step is already below the tolerance: take it unevaluated
+                    return u_trial, "converged", it
                 J_trial = _cost(R, t, self.ula, u_trial)
                 if J_trial < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
                     mu *= 10.0

@@ -180,7 +180,7 @@ TEST(Geometry, OptionsDefaultsAreDocumented) {
   EXPECT_EQ(o.max_thinning_loss_db, 0.01);
   EXPECT_TRUE(o.use_fft);
   EXPECT_EQ(o.max_refine_iterations, 30);
-  EXPECT_EQ(o.refine_step_tol, 1e-5);
+  EXPECT_EQ(o.refine_step_tol, 1e-3);
   EXPECT_EQ(o.search, Search::Decomposed);
   EXPECT_EQ(o.false_alarm, 1e-3);
   EXPECT_EQ(o.max_targets, 8);

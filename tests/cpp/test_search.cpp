@@ -391,14 +391,14 @@ namespace {
 
 TEST(Search, RadialMapUpdateMatchesRecomputation) {
   // RadialMap keeps the Step-1 map B across SIC iterations by a truncated series per cancelled atom,
-  // the first omitted term being <= kSeries = 1e-8 of the atom (stages.hpp). An atom alpha A(u)
+  // the first omitted term being <= kSeries = 1e-4 of the atom (stages.hpp). An atom alpha A(u)
   // contributes at most |alpha| K' to any entry of B, so after atoms alpha_1..n the map entries are off
   // by at most dB = 3 kSeries K' sum|alpha_i| (factor 3 >= e^x bounds the whole remainder, x <= 1), and
   // P1 = |B|^2 / K' by at most (2 sqrt(P1 K') dB + dB^2) / K'.
   // Sequence: the four Table-1 targets with their LS amplitudes, then an atom at the box extremes
   // (omega_e = 0.5, a_r = 100, 80 deg). After each, map.peak() must equal radial_search on the updated
   // residual: same (beam, a_r, v_r), P1 within the bound above. Reference scenario (FFT path), noise.
-  constexpr double kSeries = 1e-8;
+  constexpr double kSeries = 1e-4;
   const Ula ula(16, 0.1, 0.2);
   const Sampling s(25.0e6, 25000);
   Options o;

@@ -8,8 +8,8 @@ import pytest
 import dsrsic_cpp as ds
 
 # Cross-validation tolerances, compiled vs NumPy reference, per quantity (see test_cross_validation.py).
-# Refinement stops on a scaled step of 1e-5 in both implementations (Newton: the error left is far
-# smaller), so converged parameters agree closely; omega_e and a_r are weakly observable, loosely.
+# Refinement stops on a scaled step of 1e-3 in both implementations (the last Newton step is taken: the
+# error left is ~1e-6), so parameters agree closely; omega_e and a_r are weakly observable, loosely.
 TOL = {
     "theta0_deg": 1e-5,
     "v_r": 1e-3,

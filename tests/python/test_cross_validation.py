@@ -1,7 +1,7 @@
 """The compiled estimator against the NumPy reference (the oracle) on seeded random scenarios.
 
 Grid indices must be identical; continuous outputs agree within the tolerances of conftest.TOL (both
-implementations stop the same Levenberg-Marquardt iteration on a 1e-5 scaled step, so they agree to far
+implementations stop the same Levenberg-Marquardt iteration on a 1e-3 scaled step, so they agree to far
 better than any statistical error; omega_e and a_r are weakly observable and agree only loosely).
 """
 

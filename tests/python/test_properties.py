@@ -90,8 +90,9 @@ def test_direct4d_and_decomposed_agree_on_small_grids(seed):
                          ds.Grid(-100, 100, 3))
     truth = random_targets(rng, 1, grid, snr_db=(0.0, 0.0))
     X = ds.simulate(ula, sampling, truth, noise_power=0.1, seed=seed)
-    a = ds.Estimator(ula, sampling, grid, search="direct4d").estimate(X, 1).targets[0]
-    b = ds.Estimator(ula, sampling, grid, search="decomposed").estimate(X, 1).targets[0]
+    # tight stopping rule: the two refinements start from different points (grid vs parabolic peak)
+    a = ds.Estimator(ula, sampling, grid, search="direct4d", refine_step_tol=1e-8).estimate(X, 1).targets[0]
+    b = ds.Estimator(ula, sampling, grid, search="decomposed", refine_step_tol=1e-8).estimate(X, 1).targets[0]
     # coarse theta and v_r cells agree; after refinement both converge to the same maximum
     assert a.grid_index[0] == b.grid_index[0] and a.grid_index[2] == b.grid_index[2]
     assert a.theta0_deg == pytest.approx(b.theta0_deg, abs=1e-4)

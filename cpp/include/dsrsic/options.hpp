@@ -37,7 +37,7 @@ struct Options {
   int max_refine_iterations = 30;
   /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the
   /// cost's curvature width, dimensionless) drops below this, > 0.
-  double refine_step_tol = 1e-5;
+  double refine_step_tol = 1e-3;
   /// Coarse search kind.
   Search search = Search::Decomposed;
   /// Automatic target count (estimate() without n_targets): per-CPI false-alarm probability of the stopping

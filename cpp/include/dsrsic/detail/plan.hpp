@@ -47,7 +47,7 @@ struct Plan {
   CVector fft_post;  // (N_v): exp(+i k0 v_i t0)
 
   // Step-1 map update by series (RadialMap): number of terms n of exp(-i k0 m d w (t - t_c)) needed for a
-  // truncation error <= 1e-6 over the whole box, and the expansion centre t_c; 0 = recompute instead.
+  // truncation error <= 1e-4 over the whole box, and the expansion centre t_c; 0 = recompute instead.
   int map_terms = 0;
   double map_tc = 0.0;
   Eigen::MatrixXd tau_pow;  // (map_terms, K'): (t_j - t_c)^n

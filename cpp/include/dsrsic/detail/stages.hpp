@@ -34,7 +34,7 @@ RadialPeak radial_search(const Plan& plan, const CMatrix& r);
 /// it by a rank-n_terms product (docs/algorithm.md section 4, "Step-1 map update"):
 ///   B -= alpha sum_n G_n(b) F_n(v),  G_n(b) = sum_m conj(w_b[m]) e^{-i k0 m d (s0 + w t_c)} (-i k0 m d w)^n/n!,
 ///   F_n(v) = sum_j (t_j - t_c)^n e^{-i psi_0(j)} chirp_a[j] e^{+i k0 v t_j}  (one FFT each),
-/// exact up to the truncation of the series (first omitted term <= 1e-6 of the atom, Plan::map_terms).
+/// exact up to the truncation of the series (first omitted term <= 1e-4 of the atom, Plan::map_terms).
 class RadialMap {
  public:
   RadialMap(const Plan& plan, const CMatrix& r);
