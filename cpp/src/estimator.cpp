@@ -72,6 +72,9 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
   }
 }
 
+// Refinement tolerance of the SIC pass when backfitting refines every target again afterwards.
+constexpr double kSicStepTol = 1e-2;
+
 Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) {
   const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
   const bool automatic = !n_requested;
@@ -120,7 +123,12 @@ Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) 
     detail::Params u = plan.grid_params(index);
     std::complex<double> c;
     if (refine) {
-      const detail::Refinement rf = detail::refine(plan, r, start);
+      // When backfitting follows, every target is refined again with all the others cancelled: the SIC
+      // pass only needs a cancellation good enough for the next detection (a 1e-2 curvature-width error
+      // leaves ~1e-4 of the target), so it stops at a looser tolerance.
+      const bool refit_later = plan.options.backfit_cycles > 0 && (automatic || cap > 1);
+      const double tol = refit_later ? std::max(plan.options.refine_step_tol, kSicStepTol) : 0.0;
+      const detail::Refinement rf = detail::refine(plan, r, start, tol);
       u = rf.u;
       c = rf.c;
       est.refine_status = rf.status;

@@ -52,7 +52,8 @@ CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Param
   return out;
 }
 
-Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
+Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
+  const double tol = step_tol > 0 ? step_tol : plan.options.refine_step_tol;
   constexpr int kMaxTries = 12;
   // J is a sum of ~M K' terms: relative changes below this are rounding, not progress (accepted).
   constexpr double kRoundoff = 1e-12;
@@ -140,7 +141,7 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
         trial[p] = std::min(std::max(trial[p] + delta_s(a) * scale(a), plan.lower[p]), plan.upper[p]);
         predicted = std::max(predicted, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
       }
-      if (predicted < plan.options.refine_step_tol && mu <= 1e-2) {
+      if (predicted < tol && mu <= 1e-2) {
         // the (nearly undamped) Newton step is already below the tolerance: take it without evaluating the
         // derivatives there (the error left is of the order of its square); c is recomputed at the final
         // point so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31)
@@ -166,7 +167,7 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0) {
       accepted = true;
       mu = std::max(mu / 10.0, 1e-12);
     }
-    if (!accepted || step_scaled < plan.options.refine_step_tol) {
+    if (!accepted || step_scaled < tol) {
       res.status = RefineStatus::Converged;
       break;
     }

@@ -52,6 +52,8 @@ _LM_MU0 = 1e-3
 _LM_MU_MIN = 1e-12
 #: Relative changes of J below this are rounding (J sums ~M K' terms): such a step is accepted.
 _ROUNDOFF = 1e-12
+#: Refinement tolerance of the SIC pass when backfitting refines every target again (algorithm.md Sec. 4).
+_SIC_STEP_TOL = 1e-2
 _LM_MAX_TRIES = 12
 
 _SEARCHES = ("decomposed", "direct4d")
@@ -616,7 +618,11 @@ class Estimator:
             if start is None:
                 start = u
             if self.refine:
-                u, status, n_iter = self._refine(R, t, start)
+                # backfitting refines every target again with the others cancelled: the SIC pass stops at a
+                # looser tolerance (algorithm.md Sec. 4)
+                refit_later = self.backfit_cycles > 0 and (automatic or cap > 1)
+                u, status, n_iter = self._refine(R, t, start,
+                                                 max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None)
             else:
                 status, n_iter = "not_refined", 0
 
@@ -819,7 +825,7 @@ class Estimator:
             pinned |= out
         return delta
 
-    def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray):
+    def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, tol=None):
         """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``.
 
         algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 (divided by 10 after an accepted step, >= 1e-12,
@@ -832,7 +838,7 @@ class Estimator:
         lo, hi = self._box_lo, self._box_hi
         u = np.clip(np.asarray(u0, dtype=np.float64), lo, hi)
         mu = _LM_MU0
-        tol = self.refine_step_tol
+        tol = self.refine_step_tol if tol is None else tol
         for it in range(1, self.max_refine_iterations + 1):
             J, grad, hess = _cost_derivatives(R, t, self.ula, u)
             if not J > 0:

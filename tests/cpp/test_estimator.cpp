@@ -96,14 +96,16 @@ TEST(Estimator, SicResidualEnergyIsNonIncreasing) {
       EXPECT_EQ(res.residual_energy, res.targets.back().residual_energy);
     }
   }
-  // docs/algorithm.md section 4: a target's residual_energy is the one of the SIC pass (identical with
-  // and without backfitting), its refine_iterations are summed over the pass and every backfit cycle
-  // (each refinement takes >= 1 iteration).
+  // docs/algorithm.md section 4: a target's residual_energy is the one of the SIC pass (whose refinement
+  // stops at the looser 1e-2 tolerance when backfitting follows: nearly the same energy, 1e-6 relative),
+  // the coarse peaks are the same, and the final residual after backfitting is not larger.
   for (std::size_t p = 0; p < 5; ++p) {
-    EXPECT_EQ(results[1].targets[p].residual_energy, results[0].targets[p].residual_energy) << "target " << p;
+    EXPECT_NEAR(results[1].targets[p].residual_energy, results[0].targets[p].residual_energy,
+                1e-6 * results[0].targets[p].residual_energy) << "target " << p;
     EXPECT_EQ(results[1].targets[p].grid_index, results[0].targets[p].grid_index) << "target " << p;
-    EXPECT_GE(results[1].targets[p].refine_iterations, results[0].targets[p].refine_iterations + 2) << "target " << p;
+    EXPECT_GE(results[1].targets[p].refine_iterations, results[0].targets[p].refine_iterations) << "target " << p;
   }
+  EXPECT_LE(results[1].residual_energy, results[0].residual_energy * (1.0 + 1e-12));
 }
 
 void expect_identical(const Result& a, const Result& b);

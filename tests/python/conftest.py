@@ -16,7 +16,7 @@ TOL = {
     "omega_e": 5e-3,
     "a_r": 5.0,
     "amplitude_rel": 1e-6,
-    "energy_rel": 1e-8,
+    "energy_rel": 1e-6,  # the compiled Step-1 map is updated by a series truncated at 1e-4 of an atom
 }
 
 

@@ -44,7 +44,10 @@ def test_decomposed_matches_reference(seed, decimation, beam_spacing_deg, refine
     grid = small_grid()
     truth = random_targets(rng, 3, grid)
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-    kw = dict(decimation=decimation, beam_spacing_deg=beam_spacing_deg, refine=refine, backfit_cycles=1)
+    # tight stopping rule: the two implementations then agree to ~1e-9 (at the default 1e-3 they agree to
+    # ~1e-3 curvature widths, see test_table1_matches_reference)
+    kw = dict(decimation=decimation, beam_spacing_deg=beam_spacing_deg, refine=refine, backfit_cycles=1,
+              refine_step_tol=1e-9)
     got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
     want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
     assert_results_agree(got, want, refined=refine)
@@ -58,7 +61,7 @@ def test_unthinned_grids_match_reference(seed):
     grid = small_grid()
     X = ds.simulate(ula, sampling, random_targets(rng, 3, grid), noise_power=1.0, seed=seed)
     for refine in (False, True):
-        kw = dict(max_thinning_loss_db=0.0, refine=refine, beam_spacing_deg=20.0)
+        kw = dict(max_thinning_loss_db=0.0, refine=refine, beam_spacing_deg=20.0, refine_step_tol=1e-9)
         got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
         want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 3)
         assert_results_agree(got, want, refined=refine)
@@ -73,7 +76,7 @@ def test_direct4d_matches_reference(seed, refine):
                          ds.Grid(-100, 100, 3))
     truth = random_targets(rng, 2, grid, snr_db=(5.0, 10.0))
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-    kw = dict(search="direct4d", refine=refine, decimation=1)
+    kw = dict(search="direct4d", refine=refine, decimation=1, refine_step_tol=1e-9)
     got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     assert_results_agree(got, want, refined=refine)
@@ -121,4 +124,6 @@ def test_table1_matches_reference():
         assert g.grid_index == w.grid_index
         np.testing.assert_allclose(g.theta0_deg, w.theta0_deg, atol=0.01)
         np.testing.assert_allclose(g.v_r, w.v_r, atol=0.5)
-    assert_results_agree(got, want, refined=True)
+    for g, w in zip(got.targets, want.targets):  # default stopping rule: agreement ~1e-3 curvature widths
+        np.testing.assert_allclose(g.amplitude, w.amplitude, rtol=1e-4)
+        np.testing.assert_allclose(g.residual_energy, w.residual_energy, rtol=1e-6)

@@ -78,7 +78,8 @@ struct Refinement {
   int iterations = 0;
 };
 /// Bound-constrained Levenberg-Marquardt maximisation of J from u0 (docs/algorithm.md section 4).
-Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0);
+/// step_tol: stopping tolerance on the scaled step (Options::refine_step_tol unless given).
+Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol = 0.0);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
 double cancel(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha_work);
