@@ -13,36 +13,43 @@ namespace dsrsic::detail {
 namespace {
 
 // Block sums of one row: out[j] = sum_{r<D} in[j D + r] (interleaved re/im), accumulated in double.
-// Partial sums over r mod 4 break the add latency chain so that the loop runs at memory speed; the
-// summation order is fixed (and the same for both element types).
+// Partial sums over r mod 4 (and two blocks at a time) break the add latency chain so that the loop runs
+// at memory speed; the summation order is fixed (and the same for both element types).
+template <class T>
+inline __attribute__((always_inline)) void block_sum(const T* p, int D, double* out) {
+  typedef double v4d __attribute__((vector_size(32)));  // GCC/Clang vector extension: ymm or 2 x xmm
+  v4d a0 = {0, 0, 0, 0}, a1 = {0, 0, 0, 0};  // (re, im) of r = 0, 1 and of r = 2, 3 (mod 4)
+  int r = 0;
+  for (; r + 4 <= D; r += 4) {
+    v4d x0, x1;
+    if constexpr (std::is_same_v<T, double>) {
+      std::memcpy(&x0, p + 2 * r, sizeof x0);
+      std::memcpy(&x1, p + 2 * r + 4, sizeof x1);
+    } else {
+      x0 = v4d{p[2 * r], p[2 * r + 1], p[2 * r + 2], p[2 * r + 3]};
+      x1 = v4d{p[2 * r + 4], p[2 * r + 5], p[2 * r + 6], p[2 * r + 7]};
+    }
+    a0 += x0;
+    a1 += x1;
+  }
+  double re = (a0[0] + a0[2]) + (a1[0] + a1[2]);
+  double im = (a0[1] + a0[3]) + (a1[1] + a1[3]);
+  for (; r < D; ++r) {
+    re += static_cast<double>(p[2 * r]);
+    im += static_cast<double>(p[2 * r + 1]);
+  }
+  out[0] = re;
+  out[1] = im;
+}
+
 template <class T>
 inline __attribute__((always_inline)) void block_sums(const T* in, int Kw, int D, double* out) {
-  typedef double v4d __attribute__((vector_size(32)));  // GCC/Clang vector extension: ymm or 2 x xmm
-  for (int j = 0; j < Kw; ++j) {
-    const T* p = in + 2 * static_cast<std::ptrdiff_t>(j) * D;
-    v4d a0 = {0, 0, 0, 0}, a1 = {0, 0, 0, 0};  // (re, im) of r = 0, 1 and of r = 2, 3 (mod 4)
-    int r = 0;
-    for (; r + 4 <= D; r += 4) {
-      v4d x0, x1;
-      if constexpr (std::is_same_v<T, double>) {
-        std::memcpy(&x0, p + 2 * r, sizeof x0);
-        std::memcpy(&x1, p + 2 * r + 4, sizeof x1);
-      } else {
-        x0 = v4d{p[2 * r], p[2 * r + 1], p[2 * r + 2], p[2 * r + 3]};
-        x1 = v4d{p[2 * r + 4], p[2 * r + 5], p[2 * r + 6], p[2 * r + 7]};
-      }
-      a0 += x0;
-      a1 += x1;
-    }
-    double re = (a0[0] + a0[2]) + (a1[0] + a1[2]);
-    double im = (a0[1] + a0[3]) + (a1[1] + a1[3]);
-    for (; r < D; ++r) {
-      re += static_cast<double>(p[2 * r]);
-      im += static_cast<double>(p[2 * r + 1]);
-    }
-    out[2 * j] = re;
-    out[2 * j + 1] = im;
+  int j = 0;
+  for (; j + 2 <= Kw; j += 2) {  // two independent blocks in flight hide the add latency
+    block_sum(in + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + 2 * j);
+    block_sum(in + 2 * static_cast<std::ptrdiff_t>(j + 1) * D, D, out + 2 * j + 2);
   }
+  for (; j < Kw; ++j) block_sum(in + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + 2 * j);
 }
 
 DSRSIC_TARGET_CLONES void block_sums_d(const double* in, int Kw, int D, double* out) { block_sums(in, Kw, D, out); }
