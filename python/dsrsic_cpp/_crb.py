@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _core
 from ._core import Sampling, Target, ULA
-from ._validate import as_bool, as_real, check_instance
+from ._validate import as_bool, as_real, check_instance, target_list
 
 __all__ = ["TargetCrb", "crb", "PARAM_NAMES"]
 
@@ -121,14 +121,7 @@ def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(), 
     """
     check_instance(ula, ULA, "ula")
     check_instance(sampling, Sampling, "sampling")
-    if isinstance(targets, Target):
-        raise TypeError("targets: expected a sequence of Target, got a single Target (wrap it in a list)")
-    try:
-        targets = list(targets)
-    except TypeError:
-        raise TypeError(f"targets: expected a sequence of Target, got {type(targets).__name__}") from None
-    if not targets:
-        raise ValueError("targets: expected at least one target, got none")
+    targets = target_list(targets, allow_empty=False)
     for i, t in enumerate(targets):
         check_instance(t, Target, f"targets[{i}]")
     opts = _core.CrbOptions()

@@ -36,7 +36,7 @@ import math
 import numpy as np
 
 from ._crb import TargetCrb, check_known, check_noise_power
-from ._validate import as_bool
+from ._validate import as_bool, check_sampling, check_ula, finite_float, target_list
 
 __all__ = ["crb"]
 
@@ -50,43 +50,13 @@ _NULL_TOL = 1e-6
 _NAMES = ("theta0_deg", "omega_e", "v_r", "a_r")
 
 
-def _real(name, x) -> float:
-    try:
-        value = float(x)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected a real number, got {x!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}")
-    return value
-
-
-def _is_int(x) -> bool:
-    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+_real = finite_float
 
 
 def _check_inputs(ula, sampling, targets):
-    if not all(hasattr(ula, a) for a in ("n_sensors", "spacing", "wavelength")):
-        raise TypeError(f"ula: expected ULA, got {type(ula).__name__}")
-    if not _is_int(ula.n_sensors) or ula.n_sensors < 1:
-        raise ValueError(f"ula.n_sensors: expected an integer >= 1, got {ula.n_sensors!r}")
-    d, lam = _real("ula.spacing", ula.spacing), _real("ula.wavelength", ula.wavelength)
-    if d <= 0 or lam <= 0:
-        raise ValueError(f"ula: expected spacing > 0 and wavelength > 0 [m], got {d!r}, {lam!r}")
-    if not all(hasattr(sampling, a) for a in ("fs", "n_snapshots")):
-        raise TypeError(f"sampling: expected Sampling, got {type(sampling).__name__}")
-    fs = _real("sampling.fs", sampling.fs)
-    if fs <= 0:
-        raise ValueError(f"sampling.fs: expected > 0 [Hz], got {fs!r}")
-    if not _is_int(sampling.n_snapshots) or sampling.n_snapshots < 1:
-        raise ValueError(f"sampling.n_snapshots: expected an integer >= 1, got {sampling.n_snapshots!r}")
-    if hasattr(targets, "theta0_deg"):
-        raise TypeError("targets: expected a sequence of Target, got a single Target (wrap it in a list)")
-    try:
-        targets = list(targets)
-    except TypeError:
-        raise TypeError(f"targets: expected a sequence of Target, got {type(targets).__name__}") from None
-    if not targets:
-        raise ValueError("targets: expected at least one target, got none")
+    M, d, lam = check_ula(ula)
+    fs, K = check_sampling(sampling)
+    targets = target_list(targets, allow_empty=False)
     rows = []
     for i, t in enumerate(targets):
         if not all(hasattr(t, a) for a in (*_NAMES, "amplitude")):
@@ -99,7 +69,7 @@ def _check_inputs(ula, sampling, targets):
             raise ValueError(f"targets[{i}].amplitude: expected a finite complex value")
         rows.append((th, _real(f"targets[{i}].omega_e", t.omega_e), _real(f"targets[{i}].v_r", t.v_r),
                      _real(f"targets[{i}].a_r", t.a_r), amp))
-    return int(ula.n_sensors), d, lam, fs, int(sampling.n_snapshots), rows
+    return M, d, lam, fs, K, rows
 
 
 def _jacobian(k0, d, m, t, rows) -> np.ndarray:

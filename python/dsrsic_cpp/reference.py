@@ -30,7 +30,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from ._reference_crb import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
-from ._validate import as_bool, as_int, as_real
+from ._validate import as_bool, as_int, as_real, check_sampling, check_ula, finite_float, is_int
 from .results import Result, TargetEstimate
 
 __all__ = [
@@ -64,48 +64,10 @@ _SEARCHES = ("decomposed", "direct4d")
 # ----------------------------------------------------------------------------------------------------------
 
 
-def _is_int(x) -> bool:
-    """True for Python/NumPy integers; bool is *not* an integer here."""
-    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
-
-
-def _finite_float(name: str, x) -> float:
-    try:
-        value = float(x)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected a real number, got {x!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}")
-    return value
-
-
-def _check_ula(ula) -> tuple[int, float, float]:
-    """Return (M, d, lambda) after checking M >= 1, d > 0, lambda > 0."""
-    if not all(hasattr(ula, a) for a in ("n_sensors", "spacing", "wavelength")):
-        raise TypeError(f"ula: expected ULA, got {type(ula).__name__}")
-    M = ula.n_sensors
-    if not _is_int(M) or M < 1:
-        raise ValueError(f"ula.n_sensors: expected an integer >= 1, got {M!r}")
-    d = _finite_float("ula.spacing", ula.spacing)
-    lam = _finite_float("ula.wavelength", ula.wavelength)
-    if d <= 0:
-        raise ValueError(f"ula.spacing: expected > 0 [m], got {d!r}")
-    if lam <= 0:
-        raise ValueError(f"ula.wavelength: expected > 0 [m], got {lam!r}")
-    return int(M), d, lam
-
-
-def _check_sampling(sampling) -> tuple[float, int]:
-    """Return (fs, K) after checking fs > 0, K >= 1."""
-    if not all(hasattr(sampling, a) for a in ("fs", "n_snapshots")):
-        raise TypeError(f"sampling: expected Sampling, got {type(sampling).__name__}")
-    fs = _finite_float("sampling.fs", sampling.fs)
-    if fs <= 0:
-        raise ValueError(f"sampling.fs: expected > 0 [Hz], got {fs!r}")
-    K = sampling.n_snapshots
-    if not _is_int(K) or K < 1:
-        raise ValueError(f"sampling.n_snapshots: expected an integer >= 1, got {K!r}")
-    return fs, int(K)
+_is_int = is_int
+_finite_float = finite_float
+_check_ula = check_ula
+_check_sampling = check_sampling
 
 
 def _check_axis(name: str, g, lo_min: float | None = None, hi_max: float | None = None) -> None:
