@@ -25,6 +25,66 @@ REPO = Path(__file__).resolve().parents[1]
 #: Matching cost |dtheta| [deg] + |dv_r| / V_SCALE [m/s]: 1 deg of DOA weighs as much as 100 m/s.
 V_SCALE = 100.0
 
+#: The CRB variants the accuracy experiments report, and the parameters they report it for.
+KNOWN = {"all unknown": (), "omega_e, a_r known": ("omega_e", "a_r")}
+REPORTED = ("theta0_deg", "v_r")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Command line, estimator, CRB shared by the experiment scripts
+# ----------------------------------------------------------------------------------------------------------
+
+
+def add_common_args(p, name: str, *, trials: int, trials_help: str, beam_spacing: float | None = None,
+                    beam_help: str | None = None) -> None:
+    """--trials, --seed, --snapshots, --beam-spacing, --threads and --out (results/<name>.json)."""
+    p.add_argument("--trials", type=int, default=trials, help=f"{trials_help} (default {trials})")
+    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
+    default_help = ("multi-beam spacing [deg] (default: None, broadside sensor sum)" if beam_spacing is None
+                    else f"multi-beam spacing [deg] (default {beam_spacing:g}; 0 = broadside sensor sum)")
+    p.add_argument("--beam-spacing", type=float, default=beam_spacing, help=beam_help or default_help)
+    p.add_argument("--threads", type=int, default=1,
+                   help="estimator n_threads (default 1; results are identical for any value, 0 = OpenMP"
+                        " default, which is slow on a loaded shared machine)")
+    p.add_argument("--out", type=Path, default=REPO / "experiments" / "results" / f"{name}.json",
+                   help="JSON output")
+
+
+def reference_estimator(args, **options):
+    """(ula, sampling, Estimator) on the reference array with --snapshots, --beam-spacing (None or 0: the
+    broadside sum) and --threads; ``options`` go to the Estimator."""
+    import dsrsic_cpp as ds
+    from dsrsic_cpp import scenarios
+
+    ula, sampling = scenarios.reference_array(args.snapshots)
+    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads,
+                       **options)
+    return ula, sampling, est
+
+
+def step1_text(est) -> str:
+    """How Step 1 combines the sensors, for the headers."""
+    spacing = est.options.beam_spacing_deg
+    if spacing is None:
+        return "broadside sensor sum"
+    return f"multi-beam {spacing:g} deg ({len(est.beam_angles_deg)} beams)"
+
+
+def record_crb(bound: dict, trial: int, ula, sampling, truth) -> dict:
+    """CRB standard deviations of ``truth`` for every set in KNOWN: stored into
+    ``bound[known][param][trial, target]`` and returned as ``{known: [{param: std} per target]}``."""
+    import dsrsic_cpp as ds
+
+    out = {}
+    for kn, known in KNOWN.items():
+        b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known)
+        for i, bi in enumerate(b):
+            for p_ in REPORTED:
+                bound[kn][p_][trial, i] = getattr(bi, p_)
+        out[kn] = [{p_: float(getattr(bi, p_)) for p_ in REPORTED} for bi in b]
+    return out
+
 
 # ----------------------------------------------------------------------------------------------------------
 # Environment

@@ -27,32 +27,23 @@ import dsrsic_cpp as ds  # noqa: E402
 from dsrsic_cpp import scenarios  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-KNOWN = {"all unknown": (), "omega_e, a_r known": ("omega_e", "a_r")}
-REPORTED = ("theta0_deg", "v_r")
+KNOWN, REPORTED = C.KNOWN, C.REPORTED
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=200, help="trials per SNR (default 200)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    C.add_common_args(p, "exp2_crb", trials=200, trials_help="trials per SNR")
     p.add_argument("--snr", type=float, nargs="+", default=[-20.0, -15.0, -10.0, -5.0, 0.0],
                    help="per-sensor SNRs [dB] (default -20 -15 -10 -5 0)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=None,
-                   help="multi-beam spacing [deg] (default: None, broadside sensor sum)")
-    p.add_argument("--threads", type=int, default=1, help="estimator n_threads (default 1)")
     p.add_argument("--accept-snr", type=float, default=-20.0, help="SNR of the known-CRB check [dB]")
     p.add_argument("--ratio-known", type=float, default=1.25, help="bound on RMSE / CRB(omega_e, a_r known)")
     p.add_argument("--ratio-all", type=float, default=1.1, help="bound on RMSE / CRB(all unknown)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "exp2_crb.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
-    step1 = ("broadside sensor sum" if args.beam_spacing is None
-             else f"multi-beam {args.beam_spacing:g} deg ({len(est.beam_angles_deg)} beams)")
+    step1 = C.step1_text(est)
     print(f"Experiment 2 vs CRB: 2 targets (10 and 8 deg) off-grid, K = {args.snapshots}, Step 1 on {step1},"
           f" default grid, refine={o.refine}, backfit_cycles={o.backfit_cycles}, decimation D = {est.decimation}")
     C.print_environment(env)
@@ -77,13 +68,8 @@ def main(argv=None) -> int:
                 for p_ in C.PARAMS:
                     err[p_][trial, i] = ei[p_]
             rec = {"snr_db": snr, "trial": trial, "sim_seed": seed, "status": res.status,
-                   "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth], "errors": e, "crb": {}}
-            for kn, known in KNOWN.items():
-                b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known)
-                for i in range(n_t):
-                    for p_ in REPORTED:
-                        bound[kn][p_][trial, i] = getattr(b[i], p_)
-                rec["crb"][kn] = [{p_: float(getattr(b[i], p_)) for p_ in REPORTED} for i in range(n_t)]
+                   "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth], "errors": e,
+                   "crb": C.record_crb(bound, trial, ula, sampling, truth)}
             raw.append(rec)
         ok = (np.abs(err["theta0_deg"]) <= 1.0) & (np.abs(err["v_r"]) <= 100.0)
         row = {"snr_db": snr, "success_rate": float(np.mean(np.all(ok, axis=1))),

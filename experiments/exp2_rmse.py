@@ -40,28 +40,18 @@ PAPER = {
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=50, help="trials per SNR (default 50; paper 100)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    C.add_common_args(p, "exp2_rmse", trials=50, trials_help="trials per SNR (paper 100)")
     p.add_argument("--snr", type=float, nargs="+", default=[-20.0, -15.0, -10.0, -5.0, 0.0],
                    help="per-sensor SNRs [dB] (default -20 -15 -10 -5 0)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=None,
-                   help="multi-beam spacing [deg] (default: None, broadside sensor sum)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="estimator n_threads (default 1; results are identical for any value, 0 = OpenMP"
-                        " default, which is slow on a loaded shared machine)")
     p.add_argument("--accept-snr", type=float, default=-20.0, help="SNR of the acceptance check [dB]")
     p.add_argument("--accept-theta", type=float, default=0.06, help="theta0 RMSE bound [deg]")
     p.add_argument("--accept-v", type=float, default=3.0, help="v_r RMSE bound [m/s]")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "exp2_rmse.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
-    step1 = ("broadside sensor sum" if args.beam_spacing is None
-             else f"multi-beam {args.beam_spacing:g} deg ({len(est.beam_angles_deg)} beams)")
+    step1 = C.step1_text(est)
     print(f"Experiment 2 (paper Figs. 4-6): 2 targets (10 and 8 deg) off-grid, K = {args.snapshots}, Step 1 on"
           f" {step1}, default grid, refine={o.refine}, backfit_cycles={o.backfit_cycles},"
           f" decimation D = {est.decimation}")

@@ -39,33 +39,22 @@ from dsrsic_cpp import scenarios  # noqa: E402
 HERE = Path(__file__).resolve().parent
 
 EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False}
-KNOWN = {"all unknown": (), "omega_e, a_r known": ("omega_e", "a_r")}
-REPORTED = ("theta0_deg", "v_r")
+KNOWN, REPORTED = C.KNOWN, C.REPORTED
 PATHS = ("fast", "exact")
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=50, help="trials per SNR (default 50)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    C.add_common_args(p, "fast_vs_exact", trials=50, trials_help="trials per SNR")
     p.add_argument("--snr", type=float, nargs="+", default=[-20.0, 0.0],
                    help="per-sensor SNRs [dB] (default -20 0)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=None,
-                   help="multi-beam spacing [deg] (default: None, broadside sensor sum)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="estimator n_threads (default 1; results are identical for any value)")
     p.add_argument("--max-rel", type=float, default=0.03, help="acceptance: |fast/exact - 1| of the RMSE")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "fast_vs_exact.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = {"fast": ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads),
-           "exact": ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads,
-                                 **EXACT)}
+    ula, sampling, fast = C.reference_estimator(args)
+    est = {"fast": fast, "exact": C.reference_estimator(args, **EXACT)[2]}
     env = C.environment(args.threads)
-    step1 = ("broadside sensor sum" if args.beam_spacing is None
-             else f"multi-beam {args.beam_spacing:g} deg ({len(est['fast'].beam_angles_deg)} beams)")
+    step1 = C.step1_text(fast)
     o = est["fast"].options
     print(f"fast vs exact path, Experiment 2 off-grid (2 targets, 10 / 8 deg), K = {args.snapshots}, Step 1 on"
           f" {step1}, default grid, refine={o.refine}, backfit_cycles={o.backfit_cycles}")
@@ -97,13 +86,7 @@ def main(argv=None) -> int:
                     for p_ in C.PARAMS:
                         err[q][p_][trial, i] = ei[p_]
                 rec[q] = {"status": res.status, "errors": e}
-            for kn, known in KNOWN.items():
-                b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known)
-                for i, bi in enumerate(b):
-                    for p_ in REPORTED:
-                        bound[kn][p_][trial, i] = getattr(bi, p_)
-            rec["crb"] = {kn: [{p_: float(bound[kn][p_][trial, i]) for p_ in REPORTED} for i in range(n_t)]
-                          for kn in KNOWN}
+            rec["crb"] = C.record_crb(bound, trial, ula, sampling, truth)
             raw.append(rec)
         row = {"snr_db": snr, "time_per_cpi_median_s": {q: float(np.median(times[q])) for q in PATHS},
                "targets": []}

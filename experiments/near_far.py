@@ -37,28 +37,20 @@ ACCEPT = {40.0: 0.99, 45.0: 0.95, 50.0: 0.80}
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=200, help="trials per gap (default 200)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    C.add_common_args(p, "near_far", trials=200, trials_help="trials per gap", beam_spacing=5.0,
+                      beam_help="multi-beam spacing [deg] (default 5; 0 = broadside sensor sum, which attenuates"
+                                " the 5.7-deg weak target by 12 dB in Step 1 and loses it beyond a ~40 dB gap)")
     p.add_argument("--gap", type=float, nargs="+", default=[20.0, 30.0, 40.0, 45.0, 50.0],
                    help="power gaps [dB] (default 20 30 40 45 50)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
     p.add_argument("--strong-snr", type=float, default=10.0, help="strong-target SNR [dB] (default 10)")
     p.add_argument("--strong-omega", type=float, default=0.05, help="strong-target omega_e [1/s]")
     p.add_argument("--strong-a", type=float, default=20.0, help="strong-target a_r [m/s^2]")
-    p.add_argument("--beam-spacing", type=float, default=5.0,
-                   help="multi-beam spacing [deg] (default 5; 0 = broadside sensor sum, which attenuates the"
-                        " 5.7-deg weak target by 12 dB in Step 1 and loses it beyond a ~40 dB gap)")
-    p.add_argument("--threads", type=int, default=1, help="estimator n_threads (default 1)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "near_far.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    beam = None if not args.beam_spacing else args.beam_spacing
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=beam, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
-    step1 = ("broadside sensor sum" if beam is None
-             else f"multi-beam {args.beam_spacing:g} deg ({len(est.beam_angles_deg)} beams)")
+    step1 = C.step1_text(est)
     print(f"Near-far (SPEC exp6): strong (10 deg, {args.strong_omega:g}, 3000 m/s, {args.strong_a:g}, "
           f"{args.strong_snr:g} dB), weak (5.7 deg, 0, 1750 m/s, 0, {args.strong_snr:g} - gap dB), both off-grid;"
           f" K = {args.snapshots}, Step 1 on {step1}, n_targets=2, refine={o.refine},"

@@ -32,8 +32,7 @@ HERE = Path(__file__).resolve().parent
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=100, help="trials per point (default 100)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
+    C.add_common_args(p, "super_resolution", trials=100, trials_help="trials per point")
     p.add_argument("--snr", type=float, default=10.0, help="per-sensor SNR of both targets [dB] (default 10)")
     p.add_argument("--dtheta", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0, 4.0, 6.0],
                    help="sweep (a) DOA separations [deg]")
@@ -44,19 +43,12 @@ def main(argv=None) -> int:
                    help="sweep (b) v_r separations [m/s]")
     p.add_argument("--accept-dv", type=float, default=200.0,
                    help="points with dv_r >= this must be resolved in 100 %% of trials [m/s]")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=None,
-                   help="multi-beam spacing [deg] (default: None, broadside sensor sum)")
-    p.add_argument("--threads", type=int, default=1, help="estimator n_threads (default 1)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "super_resolution.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
-    step1 = ("broadside sensor sum" if args.beam_spacing is None
-             else f"multi-beam {args.beam_spacing:g} deg ({len(est.beam_angles_deg)} beams)")
+    step1 = C.step1_text(est)
     print(f"Super-resolution: 2 targets at {args.snr:g} dB around 10 deg / 2500 m/s, K = {args.snapshots},"
           f" Step 1 on {step1}, n_targets=2, refine={o.refine}, backfit_cycles={o.backfit_cycles},"
           f" decimation D = {est.decimation}")

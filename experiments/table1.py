@@ -28,20 +28,12 @@ HERE = Path(__file__).resolve().parent
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=20, help="seeded CPIs (default 20)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=10.0, help="multi-beam spacing [deg] (default 10)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="estimator n_threads (default 1; results are identical for any value, 0 = OpenMP"
-                        " default, which is slow on a loaded shared machine)")
+    C.add_common_args(p, "table1", trials=20, trials_help="seeded CPIs", beam_spacing=10.0)
     p.add_argument("--theta-tol", type=float, default=0.2, help="detection tolerance on theta0 [deg]")
     p.add_argument("--v-tol", type=float, default=10.0, help="detection tolerance on v_r [m/s]")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "table1.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
     print("Table 1 (paper Exp. 1): 4 targets, K = %d, multi-beam %g deg (%d beams), default grid, refine=%s,"

@@ -26,25 +26,18 @@ import dsrsic_cpp as ds  # noqa: E402
 from dsrsic_cpp import scenarios  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-KNOWN = {"all unknown": (), "omega_e, a_r known": ("omega_e", "a_r")}
-REPORTED = ("theta0_deg", "v_r")
+KNOWN, REPORTED = C.KNOWN, C.REPORTED
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--trials", type=int, default=100, help="seeded CPIs (default 100)")
-    p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
-    p.add_argument("--snapshots", type=int, default=25000, help="K (default 25000)")
-    p.add_argument("--beam-spacing", type=float, default=10.0, help="multi-beam spacing [deg] (default 10)")
-    p.add_argument("--threads", type=int, default=1, help="estimator n_threads (default 1)")
+    C.add_common_args(p, "table1_crb", trials=100, trials_help="seeded CPIs", beam_spacing=10.0)
     p.add_argument("--theta-tol", type=float, default=0.2, help="detection tolerance on theta0 [deg]")
     p.add_argument("--v-tol", type=float, default=10.0, help="detection tolerance on v_r [m/s]")
     p.add_argument("--ratio", type=float, default=1.5, help="bound on theta0 RMSE / CRB(omega_e, a_r known)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "table1_crb.json", help="JSON output")
     args = p.parse_args(argv)
 
-    ula, sampling = scenarios.reference_array(args.snapshots)
-    est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing, n_threads=args.threads)
+    ula, sampling, est = C.reference_estimator(args)
     o = est.options
     env = C.environment(args.threads)
     print("Table 1 vs CRB: 4 targets, K = %d, multi-beam %g deg (%d beams), default grid, refine=%s,"
@@ -71,15 +64,10 @@ def main(argv=None) -> int:
         for i, ei in enumerate(e):
             for p_ in C.PARAMS:
                 err[p_][trial, i] = ei[p_]
-        for kn, known in KNOWN.items():
-            b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known)
-            for i in range(n_t):
-                for p_ in REPORTED:
-                    bound[kn][p_][trial, i] = getattr(b[i], p_)
+        crb_rec = C.record_crb(bound, trial, ula, sampling, truth)
         trials.append({"trial": trial, "sim_seed": seed, "time_s": times[-1], "status": res.status,
                        "phases_rad": [float(np.angle(t.amplitude)) for t in truth], "errors": e,
-                       "crb": {kn: [{p_: float(bound[kn][p_][trial, i]) for p_ in REPORTED} for i in range(n_t)]
-                               for kn in KNOWN},
+                       "crb": crb_rec,
                        "estimates": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in res.targets]})
     wall = time.perf_counter() - t_start
 
