@@ -71,6 +71,27 @@ def step1_text(est) -> str:
     return f"multi-beam {spacing:g} deg ({len(est.beam_angles_deg)} beams)"
 
 
+def estimate_trial(est, X, truth, n_targets, err: dict, trial: int, times: list | None = None):
+    """``est.estimate(X, n_targets)``, timed into ``times`` if given; the matched errors (``matched_errors``)
+    are stored into ``err[param][trial, target]``. Returns (result, errors)."""
+    import time
+
+    t0 = time.perf_counter()
+    res = est.estimate(X, n_targets=n_targets)
+    if times is not None:
+        times.append(time.perf_counter() - t0)
+    e = matched_errors(truth, res.targets)
+    for i, ei in enumerate(e):
+        for p_ in PARAMS:
+            err[p_][trial, i] = ei[p_]
+    return res, e
+
+
+def params_record(targets) -> list[dict]:
+    """The four parameters of each target (or estimate), for the JSON records."""
+    return [{p_: getattr(t, p_) for p_ in PARAMS} for t in targets]
+
+
 def record_crb(bound: dict, trial: int, ula, sampling, truth) -> dict:
     """CRB standard deviations of ``truth`` for every set in KNOWN: stored into
     ``bound[known][param][trial, target]`` and returned as ``{known: [{param: std} per target]}``."""

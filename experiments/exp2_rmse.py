@@ -68,15 +68,9 @@ def main(argv=None) -> int:
             truth = scenarios.exp2(snr, rng=rng, offgrid=True)
             seed = C.new_seed(rng)
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-            t0 = time.perf_counter()
-            res = est.estimate(X, n_targets=n_t)
-            times.append(time.perf_counter() - t0)
-            e = C.matched_errors(truth, res.targets)
-            for i, ei in enumerate(e):
-                for p_ in C.PARAMS:
-                    err[p_][trial, i] = ei[p_]
+            res, e = C.estimate_trial(est, X, truth, n_t, err, trial, times)
             raw.append({"snr_db": snr, "trial": trial, "sim_seed": seed, "status": res.status,
-                        "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth], "errors": e})
+                        "truth": C.params_record(truth), "errors": e})
         ok = (np.abs(err["theta0_deg"]) <= 1.0) & (np.abs(err["v_r"]) <= 100.0)
         row = {"snr_db": snr, "success_rate": float(np.mean(np.all(ok, axis=1))),
                "time_per_cpi_median_s": float(np.median(times)), "targets": []}

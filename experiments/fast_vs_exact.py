@@ -76,15 +76,9 @@ def main(argv=None) -> int:
             seed = C.new_seed(rng)
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
             rec = {"snr_db": snr, "trial": trial, "sim_seed": seed,
-                   "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth]}
+                   "truth": C.params_record(truth)}
             for q in (PATHS if trial % 2 == 0 else PATHS[::-1]):
-                t0 = time.perf_counter()
-                res = est[q].estimate(X, n_targets=n_t)
-                times[q].append(time.perf_counter() - t0)
-                e = C.matched_errors(truth, res.targets)
-                for i, ei in enumerate(e):
-                    for p_ in C.PARAMS:
-                        err[q][p_][trial, i] = ei[p_]
+                res, e = C.estimate_trial(est[q], X, truth, n_t, err[q], trial, times[q])
                 rec[q] = {"status": res.status, "errors": e}
             rec["crb"] = C.record_crb(bound, trial, ula, sampling, truth)
             raw.append(rec)

@@ -72,14 +72,10 @@ def main(argv=None) -> int:
                 truth.append(ds.Target(th, w, v, a, scenarios.amplitude_for_snr(snr, 1.0, ph)))
             seed = C.new_seed(rng)
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-            res = est.estimate(X, n_targets=2)
-            e = C.matched_errors(truth, res.targets)
-            for i, ei in enumerate(e):
-                for p_ in C.PARAMS:
-                    err[p_][trial, i] = ei[p_]
+            res, e = C.estimate_trial(est, X, truth, 2, err, trial)
             raw.append({"gap_db": gap, "trial": trial, "sim_seed": seed, "status": res.status,
-                        "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth], "errors": e,
-                        "estimates": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in res.targets]})
+                        "truth": C.params_record(truth), "errors": e,
+                        "estimates": C.params_record(res.targets)})
         ok = (np.abs(err["theta0_deg"]) <= 1.0) & (np.abs(err["v_r"]) <= 100.0)
         w = 1
         rows.append({

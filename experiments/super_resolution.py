@@ -70,13 +70,9 @@ def main(argv=None) -> int:
                      for s in (-1, 1)]
             seed = C.new_seed(rng)
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-            res = est.estimate(X, n_targets=2)
-            e = C.matched_errors(truth, res.targets)
-            for i, ei in enumerate(e):
-                for p_ in C.PARAMS:
-                    err[p_][trial, i] = ei[p_]
+            res, e = C.estimate_trial(est, X, truth, 2, err, trial)
             raw.append({"sweep": sweep, "dtheta_deg": dt, "dv_r": dv, "trial": trial, "sim_seed": seed,
-                        "status": res.status, "truth": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in truth],
+                        "status": res.status, "truth": C.params_record(truth),
                         "errors": e})
         resolved = np.all(np.abs(err["theta0_deg"]) < tol, axis=1)
         tight = np.all((np.abs(err["theta0_deg"]) <= 0.1) & (np.abs(err["v_r"]) <= 10.0), axis=1)

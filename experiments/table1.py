@@ -52,17 +52,11 @@ def main(argv=None) -> int:
         truth = scenarios.table1(rng=rng)
         seed = C.new_seed(rng)
         X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-        t0 = time.perf_counter()
-        res = est.estimate(X, n_targets=n_t)
-        times.append(time.perf_counter() - t0)
-        e = C.matched_errors(truth, res.targets)
-        for i, ei in enumerate(e):
-            for p_ in C.PARAMS:
-                err[p_][trial, i] = ei[p_]
+        res, e = C.estimate_trial(est, X, truth, n_t, err, trial, times)
         trials.append({"trial": trial, "sim_seed": seed, "time_s": times[-1], "status": res.status,
                        "phases_rad": [float(np.angle(t.amplitude)) for t in truth],
                        "errors": e,
-                       "estimates": [{p_: getattr(t, p_) for p_ in C.PARAMS} for t in res.targets]})
+                       "estimates": C.params_record(res.targets)})
     wall = time.perf_counter() - t_start
 
     detected = (np.abs(err["theta0_deg"]) <= args.theta_tol) & (np.abs(err["v_r"]) <= args.v_tol)
