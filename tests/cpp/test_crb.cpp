@@ -15,6 +15,7 @@
 
 #include "dsrsic/crb.hpp"
 #include "reference/direct.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -27,18 +28,6 @@ constexpr double kLam = 0.2, kD = 0.1;
 const double kK0 = 2.0 * kPi / kLam;
 const double kInf = std::numeric_limits<double>::infinity();
 
-#define EXPECT_INVALID(stmt, needle)                                                               \
-  do {                                                                                             \
-    try {                                                                                          \
-      static_cast<void>(stmt);                                                                     \
-      ADD_FAILURE() << "no exception from: " #stmt;                                                \
-    } catch (const std::invalid_argument& e) {                                                     \
-      EXPECT_NE(std::strstr(e.what(), needle), nullptr)                                            \
-          << "what() = \"" << e.what() << "\" does not name \"" << needle << "\"";                 \
-    } catch (const std::exception& e) {                                                            \
-      ADD_FAILURE() << "wrong exception type from " #stmt ": " << e.what();                        \
-    }                                                                                              \
-  } while (0)
 
 // FIM = 2/sigma^2 Re(J^H J) from the explicit Jacobian (rows (m, k), columns 6 p + c).
 Eigen::MatrixXd direct_fim(const Ula& ula, const Sampling& smp, const std::vector<Target>& tg, double sigma2) {

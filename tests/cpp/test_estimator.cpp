@@ -14,6 +14,7 @@
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -35,11 +36,9 @@ std::vector<Target> table1() {
 }
 
 // Small scenario for the expensive paths (direct 4-D search).
-const Ula kSmallUla(8, 0.1, 0.2);
-const Sampling kSmallSampling(1.0e6, 1000);
-SearchGrid small_grid() {
-  return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
-}
+using dsrsic_test::kSmallSampling;
+using dsrsic_test::kSmallUla;
+using dsrsic_test::small_grid;
 
 // ---------------------------------------------------------------------------------------------------
 // Step 3: LS projection and cancellation

@@ -11,6 +11,8 @@
 
 #include "dsrsic/dsrsic.hpp"
 
+#include "support.hpp"
+
 namespace {
 
 using namespace dsrsic;
@@ -18,19 +20,6 @@ using namespace dsrsic;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 
-// Expects `stmt` to throw std::invalid_argument whose what() contains `needle`.
-#define EXPECT_INVALID(stmt, needle)                                                               \
-  do {                                                                                             \
-    try {                                                                                          \
-      static_cast<void>(stmt); /* an expression, never a declaration */                            \
-      ADD_FAILURE() << "no exception from: " #stmt;                                                \
-    } catch (const std::invalid_argument& e) {                                                     \
-      EXPECT_NE(std::strstr(e.what(), needle), nullptr)                                            \
-          << "what() = \"" << e.what() << "\" does not name \"" << needle << "\"";                 \
-    } catch (const std::exception& e) {                                                            \
-      ADD_FAILURE() << "wrong exception type from " #stmt ": " << e.what();                        \
-    }                                                                                              \
-  } while (0)
 
 TEST(Geometry, UlaValidation) {
   EXPECT_INVALID(Ula(0, 0.1, 0.2), "n_sensors");

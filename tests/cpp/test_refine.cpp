@@ -13,6 +13,7 @@
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -21,11 +22,9 @@ using detail::Params;
 using dsrsic_test::cd;
 using dsrsic_test::kDeg;
 
-const Ula kUla(8, 0.1, 0.2);
-const Sampling kSampling(1.0e6, 1000);
-SearchGrid small_grid() {
-  return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
-}
+const Ula& kUla = dsrsic_test::kSmallUla;
+const Sampling& kSampling = dsrsic_test::kSmallSampling;
+using dsrsic_test::small_grid;
 detail::Plan make_plan(int decimation, int max_iterations = 30, std::optional<double> step_tol = std::nullopt) {
   Options o;
   o.decimation = decimation;

@@ -14,6 +14,7 @@
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -22,11 +23,9 @@ using dsrsic_test::cd;
 using dsrsic_test::kDeg;
 
 // The small scenario of the brief: M = 8, d = 0.1 m, lambda = 0.2 m, fs = 1 MHz, K = 1000 (T = 1 ms).
-const Ula kUla(8, 0.1, 0.2);
-const Sampling kSampling(1.0e6, 1000);
-SearchGrid small_grid() {
-  return SearchGrid(Grid(-20.0, 20.0, 9), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
-}
+const Ula& kUla = dsrsic_test::kSmallUla;
+const Sampling& kSampling = dsrsic_test::kSmallSampling;
+using dsrsic_test::small_grid;
 // The paper's searches: every grid point evaluated (no thinning of unresolvable a_r / omega_e), full
 // rate (Y = X exactly, so a planted grid atom is exactly a dictionary atom).
 Options full_rate(std::optional<double> beam_spacing = std::nullopt) {
