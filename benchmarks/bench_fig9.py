@@ -94,7 +94,7 @@ def main(argv=None) -> int:
     C.print_environment(env)
 
     series = {"direct4d": ("direct4d", {}), "decomposed": ("decomposed", {}),
-              "literal": ("decomposed", {"max_thinning_loss_db": 0.0})}
+              "literal": ("decomposed", {"max_thinning_loss_db": 0.0, "search_decimation": 1})}
     points = []
     for name, ns in (("direct4d", args.n4d), ("decomposed", args.ndec), ("literal", args.ndec)):
         search, extra = series[name]

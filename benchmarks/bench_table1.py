@@ -12,8 +12,9 @@ untimed warm-up call per configuration. Reported: median over the repeats.
   configuration "compiled matched 1 thread", to the value that reproduces the reference's behaviour
   (``REFERENCE_BEHAVIOUR``); that configuration is then the one compared with and timed against it. With
   the current reference (it has every option) there is no such configuration.
-* ``--full-rate``: also the literal path on both sides, ``decimation=1, max_thinning_loss_db=0`` (compiled
-  additionally ``use_fft=False``: "compiled exact path"), a few seconds per reference call.
+* ``--full-rate``: also the literal path on both sides, ``decimation=1, max_thinning_loss_db=0,
+  search_decimation=1`` (compiled additionally ``use_fft=False``: "compiled exact path"), a few seconds per
+  reference call.
 * MUSIC     : sample covariance ``X X^H / K``, ``np.linalg.eigh``, 181-point spectrum over [-90, 90] deg with
   a P = 4 signal subspace (for context: the classical subspace method's cost on the same CPI).
 * X.sum()   : one streaming pass over the CPI (memory-bandwidth floor).
@@ -54,7 +55,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "experiments"))
 
 #: The exact (paper-literal) path: full rate, every grid point, direct Step-1 correlation.
-EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False}
+EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False, "search_decimation": 1}
 
 #: Options a (possibly older) reference may not accept -> compiled value reproducing the reference's
 #: behaviour without that option (an older reference had no backfitting).

@@ -84,6 +84,8 @@ void bind_estimator(py::module_& m) {
           },
           py::arg("X"), py::arg("n_targets"))
       .def_property_readonly("decimation", &Estimator::decimation)
+      .def_property_readonly("search_decimation", &Estimator::search_decimation)
+      .def_property_readonly("search_loss_db", &Estimator::search_loss_db)
       .def_property_readonly("beam_angles_deg", &Estimator::beam_angles_deg)
       .def_property_readonly("ula", &Estimator::ula)
       .def_property_readonly("sampling", &Estimator::sampling)

@@ -25,6 +25,8 @@ void bind_options(py::module_& m) {
       .def_readwrite("max_decimation_loss_db", &Options::max_decimation_loss_db)
       .def_readwrite("max_thinning_loss_db", &Options::max_thinning_loss_db)
       .def_readwrite("use_fft", &Options::use_fft)
+      .def_readwrite("search_decimation", &Options::search_decimation)
+      .def_readwrite("max_search_loss_db", &Options::max_search_loss_db)
       .def_readwrite("max_refine_iterations", &Options::max_refine_iterations)
       .def_readwrite("refine_step_tol", &Options::refine_step_tol)
       .def_readwrite("search", &Options::search)

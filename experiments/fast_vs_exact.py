@@ -7,7 +7,7 @@ broadside sensor sum (``--beam-spacing`` selects multi-beam), default grid and r
 
 * fast path : ``Estimator(...)`` with the default options (automatic decimation D = 25, grid thinning
   0.01 dB, FFT Step 1);
-* exact path: ``Estimator(..., decimation=1, max_thinning_loss_db=0.0, use_fft=False)`` (full rate, every
+* exact path: ``Estimator(..., decimation=1, max_thinning_loss_db=0.0, use_fft=False, search_decimation=1)`` (full rate, every
   grid point, direct correlation).
 
 Per SNR and target: theta0 and v_r RMSE of both paths over all trials (estimates matched to the truth as in
@@ -38,7 +38,7 @@ from dsrsic_cpp import scenarios  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
-EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False}
+EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "use_fft": False, "search_decimation": 1}
 KNOWN, REPORTED = C.KNOWN, C.REPORTED
 PATHS = ("fast", "exact")
 

@@ -226,6 +226,8 @@ const Sampling& Estimator::sampling() const { return plan_->sampling; }
 const SearchGrid& Estimator::grid() const { return plan_->grid; }
 const Options& Estimator::options() const { return plan_->options; }
 int Estimator::decimation() const { return plan_->decimation; }
+int Estimator::search_decimation() const { return plan_->stream.factor; }
+double Estimator::search_loss_db() const { return plan_->stream.loss_db; }
 std::vector<double> Estimator::beam_angles_deg() const { return plan_->beam_deg; }
 
 }  // namespace dsrsic

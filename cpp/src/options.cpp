@@ -21,6 +21,11 @@ void Options::validate() const {
                    max_thinning_loss_db <= 3.0,
                "max_thinning_loss_db: expected a value in [0, 3] dB (0 = no thinning), got ",
                max_thinning_loss_db);
+  DSRSIC_CHECK(search_decimation >= 0,
+               "search_decimation: expected 0 (automatic), 1 (off) or a divisor of the working length, got ",
+               search_decimation);
+  DSRSIC_CHECK(std::isfinite(max_search_loss_db) && max_search_loss_db > 0 && max_search_loss_db <= 3.0,
+               "max_search_loss_db: expected a value in (0, 3] dB, got ", max_search_loss_db);
   DSRSIC_CHECK(max_refine_iterations >= 1, "max_refine_iterations: expected an integer >= 1, got ",
                max_refine_iterations);
   DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,

@@ -26,6 +26,14 @@ constexpr double kMapSeriesTol = 1e-4;
 
 double max_abs(const Grid& g) { return std::max(std::abs(g.lo), std::abs(g.hi)); }
 
+// Largest |Doppler| [Hz] of any atom in the search box: v_r, a_r over the CPI, and the omega_e drift of the
+// farthest sensor.
+double max_doppler(const Ula& ula, const Sampling& sampling, const SearchGrid& grid) {
+  return (max_abs(grid.v_r) + max_abs(grid.a_r) * (sampling.n_snapshots - 1) / sampling.fs +
+          (ula.n_sensors - 1) * ula.spacing * max_abs(grid.omega_e)) /
+         ula.wavelength;
+}
+
 // Real Dirichlet gain of a D-sample block sum for a tone of frequency f [Hz].
 double dirichlet_gain(double f, int D, double fs) {
   if (D == 1) return 1.0;
@@ -99,9 +107,7 @@ int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid
                "max_decimation_loss_db: expected a value in (0, 3] dB, got ", max_loss_db);
   const int K = sampling.n_snapshots;
   const double fs = sampling.fs;
-  const double f_max = (max_abs(grid.v_r) + max_abs(grid.a_r) * (K - 1) / fs +
-                        (ula.n_sensors - 1) * ula.spacing * max_abs(grid.omega_e)) /
-                       ula.wavelength;
+  const double f_max = max_doppler(ula, sampling, grid);
   for (int D = K / kMinWorkSamples; D > 1; --D) {
     if (K % D != 0) continue;
     if (f_max * D / fs >= 0.5) continue;  // beyond half the first Dirichlet null: never acceptable
@@ -169,17 +175,36 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     w_search = thin(grid.omega_e, budget,
                     [&](double dw) { return thinning_loss_w(dw, k0, ula.spacing, M, t); });
   }
-  // FFT mapping of the v_r grid (Step 1): L = lambda / (dv dt) must be an integer >= K'.
+  // FFT mapping of the v_r grid (Step 1): L = lambda / (dv dt) must be an integer >= K' at the working
+  // rate; the search stream then keeps it if D2 divides L (L'' = L / D2 >= K'').
+  int fft_work = 0;
   if (options.use_fft && grid.v_r.n > 1) {
     const double L_real = ula.wavelength / (grid.v_r.step() * dt);
     const double L_round = std::round(L_real);
-    if (std::abs(L_real - L_round) <= 1e-9 * L_real && L_round >= Kw && L_round <= (1 << 22)) {
-      fft_len = static_cast<int>(L_round);
-      fft_pre.resize(Kw);
-      for (int j = 0; j < Kw; ++j) fft_pre(j) = std::polar(1.0, k0 * grid.v_r.lo * dt * j);
-      fft_post.resize(grid.v_r.n);
-      for (int i = 0; i < grid.v_r.n; ++i) fft_post(i) = std::polar(1.0, k0 * v_grid[i] * t0);
-    }
+    if (std::abs(L_real - L_round) <= 1e-9 * L_real && L_round >= Kw && L_round <= (1 << 22))
+      fft_work = static_cast<int>(L_round);
+  }
+  {
+    SearchStreamSpec spec;
+    spec.n_work = Kw;
+    spec.t0 = t0;
+    spec.dt = dt;
+    spec.k0 = k0;
+    spec.f_band = max_doppler(ula, sampling, grid);
+    spec.v_grid = v_grid;
+    spec.n_rows = std::min<int>(M, static_cast<int>(beam_deg.size()));
+    spec.fft_len = fft_work;
+    spec.forced = options.search_decimation;
+    spec.budget_db = options.max_search_loss_db;
+    stream = choose_search_stream(spec);
+  }
+  const int Ks = stream.n_out;
+  if (fft_work > 0 && fft_work % stream.factor == 0) {
+    fft_len = fft_work / stream.factor;
+    fft_pre.resize(Ks);
+    for (int n = 0; n < Ks; ++n) fft_pre(n) = std::polar(1.0, k0 * grid.v_r.lo * stream.dt * n);
+    fft_post.resize(grid.v_r.n);
+    for (int i = 0; i < grid.v_r.n; ++i) fft_post(i) = std::polar(1.0, k0 * v_grid[i] * stream.t0);
   }
   // Series order of the Step-1 map update: x = k0 (M-1) d max|w| max|t - t_c| bounds the phase expanded.
   if (fft_len > 0) {
@@ -212,12 +237,12 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
       chirp(ia, j) = std::polar(1.0, 0.5 * k0 * a_grid[ia] * t * t);
     }
   if (fft_len == 0 &&
-      static_cast<long long>(Kw) * static_cast<long long>(v_grid.size()) <= kDopplerTableMax) {
-    doppler.resize(Kw, static_cast<Eigen::Index>(v_grid.size()));
+      static_cast<long long>(Ks) * static_cast<long long>(v_grid.size()) <= kDopplerTableMax) {
+    doppler.resize(Ks, static_cast<Eigen::Index>(v_grid.size()));
     const int nv = static_cast<int>(v_grid.size());
 #pragma omp parallel for schedule(static) num_threads(n_threads)
     for (int iv = 0; iv < nv; ++iv)
-      for (int j = 0; j < Kw; ++j) doppler(j, iv) = std::polar(1.0, k0 * v_grid[iv] * time(j));
+      for (int n = 0; n < Ks; ++n) doppler(n, iv) = std::polar(1.0, k0 * v_grid[iv] * (stream.t0 + stream.dt * n));
   }
 }
 

@@ -1,12 +1,14 @@
 // Step 1 (paper Eqs. 20, 23, 25, 26): radial matched filter over (v_r, a_r) for every beam.
-//   P1[b, ia, iv] = | sum_j exp(+i k0 (v t_j + a t_j^2/2)) y_b[j] |^2 / K',  y_b = w_b^H R
+//   P1[b, ia, iv] = | sum_n exp(+i k0 v tau_n) y''_b,a[n] |^2 / ||g_v||^2,
+//   y''_b,a = F (chirp_a .* w_b^H R)   (the search stream, detail/search_stream.hpp; F = I, tau = t and
+//   ||g_v||^2 = K' when it is off, which is Eq. 26 itself).
 // The correlation is linear, so it is evaluated per sensor and a_r,
-//   Z_a[m, iv] = sum_j (R[m, j] chirp_a[j]) exp(+i k0 v_iv t_j),
+//   Z_a[m, iv] = sum_n F(R[m, :] chirp_a)[n] exp(+i k0 v_iv tau_n),
 // and the beams follow from the small product beam_conj (N_b x M) * Z_a (M x N_v).
 // Z_a is computed either
-//   * by one FFT per sensor when the v_r grid maps onto DFT bins (Plan::fft_len > 0):
-//     Z_a[m, i] = post[i] * sum_j (R[m, j] chirp_a[j] pre[j]) exp(+2 pi i i j / L), O(M L log L); or
-//   * as a matrix product with the Doppler phasor table (or phasors generated on the fly), O(M K' N_v).
+//   * by one FFT per sensor when the v_r grid maps onto DFT bins of the stream (Plan::fft_len > 0):
+//     Z_a[m, i] = post[i] * sum_n (z[n] pre[n]) exp(+2 pi i i n / L), O(M L log L); or
+//   * as a matrix product with the Doppler phasor table (or phasors generated on the fly), O(M K'' N_v).
 // Only the a_r points of Plan::a_search are evaluated (the others are unresolvable, section 3 of
 // docs/algorithm.md). Work is split into fixed tasks, each summed in a fixed order by one thread, so the
 // result does not depend on the thread count.
@@ -34,10 +36,10 @@ Eigen::FFT<double>& thread_fft() {
   return fft;
 }
 
-// out[i] = sum_j seq[j] exp(+i k0 v_i t_j) for every v_i of the grid, by one L-point FFT.
-template <class Seq, class Out>
-void transform(const Plan& plan, const Seq& seq, Out&& out) {
-  const int Kw = plan.n_work, L = plan.fft_len, Nv = static_cast<int>(plan.v_grid.size());
+// out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT.
+template <class Out>
+void transform(const Plan& plan, const std::complex<double>* z, Out&& out) {
+  const int Ks = plan.stream.n_out, L = plan.fft_len, Nv = static_cast<int>(plan.v_grid.size());
   thread_local std::vector<std::complex<double>> in, res;
   thread_local int zero_from = 0;  // in[zero_from ..) is known to be zero
   if (static_cast<int>(in.size()) != L) {
@@ -45,11 +47,18 @@ void transform(const Plan& plan, const Seq& seq, Out&& out) {
     res.resize(L);
     zero_from = 0;
   }
-  for (int j = 0; j < Kw; ++j) in[j] = seq(j) * plan.fft_pre(j);
-  if (zero_from > Kw) std::fill(in.begin() + Kw, in.begin() + zero_from, std::complex<double>(0.0));
-  zero_from = Kw;
-  thread_fft().inv(res, in);  // unscaled: res[i] = sum_j in[j] exp(+2 pi i i j / L)
+  for (int n = 0; n < Ks; ++n) in[n] = z[n] * plan.fft_pre(n);
+  if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
+  zero_from = Ks;
+  thread_fft().inv(res, in);  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
   for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.fft_post(i);
+}
+
+// The search stream of every row of `rows` (K' columns -> K'' columns).
+CMatrix to_stream(const Plan& plan, const CMatrix& rows) {
+  CMatrix out(rows.rows(), plan.stream.n_out);
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) plan.stream.apply(rows.row(r).data(), out.row(r).data());
+  return out;
 }
 
 void spectra_fft(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
@@ -58,12 +67,12 @@ void spectra_fft(const Plan& plan, const std::vector<const CMatrix*>& dechirped,
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads)
   for (int task = 0; task < Na * M; ++task) {
     const int ka = task / M, m = task % M;
-    transform(plan, [&](int j) { return (*dechirped[ka])(m, j); }, [&](int i) -> std::complex<double>& { return z[ka](m, i); });
+    transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
   }
 }
 
 void spectra_direct(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
-  const int M = plan.n_sensors, Kw = plan.n_work;
+  const int M = plan.n_sensors, Ks = plan.stream.n_out;
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
   const bool table = plan.doppler.size() > 0;
@@ -75,11 +84,12 @@ void spectra_direct(const Plan& plan, const std::vector<const CMatrix*>& dechirp
     } else {
       Eigen::MatrixXcd acc = Eigen::MatrixXcd::Zero(M, nv);
       Eigen::MatrixXcd e(kTimeChunk, nv);
-      for (int j0 = 0; j0 < Kw; j0 += kTimeChunk) {
-        const int len = std::min(kTimeChunk, Kw - j0);
+      for (int j0 = 0; j0 < Ks; j0 += kTimeChunk) {
+        const int len = std::min(kTimeChunk, Ks - j0);
         for (int c = 0; c < nv; ++c) {
           const double w = plan.k0 * plan.v_grid[v0 + c];
-          quad_phasor(QuadPhase{w * plan.time(j0), w * plan.dt, 0.0}, len, e.col(c).data());
+          quad_phasor(QuadPhase{w * (plan.stream.t0 + plan.stream.dt * j0), w * plan.stream.dt, 0.0}, len,
+                      e.col(c).data());
         }
         acc.noalias() += dechirped[ka]->middleCols(j0, len) * e.topRows(len);
       }
@@ -102,6 +112,7 @@ namespace {
 std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
   const int M = plan.n_sensors, Kw = plan.n_work;
   const int Na = static_cast<int>(plan.a_search.size()), Nv = static_cast<int>(plan.v_grid.size());
+  const bool filtered = plan.stream.factor > 1;
   std::vector<CMatrix> storage(Na);
   std::vector<const CMatrix*> dechirped(Na, &r);  // a_r = 0: the chirp is 1, use R itself
   for (int ka = 0; ka < Na; ++ka) {
@@ -118,11 +129,18 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
     std::vector<const CMatrix*> src(Na);
     for (int ka = 0; ka < Na; ++ka) {
       beams[ka].noalias() = plan.beam_conj * *dechirped[ka];
+      if (filtered) beams[ka] = to_stream(plan, beams[ka]);
       src[ka] = &beams[ka];
       b[ka].resize(Nb, Nv);
     }
     spectra_fft(plan, src, b);
     return b;
+  }
+  if (filtered) {
+    for (int ka = 0; ka < Na; ++ka) {
+      storage[ka] = to_stream(plan, *dechirped[ka]);
+      dechirped[ka] = &storage[ka];
+    }
   }
   std::vector<Eigen::MatrixXcd> z(Na, Eigen::MatrixXcd(M, Nv));
   if (plan.fft_len > 0)
@@ -137,7 +155,7 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
 RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.v_grid.size());
   const int Nb = static_cast<int>(plan.beam_conj.rows());
-  const double Kw = plan.n_work;
+  const Eigen::VectorXd& cell_norm = plan.stream.cell_norm;
   RadialPeak best;
   best.value = -1.0;
   int kbest = 0;
@@ -146,7 +164,7 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   for (int ib = 0; ib < Nb; ++ib)
     for (int ka = 0; ka < Na; ++ka)
       for (int iv = 0; iv < Nv; ++iv) {
-        const double p = std::norm(b[ka](ib, iv)) / Kw;
+        const double p = std::norm(b[ka](ib, iv)) / cell_norm(iv);
         cells.push_back(p);
         if (p > best.value) {
           best.beam = ib;
@@ -156,9 +174,10 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
         }
       }
   double off = 0.0;
-  if (best.i_v > 0 && best.i_v + 1 < Nv)
-    off = parabolic_offset(std::abs(b[kbest](best.beam, best.i_v - 1)), std::abs(b[kbest](best.beam, best.i_v)),
-                           std::abs(b[kbest](best.beam, best.i_v + 1)));
+  if (best.i_v > 0 && best.i_v + 1 < Nv) {
+    auto amp = [&](int iv) { return std::sqrt(std::norm(b[kbest](best.beam, iv)) / cell_norm(iv)); };
+    off = parabolic_offset(amp(best.i_v - 1), amp(best.i_v), amp(best.i_v + 1));
+  }
   best.v_interp = plan.v_grid[best.i_v] + off * plan.grid.v_r.step();
   best.i_a = plan.a_search[kbest];
   best.n_cells = static_cast<long long>(cells.size());
@@ -193,18 +212,24 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
                 std::pow(std::complex<double>(0.0, -kd * m * w), n) / fact;
     g.col(n) = plan.beam_conj * coef;
   }
-  // F_n(v) per kept a_r, one FFT each; psi_0 = k0 (v t + a t^2/2)
+  // F_n(v) per kept a_r, one FFT each of the term's search stream; psi_0 = k0 (v t + a t^2/2)
   std::vector<Eigen::MatrixXcd> f(Na, Eigen::MatrixXcd(nt, Nv));
-  CVector common(Kw);
-  for (int j = 0; j < Kw; ++j) {
-    const double t = plan.time(j);
-    common(j) = std::polar(1.0, -plan.k0 * (v * t + 0.5 * a * t * t));
+  CVector common(Kw);  // exp(-i psi_0(t_j)), a quadratic phase in j
+  quad_phasor(QuadPhase{-plan.k0 * (v * plan.t0 + 0.5 * a * plan.t0 * plan.t0), -plan.k0 * plan.dt * (v + a * plan.t0),
+                        -0.5 * plan.k0 * a * plan.dt * plan.dt},
+              Kw, common.data());
+  std::vector<CMatrix> terms(Na);
+  for (int ka = 0; ka < Na; ++ka) {
+    const int ia = plan.a_search[ka];
+    CMatrix seq(nt, Kw);
+    for (int n = 0; n < nt; ++n)
+      for (int j = 0; j < Kw; ++j) seq(n, j) = plan.tau_pow(n, j) * common(j) * plan.chirp(ia, j);
+    terms[ka] = plan.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads)
   for (int task = 0; task < Na * nt; ++task) {
-    const int ka = task / nt, n = task % nt, ia = plan.a_search[ka];
-    transform(plan, [&](int j) { return plan.tau_pow(n, j) * common(j) * plan.chirp(ia, j); },
-              [&](int i) -> std::complex<double>& { return f[ka](n, i); });
+    const int ka = task / nt, n = task % nt;
+    transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
   }
   for (int ka = 0; ka < Na; ++ka) b_[ka].noalias() += alpha * (g * f[ka]);
 }

@@ -49,8 +49,8 @@ _SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.dir
 
 
 def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
-             max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
-             false_alarm, max_targets, n_threads) -> _core.Options:
+             max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db, max_refine_iterations,
+             refine_step_tol, search, false_alarm, max_targets, n_threads) -> _core.Options:
     o = _core.Options()
     o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
     o.refine = as_bool(refine, "refine")
@@ -59,6 +59,8 @@ def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimatio
     o.max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
     o.max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
     o.use_fft = as_bool(use_fft, "use_fft")
+    o.search_decimation = as_int(search_decimation, "search_decimation", lo=0)
+    o.max_search_loss_db = as_real(max_search_loss_db, "max_search_loss_db")
     o.max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
     o.refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
     if search not in _SEARCHES:
@@ -124,6 +126,14 @@ class Estimator:
     use_fft : bool
         Step 1 by one FFT per sensor when the v_r grid maps onto FFT bins (exact); False forces the direct
         correlation.
+    search_decimation : int
+        Step 1 runs on a search stream: the working data low-pass filtered (Kaiser-windowed sinc, 60 dB)
+        and decimated once more by D2 (docs/algorithm.md section 3); only Step 1 reads it. 0 automatic
+        (default: the cheapest D2 within ``max_search_loss_db``), 1 off, or a divisor of the working length
+        that keeps the stream rate above twice the largest Doppler of the search box.
+    max_search_loss_db : float
+        Worst-case matched-filter loss of the search stream over the v_r grid allowed by the automatic
+        choice [dB], (0, 3].
     max_refine_iterations : int
         Levenberg-Marquardt iteration limit per target, >= 1.
     refine_step_tol : float
@@ -152,6 +162,8 @@ class Estimator:
                  max_decimation_loss_db=_DEFAULTS.max_decimation_loss_db,
                  max_thinning_loss_db=_DEFAULTS.max_thinning_loss_db,
                  use_fft=_DEFAULTS.use_fft,
+                 search_decimation=_DEFAULTS.search_decimation,
+                 max_search_loss_db=_DEFAULTS.max_search_loss_db,
                  max_refine_iterations=_DEFAULTS.max_refine_iterations,
                  refine_step_tol=_DEFAULTS.refine_step_tol,
                  search="decomposed",
@@ -162,14 +174,24 @@ class Estimator:
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
         opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
-                        max_thinning_loss_db, use_fft, max_refine_iterations, refine_step_tol, search,
-                        false_alarm, max_targets, n_threads)
+                        max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db,
+                        max_refine_iterations, refine_step_tol, search, false_alarm, max_targets, n_threads)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
 
     @property
     def decimation(self) -> int:
         """Block-sum factor D in use (1 = exact full rate)."""
         return self._impl.decimation
+
+    @property
+    def search_decimation(self) -> int:
+        """Search-stream factor D2 of Step 1 in use (1 = Step 1 on the working data)."""
+        return self._impl.search_decimation
+
+    @property
+    def search_loss_db(self) -> float:
+        """Worst-case matched-filter loss [dB] of the search stream over the v_r grid (0 when it is off)."""
+        return self._impl.search_loss_db
 
     @property
     def beam_angles_deg(self) -> np.ndarray:

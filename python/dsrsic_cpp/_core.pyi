@@ -63,6 +63,8 @@ class Options:
     max_decimation_loss_db: float
     max_thinning_loss_db: float
     use_fft: bool
+    search_decimation: int
+    max_search_loss_db: float
     max_refine_iterations: int
     refine_step_tol: float
     search: Search
@@ -98,6 +100,8 @@ class Result:
 
 class Estimator:
     decimation: int
+    search_decimation: int
+    search_loss_db: float
     beam_angles_deg: list[float]
     ula: ULA
     sampling: Sampling

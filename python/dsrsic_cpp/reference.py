@@ -287,6 +287,102 @@ def decimate(X, D: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 # ----------------------------------------------------------------------------------------------------------
+# Search stream of Step 1 (algorithm.md Sec. 3, "Search stream")
+# ----------------------------------------------------------------------------------------------------------
+
+#: Stop-band attenuation of the search-stream low-pass [dB].
+_SEARCH_STOPBAND_DB = 60.0
+
+
+def _kaiser_length(transition_cycles: float, factor: int) -> int:
+    """Kaiser's length estimate for ``_SEARCH_STOPBAND_DB`` and a transition of ``transition_cycles`` (cycles
+    per working sample), rounded up to the parity of ``factor`` (the taps centre on the stream time stamps)."""
+    A = _SEARCH_STOPBAND_DB
+    n = int(math.ceil((A - 7.95) / (2.285 * 2.0 * math.pi * transition_cycles))) + 1
+    if (n - factor) % 2:
+        n += 1
+    return n
+
+
+class _SearchStream:
+    """``y''[n] = sum_i h[i] y[n*D2 + offset + i]`` (zero outside the record) as an explicit ``(K'', K')``
+    matrix ``F``; stream times ``tau``; per-cell norms ``||F^T e_v||^2`` and the worst matched-filter loss."""
+
+    def __init__(self, Kp: int, t: np.ndarray, dt_work: float, k0: float, f_band: float, v: np.ndarray,
+                 factor: int):
+        if factor < 1 or Kp % factor:
+            raise ValueError("search_decimation: expected 0 (automatic), 1 (off) or a divisor of the working "
+                             f"length K' = {Kp}, got {factor}")
+        self.factor = int(factor)
+        self.n_out = Kp // factor
+        # tau_n = centre of the n-th group of factor working samples
+        self.tau = t.reshape(self.n_out, factor).mean(axis=1) if factor > 1 else t.copy()
+        if factor == 1:
+            self.F = None
+            self.taps = np.zeros(0)
+            self.cell_norm = np.full(v.size, float(Kp))
+            self.loss_db = 0.0
+            return
+        transition = 1.0 / (dt_work * factor) - 2.0 * f_band
+        if not transition > 0:
+            raise ValueError(f"search_decimation: {factor} leaves no transition band (stream rate "
+                             f"{1.0 / (dt_work * factor)} Hz <= twice the largest Doppler {f_band} Hz)")
+        N = _kaiser_length(transition * dt_work, factor)
+        beta = 0.1102 * (_SEARCH_STOPBAND_DB - 8.7)
+        x = (np.arange(N) - 0.5 * (N - 1)) / factor
+        h = np.sinc(x) * np.kaiser(N, beta)
+        self.taps = h / h.sum()
+        offset = (factor - N) // 2
+        F = np.zeros((self.n_out, Kp))
+        for n in range(self.n_out):
+            j = n * factor + offset + np.arange(N)
+            ok = (j >= 0) & (j < Kp)
+            F[n, j[ok]] = self.taps[ok]
+        self.F = F
+        G = np.exp(1j * k0 * v[:, None] * self.tau[None, :]) @ F  # rows g_v = F^T e_v
+        self.cell_norm = np.sum(np.abs(G) ** 2, axis=1)
+        dot = np.sum(G * np.exp(-1j * k0 * v[:, None] * t[None, :]), axis=1)
+        eta = np.abs(dot) ** 2 / (Kp * self.cell_norm)
+        self.loss_db = float(-10.0 * np.log10(eta.min())) if eta.min() > 0 else math.inf
+
+    def apply(self, Y: np.ndarray) -> np.ndarray:
+        return Y if self.F is None else Y @ self.F.T
+
+
+def _choose_search_stream(Kp, t, dt_work, k0, f_band, v, n_rows, fft_len, forced, budget_db) -> _SearchStream:
+    """Automatic choice of D2 (algorithm.md Sec. 3): least modelled cost within the loss budget."""
+    if forced > 0:
+        return _SearchStream(Kp, t, dt_work, k0, f_band, v, forced)
+
+    def cost(factor, n_taps):
+        Kpp = Kp / factor
+        c = n_rows * Kpp * n_taps if factor > 1 else 0.0
+        if fft_len > 0:
+            L = fft_len / factor
+            c += 2.0 * n_rows * L * math.log2(max(2.0, L))
+        else:
+            c += n_rows * Kpp * v.size
+        return c
+
+    cand = [(cost(1, 0), -1, 1)]
+    for f in range(2, Kp // 4 + 1):
+        if Kp % f or (fft_len > 0 and fft_len % f):
+            continue
+        transition = 1.0 / (dt_work * f) - 2.0 * f_band
+        if not transition > 0:
+            continue
+        n_taps = _kaiser_length(transition * dt_work, f)
+        if n_taps > Kp:
+            continue
+        cand.append((cost(f, n_taps), -f, f))
+    for _, _, f in sorted(cand):  # least cost first, ties to the larger D2
+        st = _SearchStream(Kp, t, dt_work, k0, f_band, v, f)
+        if st.loss_db <= budget_db:
+            return st
+    return _SearchStream(Kp, t, dt_work, k0, f_band, v, 1)
+
+
+# ----------------------------------------------------------------------------------------------------------
 # Matched-filter cost and its exact derivatives (refinement)
 # ----------------------------------------------------------------------------------------------------------
 
@@ -417,8 +513,13 @@ class Estimator:
         Coherent-loss budget [dB] for thinning unresolvable grid dimensions in the coarse searches
         (algorithm.md Sec. 3); 0 evaluates every grid point.
     use_fft : bool
-        Accepted and ignored: the reference always evaluates Step 1 by direct correlation (the compiled FFT
-        path computes the same sums).
+        The reference always evaluates Step 1 by direct correlation (the compiled FFT path computes the same
+        sums); the flag only enters the automatic choice of the search-stream factor, as in the compiled code.
+    search_decimation : int
+        Step-1 search stream (algorithm.md Sec. 3): ``0`` automatic, ``1`` off, ``D2 > 1`` a divisor of K'.
+    max_search_loss_db : float
+        Worst-case matched-filter loss of the search stream over the v_r grid allowed by the automatic
+        choice [dB], in (0, 3].
     max_refine_iterations : int
         Levenberg-Marquardt iteration limit (>= 1).
     refine_step_tol : float
@@ -444,6 +545,8 @@ class Estimator:
         max_decimation_loss_db=0.05,
         max_thinning_loss_db=0.01,
         use_fft=True,
+        search_decimation=0,
+        max_search_loss_db=0.01,
         max_refine_iterations=30,
         refine_step_tol=1e-3,
         search="decomposed",
@@ -477,7 +580,11 @@ class Estimator:
         if not (0 <= max_thinning_loss_db <= 3):
             raise ValueError("max_thinning_loss_db: expected a value in [0, 3] dB (0 = no thinning), "
                              f"got {max_thinning_loss_db!r}")
-        as_bool(use_fft, "use_fft")  # accepted for signature compatibility: the reference always correlates directly
+        use_fft = as_bool(use_fft, "use_fft")  # only enters the search-stream choice (direct correlation here)
+        search_decimation = as_int(search_decimation, "search_decimation", lo=0)
+        max_search_loss_db = as_real(max_search_loss_db, "max_search_loss_db")
+        if not (0 < max_search_loss_db <= 3):
+            raise ValueError(f"max_search_loss_db: expected a value in (0, 3] dB, got {max_search_loss_db!r}")
         max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
         refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
         if not (math.isfinite(refine_step_tol) and refine_step_tol > 0):
@@ -542,6 +649,22 @@ class Estimator:
                               lambda da: _thinning_loss_a(da, self._k0, t_work))
         self.w_search = _thin(self._omega, max_thinning_loss_db,
                               lambda dw: _thinning_loss_w(dw, self._k0, self._d, self._M, t_work))
+
+        # Step-1 search stream (algorithm.md Sec. 3): the FFT eligibility of the compiled code at the working
+        # rate (L = lambda / (dv dt) an integer >= K') enters the cost model of the automatic choice.
+        Kp = self._K // self.decimation
+        dt_work = self.decimation / self._fs
+        fft_len = 0
+        if use_fft and self._v.size > 1:
+            L_real = self._lam / (float(grid.v_r.hi - grid.v_r.lo) / (int(grid.v_r.n) - 1) * dt_work)
+            L_round = round(L_real)
+            if abs(L_real - L_round) <= 1e-9 * L_real and Kp <= L_round <= 2**22:
+                fft_len = int(L_round)
+        self._stream = _choose_search_stream(
+            Kp, t_work, dt_work, self._k0, _f_max(self._M, self._d, self._lam, self._fs, self._K, grid), self._v,
+            min(self._M, self.beam_angles_deg.size), fft_len, search_decimation, max_search_loss_db)
+        self.search_decimation = self._stream.factor
+        self.search_loss_db = self._stream.loss_db
 
     # ------------------------------------------------------------------------------------------------------
 
@@ -678,21 +801,21 @@ class Estimator:
         Yb = np.conj(W) @ R  # (N_b, K')
         n_b = Yb.shape[0]
 
-        # Step 1 (Eq. 26): explicit matrix of conjugated time atoms over the (a_r, v_r) grid (rows in C order
-        # (ia, iv)) times the beam outputs. Rows are generated in chunks of at most _CHUNK_BYTES.
+        # Step 1 (Eq. 26) on the search stream (algorithm.md Sec. 3): per kept a_r, dechirp the beam outputs,
+        # filter and decimate them (y'' = F (chirp_a y_b); F = I when the stream is off), then correlate with
+        # the Doppler phasors exp(+1j*k0*v*tau_n) and normalise each cell by ||F^T e_v||^2 (= K' for F = I).
+        st = self._stream
         a_pts = self._a[self.a_search]  # only the a_r points of the thinned subset (algorithm.md Sec. 3)
         n_a, n_v = a_pts.size, self._v.size
         P1 = np.empty((n_b, n_a, n_v))
-        rows = n_a * n_v
-        ia_of, iv_of = np.divmod(np.arange(rows), n_v)
-        chunk = max(1, _CHUNK_BYTES // (Kp * 16))
-        for start in range(0, rows, chunk):
-            sl = slice(start, min(start + chunk, rows))
-            v = self._v[iv_of[sl]][:, None]
-            a = a_pts[ia_of[sl]][:, None]
-            E = np.exp(1j * k0 * (v * t[None, :] + 0.5 * a * t[None, :] ** 2))  # conj(d_TA), (rows, K')
-            Z = E @ Yb.T  # d_TA^H y_b, (rows, N_b)
-            P1[:, ia_of[sl], iv_of[sl]] = (np.abs(Z) ** 2 / Kp).T
+        chunk = max(1, _CHUNK_BYTES // (st.n_out * 16))
+        for ka, a in enumerate(a_pts):
+            Ys = st.apply(Yb * np.exp(1j * k0 * 0.5 * a * t**2)[None, :])  # (N_b, K'')
+            for start in range(0, n_v, chunk):
+                sl = slice(start, min(start + chunk, n_v))
+                E = np.exp(1j * k0 * self._v[sl, None] * st.tau[None, :])  # (rows, K'')
+                Z = E @ Ys.T  # (rows, N_b)
+                P1[:, ka, sl] = (np.abs(Z) ** 2 / st.cell_norm[sl, None]).T
         return P1
 
     def _detection(self, P1: np.ndarray) -> float:

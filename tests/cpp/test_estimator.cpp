@@ -183,6 +183,7 @@ TEST(Estimator, ThreadCountInvarianceDecomposedMultiBeam) {
   Options f = o;
   f.decimation = 1;
   f.use_fft = false;
+  f.search_decimation = 1;  // Step 1 on the 25000 full-rate samples themselves
   const SearchGrid g(Grid(-90.0, 90.0, 181), Grid(-0.5, 0.5, 3), Grid(1000.0, 5000.0, 201), Grid(0.0, 0.0, 1));
   ASSERT_EQ(detail::Plan(kRefUla, kRefSampling, g, f).doppler.size(), 0);
   expect_identical(run_threads(kRefUla, kRefSampling, g, f, x, 2, 1), run_threads(kRefUla, kRefSampling, g, f, x, 2, 2));

@@ -27,11 +27,13 @@ const Ula& kUla = dsrsic_test::kSmallUla;
 const Sampling& kSampling = dsrsic_test::kSmallSampling;
 using dsrsic_test::small_grid;
 // The paper's searches: every grid point evaluated (no thinning of unresolvable a_r / omega_e), full
-// rate (Y = X exactly, so a planted grid atom is exactly a dictionary atom).
+// rate (Y = X exactly, so a planted grid atom is exactly a dictionary atom), Step 1 on the data itself
+// (no search stream: Eq. 26 exactly).
 Options full_rate(std::optional<double> beam_spacing = std::nullopt) {
   Options o;
   o.decimation = 1;
   o.max_thinning_loss_db = 0.0;
+  o.search_decimation = 1;
   o.beam_spacing_deg = beam_spacing;
   return o;
 }
@@ -331,6 +333,7 @@ TEST(Search, FftStep1MatchesDirectCorrelation) {
   for (std::optional<double> spacing : {std::optional<double>{}, std::optional<double>{10.0}}) {
     Options a;
     a.beam_spacing_deg = spacing;
+    a.search_decimation = 1;  // Eq. 26 on the working data (the search stream has its own tests)
     Options b = a;
     b.use_fft = false;
     const detail::Plan pa(ula, s, SearchGrid{}, a), pb(ula, s, SearchGrid{}, b);

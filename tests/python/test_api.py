@@ -17,7 +17,8 @@ def test_facade_defaults_equal_cpp_options():
     o = ds.Options()
     sig = inspect.signature(ds.Estimator.__init__).parameters
     for name in ("beam_spacing_deg", "refine", "backfit_cycles", "decimation", "max_decimation_loss_db",
-                 "max_thinning_loss_db", "use_fft", "max_refine_iterations", "refine_step_tol",
+                 "max_thinning_loss_db", "use_fft", "search_decimation", "max_search_loss_db",
+                 "max_refine_iterations", "refine_step_tol",
                  "false_alarm", "max_targets", "n_threads"):
         assert sig[name].default == getattr(o, name), name
         assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
@@ -95,6 +96,11 @@ def small():
     ({"max_thinning_loss_db": -0.1}, ValueError, "max_thinning_loss_db"),
     ({"max_thinning_loss_db": 4.0}, ValueError, "max_thinning_loss_db"),
     ({"use_fft": "yes"}, TypeError, "use_fft"),
+    ({"search_decimation": -1}, ValueError, "search_decimation"),
+    ({"search_decimation": 7}, ValueError, "search_decimation"),
+    ({"search_decimation": 2.0}, TypeError, "search_decimation"),
+    ({"max_search_loss_db": 0.0}, ValueError, "max_search_loss_db"),
+    ({"max_search_loss_db": 3.5}, ValueError, "max_search_loss_db"),
     ({"refine_step_tol": -1.0}, ValueError, "refine_step_tol"),
     ({"backfit_cycles": -1}, ValueError, "backfit_cycles"),
     ({"search": "music"}, ValueError, "search"),

@@ -10,7 +10,7 @@ from conftest import random_targets, small_grid, small_setup
 import dsrsic_cpp as ds
 from dsrsic_cpp import scenarios
 
-EXACT = dict(decimation=1, max_thinning_loss_db=0.0, use_fft=False)
+EXACT = dict(decimation=1, max_thinning_loss_db=0.0, use_fft=False, search_decimation=1)
 
 
 def _match(got, truth):
@@ -48,7 +48,9 @@ def test_fft_step1_equals_direct_correlation(seed, beam_spacing_deg):
     truth = random_targets(rng, 4, grid, snr_db=(-12.0, -2.0))
     X = ds.simulate(ula, sampling, truth, seed=seed)
     a = ds.Estimator(ula, sampling, grid, beam_spacing_deg=beam_spacing_deg)
-    b = ds.Estimator(ula, sampling, grid, beam_spacing_deg=beam_spacing_deg, use_fft=False)
+    # same search stream for both (the automatic choice weighs FFT and direct costs differently)
+    b = ds.Estimator(ula, sampling, grid, beam_spacing_deg=beam_spacing_deg, use_fft=False,
+                     search_decimation=a.search_decimation)
     assert a.decimation == b.decimation == 25  # K = 5000: K' = 200
     ra, rb = a.estimate(X, 4), b.estimate(X, 4)
     for ta, tb in zip(ra.targets, rb.targets):

@@ -246,7 +246,8 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
     X = reference.simulate(ula, smp, [make_target(*params, amplitude=alpha)], noise_power=0.0)
     # coarse only, paper-literal grids (no thinning of the unresolvable omega_e / a_r): exact grid indices
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, refine=False,
-                              decimation=1, max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
+                              decimation=1, max_thinning_loss_db=0.0, search_decimation=1,
+                              refine_step_tol=1e-10).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
     coarse = [axis_value(getattr(grid, name), i) for name, i in zip(("theta0_deg", "omega_e", "v_r", "a_r"), index)]
@@ -254,7 +255,7 @@ def test_planted_on_grid_target_noise_free(params, index, beam_spacing_deg):
     assert tg.refine_status == "not_refined" and tg.refine_iterations == 0 and res.status == "not_refined"
     # with refinement: still the truth
     res = reference.Estimator(ula, smp, grid, beam_spacing_deg=beam_spacing_deg, decimation=1,
-                              max_thinning_loss_db=0.0, refine_step_tol=1e-10).estimate(X, 1)
+                              max_thinning_loss_db=0.0, search_decimation=1, refine_step_tol=1e-10).estimate(X, 1)
     (tg,) = res.targets
     assert tg.grid_index == index
     # default thinning: omega_e and a_r are searched at the grid centre only, the refinement still recovers

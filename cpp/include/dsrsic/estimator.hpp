@@ -43,6 +43,8 @@ class Estimator {
   const SearchGrid& grid() const;
   const Options& options() const;
   int decimation() const;                      ///< block-sum factor D in use
+  int search_decimation() const;               ///< Step-1 search-stream factor D2 in use (1 = off)
+  double search_loss_db() const;               ///< worst-case matched-filter loss of the search stream [dB]
   std::vector<double> beam_angles_deg() const;  ///< Step-1 beams (one at 0 for the broadside sum)
 
  private:

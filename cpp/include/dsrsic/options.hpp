@@ -33,6 +33,14 @@ struct Options {
   /// Step 1 evaluates the v_r grid with one FFT per sensor when the grid maps onto FFT bins of the working
   /// sampling (exact up to rounding); false forces the direct correlation (matrix product).
   bool use_fft = true;
+  /// Step 1 runs on a search stream: the working data low-pass filtered (Kaiser-windowed sinc, 60 dB) and
+  /// decimated once more by D2 (docs/algorithm.md section 3). 0 = automatic (the cheapest D2 within
+  /// max_search_loss_db), 1 = off (Step 1 on the working data), D2 > 1 must divide the working length K'
+  /// and keep the stream rate above twice the largest Doppler of the search box. Only Step 1 reads it.
+  int search_decimation = 0;
+  /// Worst-case matched-filter loss [dB] of the search stream over the v_r grid allowed by the automatic
+  /// choice of D2, (0, 3].
+  double max_search_loss_db = 0.01;
   /// Levenberg-Marquardt iteration limit per target, >= 1.
   int max_refine_iterations = 30;
   /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the

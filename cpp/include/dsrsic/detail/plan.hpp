@@ -12,6 +12,7 @@
 #include "dsrsic/options.hpp"
 #include "dsrsic/types.hpp"
 #include "dsrsic/detail/phasor.hpp"
+#include "dsrsic/detail/search_stream.hpp"
 
 namespace dsrsic::detail {
 
@@ -40,11 +41,14 @@ struct Plan {
   // Coarse-search subsets (docs/algorithm.md section 3): indices of the a_r and omega_e grid points that
   // Steps 1 and 2 evaluate (all of them unless the dimension is unresolvable within the thinning budget).
   std::vector<int> a_search, w_search;
-  // Step 1 by FFT: v_i = v_0 + i dv maps onto bin i of an L-point DFT when k0 dv dt L = 2 pi exactly.
-  // Z(v_i) = post[i] * sum_j (z_j pre[j]) exp(+2 pi i i j / L);  fft_len = 0: direct correlation.
+  // Step 1 runs on the search stream (K'' samples at tau_n = stream.t0 + n stream.dt; the working data
+  // itself when stream.factor == 1).
+  SearchStream stream;
+  // Step 1 by FFT: v_i = v_0 + i dv maps onto bin i of an L-point DFT when k0 dv dtau L = 2 pi exactly.
+  // Z(v_i) = post[i] * sum_n (z_n pre[n]) exp(+2 pi i i n / L);  fft_len = 0: direct correlation.
   int fft_len = 0;
-  CVector fft_pre;   // (K'): exp(+i k0 v_0 dt j)
-  CVector fft_post;  // (N_v): exp(+i k0 v_i t0)
+  CVector fft_pre;   // (K''): exp(+i k0 v_0 dtau n)
+  CVector fft_post;  // (N_v): exp(+i k0 v_i tau_0)
 
   // Step-1 map update by series (RadialMap): number of terms n of exp(-i k0 m d w (t - t_c)) needed for a
   // truncation error <= 1e-4 over the whole box, and the expansion centre t_c; 0 = recompute instead.
@@ -56,7 +60,7 @@ struct Plan {
   CMatrix beam_conj;          // (N_b, M): conj(w_b[m]) = exp(+i k0 m d sin theta_b) / M   (Eq. 20)
   CMatrix steer;              // (N_theta, M): exp(+i k0 m d s_i)                          (Eq. 28)
   CMatrix chirp;              // (N_a, K'): exp(+i k0 a t_j^2 / 2)                         (Eq. 25)
-  Eigen::MatrixXcd doppler;   // (K', N_v): exp(+i k0 v t_j), empty if above the memory budget
+  Eigen::MatrixXcd doppler;   // (K'', N_v): exp(+i k0 v tau_n), empty if above the memory budget
 
   Plan(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, const Options& options);
 

@@ -19,7 +19,7 @@ double parabolic_offset(double fm, double f0, double fp);
 
 struct RadialPeak {
   int beam = 0, i_a = 0, i_v = 0;
-  double value = 0.0;     // P1 = |d_TA^H y_b|^2 / K'   (Eq. 26)
+  double value = 0.0;     // P1 = |d_TA^H y_b|^2 / K' (Eq. 26); on the search stream |.|^2 / ||g_v||^2
   double v_interp = 0.0;  // v_r of the peak refined by parabolic interpolation of |.| over the v_r grid
   // Noise variance of one working sample, M * median(P1) / ln 2 over all map cells (P1 ~ sigma_w^2/M Exp(1)
   // for noise alone; the median ignores the few cells of the remaining targets), and the number of cells.

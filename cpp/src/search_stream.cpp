@@ -1,0 +1,174 @@
+// Search stream of Step 1: Kaiser-windowed sinc design, filter-and-decimate kernel, cell norms and
+// matched-filter loss (docs/algorithm.md section 3). Equations in detail/search_stream.hpp.
+#include "dsrsic/detail/search_stream.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/phasor.hpp"
+
+namespace dsrsic::detail {
+
+namespace {
+
+constexpr int kMinStreamSamples = 4;
+
+// Kaiser's estimate of the length of a low-pass with attenuation A [dB] and transition width df*dt
+// (cycles per input sample), rounded up to the parity of D2 so that the taps centre on tau_n.
+int kaiser_length(double transition_cycles, int factor) {
+  const double A = kSearchStopbandDb;
+  int n = static_cast<int>(std::ceil((A - 7.95) / (2.285 * 2.0 * M_PI * transition_cycles))) + 1;
+  if ((n - factor) % 2 != 0) ++n;
+  return n;
+}
+
+std::vector<double> kaiser_sinc(int n, int factor) {
+  const double A = kSearchStopbandDb;
+  const double beta = 0.1102 * (A - 8.7);
+  const double c = 0.5 * (n - 1), i0b = std::cyl_bessel_i(0.0, beta);
+  std::vector<double> h(n);
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = (i - c) / factor;
+    const double sinc = x == 0.0 ? 1.0 : std::sin(M_PI * x) / (M_PI * x);
+    const double r = c > 0 ? (i - c) / c : 0.0;
+    const double w = std::cyl_bessel_i(0.0, beta * std::sqrt(std::max(0.0, 1.0 - r * r))) / i0b;
+    h[i] = sinc * w;
+    sum += h[i];
+  }
+  for (double& v : h) v /= sum;
+  return h;
+}
+
+// Interior outputs (every tap inside the record) of the symmetric filter; in/out interleaved re/im.
+DSRSIC_TARGET_CLONES void fir_interior(const double* in, const double* h, int n_taps, int factor, int offset,
+                                       int n_begin, int n_end, double* out) {
+  const int half = n_taps / 2, odd = n_taps % 2;
+  for (int n = n_begin; n < n_end; ++n) {
+    const double* x = in + 2 * (static_cast<std::ptrdiff_t>(n) * factor + offset);
+    double re = 0.0, im = 0.0;
+    for (int i = 0; i < half; ++i) {  // h[i] = h[N-1-i]
+      const int k = n_taps - 1 - i;
+      re += h[i] * (x[2 * i] + x[2 * k]);
+      im += h[i] * (x[2 * i + 1] + x[2 * k + 1]);
+    }
+    if (odd) {
+      re += h[half] * x[2 * half];
+      im += h[half] * x[2 * half + 1];
+    }
+    out[2 * n] = re;
+    out[2 * n + 1] = im;
+  }
+}
+
+}  // namespace
+
+void SearchStream::apply(const std::complex<double>* in, std::complex<double>* out) const {
+  if (factor == 1) {
+    std::copy(in, in + n_in, out);
+    return;
+  }
+  const int N = static_cast<int>(taps.size());
+  // outputs whose taps all fall inside [0, K')
+  int n_lo = 0;
+  while (n_lo < n_out && n_lo * factor + offset < 0) ++n_lo;
+  int n_hi = n_out;
+  while (n_hi > n_lo && (n_hi - 1) * factor + offset + N > n_in) --n_hi;
+  auto edge = [&](int n) {
+    std::complex<double> acc = 0.0;
+    const int j0 = n * factor + offset;
+    for (int i = std::max(0, -j0); i < N && j0 + i < n_in; ++i) acc += taps[i] * in[j0 + i];
+    out[n] = acc;
+  };
+  for (int n = 0; n < n_lo; ++n) edge(n);
+  fir_interior(reinterpret_cast<const double*>(in), taps.data(), N, factor, offset, n_lo, n_hi,
+               reinterpret_cast<double*>(out));
+  for (int n = std::max(n_hi, n_lo); n < n_out; ++n) edge(n);
+}
+
+SearchStream make_search_stream(const SearchStreamSpec& spec, int factor) {
+  const int Kw = spec.n_work;
+  DSRSIC_CHECK(factor >= 1 && Kw % factor == 0 && Kw / factor >= 1,
+               "search_decimation: expected 0 (automatic), 1 (off) or a divisor of the working length K' = ",
+               Kw, ", got ", factor);
+  SearchStream s;
+  s.factor = factor;
+  s.n_in = Kw;
+  s.n_out = Kw / factor;
+  s.dt = spec.dt * factor;
+  s.t0 = spec.t0 + spec.dt * 0.5 * (factor - 1);
+  const int Nv = static_cast<int>(spec.v_grid.size());
+  s.cell_norm = Eigen::VectorXd::Constant(Nv, static_cast<double>(Kw));
+  if (factor == 1) return s;
+  const double fs2 = 1.0 / s.dt, transition = fs2 - 2.0 * spec.f_band;
+  DSRSIC_CHECK(transition > 0.0, "search_decimation: ", factor, " leaves no transition band (stream rate ",
+               fs2, " Hz <= twice the largest Doppler ", spec.f_band, " Hz of the search box)");
+  const int N = kaiser_length(transition * spec.dt, factor);
+  s.taps = kaiser_sinc(N, factor);
+  s.offset = (factor - N) / 2;
+  // g_v = F^T e_v, its norm and its efficiency against the working-rate tone, per v_r cell
+  std::vector<std::complex<double>> e(s.n_out), tone(Kw), g(Kw);
+  double worst = 1.0;
+  for (int iv = 0; iv < Nv; ++iv) {
+    const double w = spec.k0 * spec.v_grid[iv];
+    quad_phasor(QuadPhase{w * s.t0, w * s.dt, 0.0}, s.n_out, e.data());
+    quad_phasor(QuadPhase{w * spec.t0, w * spec.dt, 0.0}, Kw, tone.data());
+    std::fill(g.begin(), g.end(), std::complex<double>(0.0));
+    for (int n = 0; n < s.n_out; ++n) {
+      const int j0 = n * factor + s.offset;
+      for (int i = std::max(0, -j0); i < N && j0 + i < Kw; ++i) g[j0 + i] += s.taps[i] * e[n];
+    }
+    double nrm = 0.0;
+    std::complex<double> dot = 0.0;
+    for (int j = 0; j < Kw; ++j) {
+      nrm += std::norm(g[j]);
+      dot += g[j] * std::conj(tone[j]);
+    }
+    s.cell_norm(iv) = nrm;
+    worst = std::min(worst, nrm > 0 ? std::norm(dot) / (Kw * nrm) : 0.0);
+  }
+  s.loss_db = worst > 0 ? -10.0 * std::log10(worst) : HUGE_VAL;
+  return s;
+}
+
+SearchStream choose_search_stream(const SearchStreamSpec& spec) {
+  const int Kw = spec.n_work;
+  if (spec.forced > 0) return make_search_stream(spec, spec.forced);
+  struct Candidate {
+    int factor;
+    double cost;
+  };
+  const double M = spec.n_rows, Nv = static_cast<double>(spec.v_grid.size());
+  auto map_cost = [&](int factor, int n_taps) {
+    const double Kpp = static_cast<double>(Kw) / factor;
+    double c = factor > 1 ? M * Kpp * n_taps : 0.0;
+    if (spec.fft_len > 0) {
+      const double L = static_cast<double>(spec.fft_len) / factor;
+      c += 2.0 * M * L * std::log2(std::max(2.0, L));
+    } else {
+      c += M * Kpp * Nv;
+    }
+    return c;
+  };
+  std::vector<Candidate> cand{{1, map_cost(1, 0)}};
+  for (int f = 2; f <= Kw / kMinStreamSamples; ++f) {
+    if (Kw % f != 0 || (spec.fft_len > 0 && spec.fft_len % f != 0)) continue;
+    const double transition = 1.0 / (spec.dt * f) - 2.0 * spec.f_band;
+    if (!(transition > 0.0)) continue;
+    const int n_taps = kaiser_length(transition * spec.dt, f);
+    if (n_taps > Kw) continue;
+    cand.push_back({f, map_cost(f, n_taps)});
+  }
+  std::stable_sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+    return a.cost < b.cost || (a.cost == b.cost && a.factor > b.factor);
+  });
+  for (const Candidate& c : cand) {
+    SearchStream s = make_search_stream(spec, c.factor);
+    if (s.loss_db <= spec.budget_db) return s;
+  }
+  return make_search_stream(spec, 1);
+}
+
+}  // namespace dsrsic::detail
