@@ -205,6 +205,10 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     for (int n = 0; n < Ks; ++n) fft_pre(n) = std::polar(1.0, k0 * grid.v_r.lo * stream.dt * n);
     fft_post.resize(grid.v_r.n);
     for (int i = 0; i < grid.v_r.n; ++i) fft_post(i) = std::polar(1.0, k0 * v_grid[i] * stream.t0);
+    // complex multiply-adds: an L-point FFT ~ (L/2) log2 L butterflies of ~1.25 each
+    const double Nb = static_cast<double>(beam_deg.size()), Nv = grid.v_r.n, L = fft_len;
+    const double fft = 0.625 * L * std::log2(std::max(2.0, L));
+    beams_first = Nb * M * Ks + Nb * fft <= M * fft + Nb * M * Nv;
   }
   // Series order of the Step-1 map update: x = k0 (M-1) d max|w| max|t - t_c| bounds the phase expanded.
   if (fft_len > 0) {

@@ -123,13 +123,18 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
   }
   const int Nb = static_cast<int>(plan.beam_conj.rows());
   std::vector<Eigen::MatrixXcd> b(Na);
-  if (plan.fft_len > 0 && Nb < M) {
-    // fewer beams than sensors (e.g. the broadside sum): beamform first, one FFT per beam
+  if (plan.fft_len > 0 && plan.beams_first) {
+    // one FFT per beam of the (stream) time axis; the stream is taken where it has fewer rows: of the
+    // beams when N_b < M, else of the sensors before beamforming (same sums: both steps are linear)
     std::vector<CMatrix> beams(Na);
     std::vector<const CMatrix*> src(Na);
     for (int ka = 0; ka < Na; ++ka) {
-      beams[ka].noalias() = plan.beam_conj * *dechirped[ka];
-      if (filtered) beams[ka] = to_stream(plan, beams[ka]);
+      if (filtered && Nb >= M) {
+        beams[ka].noalias() = plan.beam_conj * to_stream(plan, *dechirped[ka]);
+      } else {
+        beams[ka].noalias() = plan.beam_conj * *dechirped[ka];
+        if (filtered) beams[ka] = to_stream(plan, beams[ka]);
+      }
       src[ka] = &beams[ka];
       b[ka].resize(Nb, Nv);
     }
@@ -151,7 +156,7 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
   return b;
 }
 
-// Global maximum of |B|^2 / K' (ties: smallest b, then a_r, then v_r) and the parabolic v_r offset.
+// Global maximum of |B|^2 / ||g_v||^2 (ties: smallest b, then a_r, then v_r) and the parabolic v_r offset.
 RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.v_grid.size());
   const int Nb = static_cast<int>(plan.beam_conj.rows());
@@ -159,20 +164,22 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   RadialPeak best;
   best.value = -1.0;
   int kbest = 0;
-  std::vector<double> cells;
-  cells.reserve(static_cast<std::size_t>(Nb) * Na * Nv);
+  thread_local std::vector<double> cells;
+  cells.resize(static_cast<std::size_t>(Nb) * Na * Nv);
+  std::size_t k = 0;
   for (int ib = 0; ib < Nb; ++ib)
-    for (int ka = 0; ka < Na; ++ka)
-      for (int iv = 0; iv < Nv; ++iv) {
-        const double p = std::norm(b[ka](ib, iv)) / cell_norm(iv);
-        cells.push_back(p);
-        if (p > best.value) {
+    for (int ka = 0; ka < Na; ++ka) {
+      const Eigen::MatrixXcd& bk = b[ka];
+      for (int iv = 0; iv < Nv; ++iv) cells[k + iv] = std::norm(bk(ib, iv)) / cell_norm(iv);
+      for (int iv = 0; iv < Nv; ++iv)
+        if (cells[k + iv] > best.value) {
           best.beam = ib;
           best.i_v = iv;
-          best.value = p;
+          best.value = cells[k + iv];
           kbest = ka;
         }
-      }
+      k += Nv;
+    }
   double off = 0.0;
   if (best.i_v > 0 && best.i_v + 1 < Nv) {
     auto amp = [&](int iv) { return std::sqrt(std::norm(b[kbest](best.beam, iv)) / cell_norm(iv)); };

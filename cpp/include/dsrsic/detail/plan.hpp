@@ -47,6 +47,9 @@ struct Plan {
   // Step 1 by FFT: v_i = v_0 + i dv maps onto bin i of an L-point DFT when k0 dv dtau L = 2 pi exactly.
   // Z(v_i) = post[i] * sum_n (z_n pre[n]) exp(+2 pi i i n / L);  fft_len = 0: direct correlation.
   int fft_len = 0;
+  // FFT path: beamform on the stream's time axis and transform the N_b beams (true), or transform the M
+  // sensors and beamform the spectra (false), whichever the operation count favours (same sums).
+  bool beams_first = false;
   CVector fft_pre;   // (K''): exp(+i k0 v_0 dtau n)
   CVector fft_post;  // (N_v): exp(+i k0 v_i tau_0)
 
