@@ -1,4 +1,5 @@
-// Cramer-Rao bound: Param enum, CrbOptions, TargetBound, CrbResult and crb() (GIL released).
+// Cramer-Rao bound: Param enum, CrbOptions, TargetBound, CrbResult and crb() (GIL released); the
+// reference-frame conversions (dsrsic/reference_frame.hpp).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -21,6 +22,9 @@ void bind_crb(py::module_& m) {
       .def_readwrite("noise_power", &CrbOptions::noise_power,
                      "sigma^2, noise variance per complex sample, finite > 0")
       .def_readwrite("known", &CrbOptions::known, "parameters known for every target (unique)")
+      .def_readwrite("reference_epoch", &CrbOptions::reference_epoch, "t_ref [s], finite (0 = paper)")
+      .def_readwrite("reference_element", &CrbOptions::reference_element,
+                     "m_ref, sensor index in [0, M-1] (0 = paper)")
       .def("validate", &CrbOptions::validate);
   py::class_<TargetBound>(m, "TargetBound", "CRB standard deviations of one target (0: known, inf: unidentifiable).")
       .def_readonly("theta0_deg", &TargetBound::theta0_deg, "std of theta0 [deg]")
@@ -36,10 +40,18 @@ void bind_crb(py::module_& m) {
       });
   py::class_<CrbResult>(m, "CrbResult")
       .def_readonly("targets", &CrbResult::targets)
+      .def_readonly("reference_epoch", &CrbResult::reference_epoch)
+      .def_readonly("reference_element", &CrbResult::reference_element)
       .def_readonly("fim", &CrbResult::fim,
                     "full 6P x 6P FIM, order (theta0 [rad], omega_e, v_r, a_r, Re, Im) per target")
       .def_readonly("covariance", &CrbResult::covariance,
                     "inverse of the reduced FIM embedded in 6P x 6P (0 for known, inf diagonal if unidentifiable)");
+  m.def("cpi_centre", &cpi_centre, py::arg("sampling"), "mean sample time (K-1)/(2 fs) [s]");
+  m.def("phase_centre", &phase_centre, py::arg("ula"), "phase centre (M-1)/2 (sensor index)");
+  m.def("to_reference", &to_reference, py::arg("ula"), py::arg("target"), py::arg("reference_epoch"),
+        py::arg("reference_element"), "paper-convention Target -> the Target at the reference");
+  m.def("from_reference", &from_reference, py::arg("ula"), py::arg("target"), py::arg("reference_epoch"),
+        py::arg("reference_element"), "Target at the reference -> paper convention");
   m.def("crb", &crb, py::arg("ula"), py::arg("sampling"), py::arg("targets"), py::arg("options"),
         py::call_guard<py::gil_scoped_release>());
 }

@@ -54,7 +54,9 @@ void bind_estimator(py::module_& m) {
       .def_readonly("beam_theta_deg", &TargetEstimate::beam_theta_deg)
       .def_readonly("grid_index", &TargetEstimate::grid_index)
       .def_readonly("refine_status", &TargetEstimate::refine_status)
-      .def_readonly("refine_iterations", &TargetEstimate::refine_iterations);
+      .def_readonly("refine_iterations", &TargetEstimate::refine_iterations)
+      .def_readonly("crb", &TargetEstimate::crb)
+      .def_readonly("unobservable", &TargetEstimate::unobservable);
   py::class_<Result>(m, "Result")
       .def_readonly("targets", &Result::targets)
       .def_readonly("decimation", &Result::decimation)
@@ -63,7 +65,9 @@ void bind_estimator(py::module_& m) {
       .def_readonly("noise_power", &Result::noise_power)
       .def_readonly("threshold", &Result::threshold)
       .def_readonly("automatic_count", &Result::automatic_count)
-      .def_readonly("status", &Result::status);
+      .def_readonly("status", &Result::status)
+      .def_readonly("reference_epoch", &Result::reference_epoch)
+      .def_readonly("reference_element", &Result::reference_element);
   py::class_<Estimator>(m, "Estimator")
       .def(py::init<const Ula&, const Sampling&, const SearchGrid&, const Options&>(), py::arg("ula"),
            py::arg("sampling"), py::arg("grid"), py::arg("options"))

@@ -33,5 +33,8 @@ void bind_options(py::module_& m) {
       .def_readwrite("false_alarm", &Options::false_alarm)
       .def_readwrite("max_targets", &Options::max_targets)
       .def_readwrite("n_threads", &Options::n_threads)
+      .def_readwrite("reference_epoch", &Options::reference_epoch)
+      .def_readwrite("reference_element", &Options::reference_element)
+      .def_readwrite("uncertainty", &Options::uncertainty)
       .def("validate", &Options::validate);
 }

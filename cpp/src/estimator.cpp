@@ -9,6 +9,8 @@
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
+#include "dsrsic/detail/uncertainty.hpp"
+#include "dsrsic/reference_frame.hpp"
 
 namespace dsrsic {
 
@@ -40,13 +42,35 @@ void check_finite(const CMatrix& y, const Eigen::Ref<const RowMatrix<std::comple
   DSRSIC_CHECK(false, "X: contains NaN or Inf (block sums overflow: values too large)");
 }
 
+// The paper-convention target of the working estimate u (full-rate amplitude).
+Target paper_target(const detail::Plan& plan, const detail::Params& u, std::complex<double> alpha_work) {
+  Target t;
+  t.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, u[0]))) * 180.0 / M_PI;
+  t.omega_e = u[1];
+  t.v_r = u[2];
+  t.a_r = u[3];
+  t.amplitude = plan.full_rate_amplitude(alpha_work, u);
+  return t;
+}
+
+// Reports the estimate at Options::reference_epoch / reference_element (dsrsic/reference_frame.hpp); the
+// direction cosine at the reference is clamped to [-1, 1] (an algorithmic outcome never throws).
 void finish_target(const detail::Plan& plan, const detail::Params& u, std::complex<double> alpha_work,
                    TargetEstimate& est) {
-  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, u[0]))) * 180.0 / M_PI;
-  est.omega_e = u[1];
-  est.v_r = u[2];
-  est.a_r = u[3];
-  est.amplitude = plan.full_rate_amplitude(alpha_work, u);
+  const Target t = paper_target(plan, u, alpha_work);
+  est.theta0_deg = t.theta0_deg;
+  est.omega_e = t.omega_e;
+  est.v_r = t.v_r;
+  est.a_r = t.a_r;
+  est.amplitude = t.amplitude;
+  const double t_ref = plan.options.reference_epoch, m_ref = plan.options.reference_element;
+  if (t_ref == 0.0 && m_ref == 0.0) return;
+  const double s0 = std::min(1.0, std::max(-1.0, u[0])), d = plan.ula.spacing;
+  const double sc = s0 + u[1] * t_ref;
+  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, sc))) * 180.0 / M_PI;
+  est.v_r = u[2] + u[3] * t_ref + m_ref * d * u[1];
+  const double phi = m_ref * d * sc + u[2] * t_ref + 0.5 * u[3] * t_ref * t_ref;
+  est.amplitude = t.amplitude * std::polar(1.0, -plan.k0 * phi);
 }
 
 // RELAX-style backfitting (docs/algorithm.md section 4): Options::backfit_cycles cycles, each re-refining
@@ -157,6 +181,14 @@ Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) 
   if (!automatic) backfit(plan, r, params, alphas, out);
   const double dof = static_cast<double>(capacity) - 6.0 * n_targets;
   out.noise_power = dof > 0 ? out.residual_energy / dof : 0.0;  // ||R||^2 / (D (M K' - 6 P))
+  out.reference_epoch = plan.options.reference_epoch;
+  out.reference_element = plan.options.reference_element;
+  if (plan.options.uncertainty && n_targets > 0) {
+    std::vector<Target> paper;
+    paper.reserve(params.size());
+    for (std::size_t p = 0; p < params.size(); ++p) paper.push_back(paper_target(plan, params[p], alphas[p]));
+    detail::attach_uncertainty(plan, paper, out);
+  }
   out.status = refine ? RefineStatus::Converged : RefineStatus::NotRefined;
   for (const TargetEstimate& est : out.targets)
     if (est.refine_status == RefineStatus::MaxIterationsReached) out.status = est.refine_status;
@@ -199,9 +231,16 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
 
 }  // namespace
 
+namespace {
+const Options& checked_reference(const Ula& ula, const Options& options) {
+  check_reference(ula, options.reference_epoch, options.reference_element);
+  return options;
+}
+}  // namespace
+
 Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                      const Options& options)
-    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, options)) {}
+    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, options))) {}
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
   return estimate_one<double>(*plan_, x, n_targets);

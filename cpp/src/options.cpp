@@ -36,6 +36,11 @@ void Options::validate() const {
   DSRSIC_CHECK(max_targets >= 1, "max_targets: expected an integer >= 1, got ", max_targets);
   DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ",
                n_threads);
+  DSRSIC_CHECK(std::isfinite(reference_epoch),
+               "reference_epoch: expected a finite time [s] (0 = start of the CPI), got ", reference_epoch);
+  DSRSIC_CHECK(std::isfinite(reference_element) && reference_element >= 0,
+               "reference_element: expected a sensor index in [0, M-1] (may be fractional), got ",
+               reference_element);
 }
 
 }  // namespace dsrsic

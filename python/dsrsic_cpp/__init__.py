@@ -19,6 +19,7 @@ import numpy as np
 from . import _core
 from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
 from ._crb import TargetCrb, crb
+from ._reference_frame import resolve_reference
 from ._validate import as_bool, as_int, as_real, check_instance
 from .results import Result, TargetEstimate
 
@@ -39,6 +40,10 @@ __all__ = [
     "decimation_factor",
     "crb",
     "TargetCrb",
+    "to_reference",
+    "from_reference",
+    "cpi_centre",
+    "phase_centre",
     "reference",
     "scenarios",
     "__version__",
@@ -50,7 +55,8 @@ _SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.dir
 
 def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
              max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db, max_refine_iterations,
-             refine_step_tol, search, false_alarm, max_targets, n_threads) -> _core.Options:
+             refine_step_tol, search, false_alarm, max_targets, n_threads, reference,
+             uncertainty) -> _core.Options:
     o = _core.Options()
     o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
     o.refine = as_bool(refine, "refine")
@@ -69,6 +75,8 @@ def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimatio
     o.false_alarm = as_real(false_alarm, "false_alarm")
     o.max_targets = as_int(max_targets, "max_targets", lo=1)
     o.n_threads = as_int(n_threads, "n_threads", lo=0)
+    o.reference_epoch, o.reference_element = reference
+    o.uncertainty = as_bool(uncertainty, "uncertainty")
     o.validate()
     return o
 
@@ -88,12 +96,15 @@ def _convert(r: _core.Result) -> Result:
             grid_index=tuple(int(i) for i in t.grid_index),
             refine_status=t.refine_status.name,
             refine_iterations=t.refine_iterations,
+            crb=TargetCrb(theta0_deg=t.crb.theta0_deg, omega_e=t.crb.omega_e, v_r=t.crb.v_r, a_r=t.crb.a_r),
+            unobservable=tuple(bool(f) for f in t.unobservable),
         )
         for t in r.targets
     ]
     return Result(targets=targets, decimation=r.decimation, input_energy=r.input_energy,
                   residual_energy=r.residual_energy, noise_power=r.noise_power, threshold=r.threshold,
-                  automatic_count=r.automatic_count, status=r.status.name)
+                  automatic_count=r.automatic_count, status=r.status.name,
+                  reference_epoch=r.reference_epoch, reference_element=r.reference_element)
 
 
 class Estimator:
@@ -147,6 +158,19 @@ class Estimator:
         Automatic target count: at most this many targets, >= 1.
     n_threads : int
         OpenMP threads (0: OpenMP default). Results are identical for any value.
+    reference_epoch : float or "centre"
+        Epoch ``t_ref`` [s] at which the estimates (and their ``crb``) are reported, any finite value; 0 (default)
+        is the paper convention (start of the CPI), ``"centre"`` the mean sample time ``(K-1)/(2 fs)``.
+        The estimator works in the paper convention and converts the final estimates exactly:
+        ``sin(theta_c) = sin(theta0) + omega_e t_ref``, ``v_c = v_r + a_r t_ref + m_ref d omega_e``,
+        ``alpha_c = alpha exp(-j k0 phi)`` (:func:`to_reference`); the direction cosine is clamped to [-1, 1].
+    reference_element : float or "centre"
+        Reference element ``m_ref`` (sensor index in ``[0, M-1]``, may be fractional); 0 (default) is
+        sensor 0, ``"centre"`` the phase centre ``(M-1)/2``. With both at ``"centre"`` theta and v_r are
+        decorrelated from omega_e and a_r, and their bound halves for a 1 ms CPI.
+    uncertainty : bool
+        Attach to every target its CRB standard deviations ``crb`` at the final joint estimates and the
+        ``unobservable`` flags (docs/algorithm.md section 8; default True, ~0.05 ms for 4 targets).
 
     Raises
     ------
@@ -169,13 +193,19 @@ class Estimator:
                  search="decomposed",
                  false_alarm=_DEFAULTS.false_alarm,
                  max_targets=_DEFAULTS.max_targets,
-                 n_threads=_DEFAULTS.n_threads):
+                 n_threads=_DEFAULTS.n_threads,
+                 reference_epoch=_DEFAULTS.reference_epoch,
+                 reference_element=_DEFAULTS.reference_element,
+                 uncertainty=_DEFAULTS.uncertainty):
         check_instance(ula, ULA, "ula")
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
         opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
                         max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db,
-                        max_refine_iterations, refine_step_tol, search, false_alarm, max_targets, n_threads)
+                        max_refine_iterations, refine_step_tol, search, false_alarm, max_targets, n_threads,
+                        resolve_reference(reference_epoch, reference_element, ula.n_sensors, sampling.fs,
+                                          sampling.n_snapshots),
+                        uncertainty)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
 
     @property
@@ -308,6 +338,69 @@ def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decima
     """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid."""
     grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
     return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))
+
+
+def cpi_centre(sampling) -> float:
+    """Mean sample time ``(K-1)/(2 fs)`` [s] of the CPI (what ``reference_epoch="centre"`` means)."""
+    check_instance(sampling, Sampling, "sampling")
+    return _core.cpi_centre(sampling)
+
+
+def phase_centre(ula) -> float:
+    """Phase centre ``(M-1)/2`` of the array (what ``reference_element="centre"`` means)."""
+    check_instance(ula, ULA, "ula")
+    return _core.phase_centre(ula)
+
+
+def _frame_args(ula, target, sampling, reference_epoch, reference_element):
+    check_instance(ula, ULA, "ula")
+    check_instance(target, Target, "target")
+    if sampling is None:
+        if isinstance(reference_epoch, str):
+            raise ValueError("reference_epoch: 'centre' needs the sampling (pass sampling=...)")
+        fs, K = 1.0, 1
+    else:
+        check_instance(sampling, Sampling, "sampling")
+        fs, K = sampling.fs, sampling.n_snapshots
+    return resolve_reference(reference_epoch, reference_element, ula.n_sensors, fs, K)
+
+
+def to_reference(ula, target, *, reference_epoch=0.0, reference_element=0.0, sampling=None) -> Target:
+    """A paper-convention :class:`Target` (as for ``simulate``) described at ``(t_ref, m_ref)``.
+
+    ``sin(theta_c) = sin(theta0) + omega_e t_ref``, ``omega_e`` unchanged,
+    ``v_c = v_r + a_r t_ref + m_ref d omega_e``, ``a_r`` unchanged,
+    ``alpha_c = alpha exp(-j k0 (m_ref d (sin theta0 + omega_e t_ref) + v_r t_ref + a_r t_ref**2/2))``
+    (exact: the phase of the SPEC model is identical in ``(m, t)``; ``dsrsic/reference_frame.hpp``).
+
+    Parameters
+    ----------
+    ula : ULA
+    target : Target
+        Paper convention (t = 0, sensor 0).
+    reference_epoch : float or "centre"
+        ``t_ref`` [s], finite; ``"centre"`` needs ``sampling``.
+    reference_element : float or "centre"
+        ``m_ref`` in ``[0, M-1]``.
+    sampling : Sampling, optional
+        Only to resolve ``"centre"``.
+
+    Raises
+    ------
+    ValueError
+        If ``|sin(theta0) + omega_e t_ref| > 1`` or an argument is out of range.
+    """
+    t_ref, m_ref = _frame_args(ula, target, sampling, reference_epoch, reference_element)
+    return _core.to_reference(ula, target, t_ref, m_ref)
+
+
+def from_reference(ula, target, *, reference_epoch=0.0, reference_element=0.0, sampling=None) -> Target:
+    """Inverse of :func:`to_reference`: a :class:`Target` described at ``(t_ref, m_ref)`` -> paper convention.
+
+    Raises ValueError if ``|sin(theta_c) - omega_e t_ref| > 1`` or an argument is out of range.
+    """
+    t_ref, m_ref = _frame_args(ula, target, sampling, reference_epoch, reference_element)
+    return _core.from_reference(ula, target, t_ref, m_ref)
 
 
 from . import reference, scenarios  # noqa: E402  (the NumPy oracle and the paper's scenarios)

@@ -71,6 +71,9 @@ class Options:
     false_alarm: float
     max_targets: int
     n_threads: int
+    reference_epoch: float
+    reference_element: float
+    uncertainty: bool
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
 
@@ -87,6 +90,8 @@ class TargetEstimate:
     grid_index: tuple[int, int, int, int]
     refine_status: RefineStatus
     refine_iterations: int
+    crb: TargetBound
+    unobservable: tuple[bool, bool, bool, bool]
 
 class Result:
     targets: list[TargetEstimate]
@@ -97,6 +102,8 @@ class Result:
     threshold: float
     automatic_count: bool
     status: RefineStatus
+    reference_epoch: float
+    reference_element: float
 
 class Estimator:
     decimation: int
@@ -129,6 +136,8 @@ class Param(Enum):
 class CrbOptions:
     noise_power: float
     known: list[Param]
+    reference_epoch: float
+    reference_element: float
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
 
@@ -140,7 +149,13 @@ class TargetBound:
 
 class CrbResult:
     targets: list[TargetBound]
+    reference_epoch: float
+    reference_element: float
     fim: npt.NDArray[np.float64]
     covariance: npt.NDArray[np.float64]
 
 def crb(ula: ULA, sampling: Sampling, targets: list[Target], options: CrbOptions) -> CrbResult: ...
+def cpi_centre(sampling: Sampling) -> float: ...
+def phase_centre(ula: ULA) -> float: ...
+def to_reference(ula: ULA, target: Target, reference_epoch: float, reference_element: float) -> Target: ...
+def from_reference(ula: ULA, target: Target, reference_epoch: float, reference_element: float) -> Target: ...

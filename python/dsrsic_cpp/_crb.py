@@ -11,6 +11,7 @@ import numpy as np
 
 from . import _core
 from ._core import Sampling, Target, ULA
+from ._reference_frame import resolve_reference
 from ._validate import as_bool, as_real, check_instance, target_list
 
 __all__ = ["TargetCrb", "crb", "PARAM_NAMES"]
@@ -38,6 +39,9 @@ class TargetCrb:
         Standard deviation of the bistatic range rate [m/s].
     a_r : float
         Standard deviation of the bistatic range acceleration [m/s^2].
+
+    The bounds are at the reference of the computation (``crb(..., reference_epoch, reference_element)``
+    or the ``Result`` that carries them).
     """
 
     theta0_deg: float
@@ -72,7 +76,9 @@ def check_noise_power(noise_power) -> float:
     return value
 
 
-def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(), return_fim=False):
+def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(),
+        reference_epoch=_DEFAULTS.reference_epoch, reference_element=_DEFAULTS.reference_element,
+        return_fim=False):
     r"""Exact deterministic Cramer-Rao bound of the SPEC signal model (paper Sec. 4, Eq. 14).
 
     The data model is ``x_m[k] = sum_p alpha_p A_p[m, k] + n_m[k]`` with
@@ -88,6 +94,12 @@ def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(), 
     and the reduced FIM is inverted (scaled to unit diagonal, then LDLT; the amplitudes are always
     unknown). Cost ``O(P**2 M K)``.
 
+    At a reference epoch ``t_ref`` and element ``m_ref`` other than ``(0, 0)`` (the paper convention) the
+    bound is that of the converted parameters ``theta_c = asin(sin theta0 + omega_e t_ref)``, ``omega_e``,
+    ``v_c = v_r + a_r t_ref + m_ref d omega_e``, ``a_r`` (see :func:`dsrsic_cpp.to_reference`), computed
+    exactly as ``G C G^T`` with the Jacobian ``G`` of the conversion. ``targets`` stay in the paper
+    convention, as for ``simulate``.
+
     Parameters
     ----------
     ula : ULA
@@ -99,7 +111,14 @@ def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(), 
     noise_power : float
         Noise variance per complex sample, finite and > 0.
     known : tuple of str
-        Parameters known for every target, distinct names from ``("theta0_deg", "omega_e", "v_r", "a_r")``.
+        Parameters known for every target, distinct names from ``("theta0_deg", "omega_e", "v_r", "a_r")``,
+        in the paper convention (``omega_e`` and ``a_r`` are the same at every reference).
+    reference_epoch : float or "centre"
+        Epoch ``t_ref`` [s] of the reported bounds, any finite value (0: start of the CPI); ``"centre"`` is the
+        mean sample time ``(K-1)/(2 fs)``.
+    reference_element : float or "centre"
+        Reference element ``m_ref``, a sensor index in ``[0, M-1]`` (may be fractional; 0: sensor 0);
+        ``"centre"`` is the phase centre ``(M-1)/2``.
     return_fim : bool
         Also return the full Fisher information matrix.
 
@@ -127,6 +146,8 @@ def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(), 
     opts = _core.CrbOptions()
     opts.noise_power = check_noise_power(noise_power)
     opts.known = [getattr(_core.Param, name) for name in check_known(known)]
+    opts.reference_epoch, opts.reference_element = resolve_reference(
+        reference_epoch, reference_element, ula.n_sensors, sampling.fs, sampling.n_snapshots)
     return_fim = as_bool(return_fim, "return_fim")
 
     res = _core.crb(ula, sampling, targets, opts)

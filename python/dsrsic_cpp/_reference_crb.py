@@ -36,9 +36,10 @@ import math
 import numpy as np
 
 from ._crb import TargetCrb, check_known, check_noise_power
+from ._reference_frame import jacobian, resolve_reference, to_reference, transform_covariance
 from ._validate import as_bool, check_sampling, check_ula, finite_float, target_list
 
-__all__ = ["crb"]
+__all__ = ["crb", "covariance", "fisher_information", "bounds_from_covariance"]
 
 #: Upper bound on one block of the Jacobian (bytes).
 _CHUNK_BYTES = 32 * 2**20
@@ -106,25 +107,10 @@ def fisher_information(ula, sampling, targets, noise_power=1.0) -> np.ndarray:
     return 2.0 / sigma2 * G.real
 
 
-def crb(ula, sampling, targets, *, noise_power=1.0, known=(), return_fim=False):
-    """Exact deterministic CRB, NumPy reference; same signature and outputs as :func:`dsrsic_cpp._crb.crb`.
-
-    ``FIM = 2/sigma**2 Re(J^H J)`` with the explicit Jacobian of the module docstring; the CRB of the
-    parameters not in ``known`` is the inverse of the FIM with the known rows/columns removed.
-
-    Returns
-    -------
-    list of TargetCrb
-        Standard deviations (deg, 1/s, m/s, m/s^2), ``0.0`` for known and ``inf`` for unidentifiable
-        parameters.
-    numpy.ndarray, shape (6P, 6P)
-        Only with ``return_fim=True``: the full FIM.
-    """
-    known = check_known(known)
-    return_fim = as_bool(return_fim, "return_fim")
-    F = fisher_information(ula, sampling, targets, noise_power)
+def covariance(F: np.ndarray, known=()) -> np.ndarray:
+    """Covariance bound of the FIM ``F`` (6P x 6P) with the ``known`` parameters removed: known rows and
+    columns 0, unidentifiable parameters ``inf`` on the diagonal and 0 elsewhere in their row/column."""
     P = F.shape[0] // 6
-
     free, unident = [], []
     for p in range(P):
         for c in range(6):
@@ -134,8 +120,7 @@ def crb(ula, sampling, targets, *, noise_power=1.0, known=(), return_fim=False):
             (free if F[i, i] > 0.0 else unident).append(i)
     free = np.array(free, dtype=int)
 
-    var = np.zeros(6 * P)
-    var[unident] = np.inf
+    cov = np.zeros_like(F)
     if free.size:
         Fr = F[np.ix_(free, free)]
         s = 1.0 / np.sqrt(np.diag(Fr))
@@ -149,16 +134,62 @@ def crb(ula, sampling, targets, *, noise_power=1.0, known=(), return_fim=False):
         else:
             Cinv = np.linalg.pinv(C, rcond=_RANK_TOL, hermitian=True)
             bad = np.sum(V[:, null] ** 2, axis=1) > _NULL_TOL
-        v = s**2 * np.diag(Cinv)
-        bad |= ~(v > 0)
-        var[free] = np.where(bad, np.inf, v)
+        bad |= ~(np.diag(Cinv) > 0)
+        good = free[~bad]
+        sg = s[~bad]
+        cov[np.ix_(good, good)] = sg[:, None] * Cinv[np.ix_(~bad, ~bad)] * sg[None, :]
+        unident = unident + list(free[bad])
+    for i in unident:
+        cov[i, :] = 0.0
+        cov[:, i] = 0.0
+        cov[i, i] = np.inf
+    return cov
 
-    std = np.sqrt(var)
+
+def crb(ula, sampling, targets, *, noise_power=1.0, known=(), reference_epoch=0.0, reference_element=0.0,
+        return_fim=False):
+    """Exact deterministic CRB, NumPy reference; same signature and outputs as :func:`dsrsic_cpp._crb.crb`.
+
+    ``FIM = 2/sigma**2 Re(J^H J)`` with the explicit Jacobian of the module docstring; the CRB of the
+    parameters not in ``known`` is the inverse of the FIM with the known rows/columns removed. At a
+    reference other than ``(0, 0)`` (:mod:`dsrsic_cpp._reference_frame`) the covariance is transformed,
+    ``G C G^T``, with the Jacobian ``G`` of the conversion at the given (paper-convention) targets.
+
+    Returns
+    -------
+    list of TargetCrb
+        Standard deviations (deg, 1/s, m/s, m/s^2) at the reference, ``0.0`` for known and ``inf`` for
+        unidentifiable parameters.
+    numpy.ndarray, shape (6P, 6P)
+        Only with ``return_fim=True``: the full FIM (paper convention).
+    """
+    known = check_known(known)
+    return_fim = as_bool(return_fim, "return_fim")
+    M, d, lam, fs, K, rows = _check_inputs(ula, sampling, targets)
+    t_ref, m_ref = resolve_reference(reference_epoch, reference_element, M, fs, K)
+    F = fisher_information(ula, sampling, targets, noise_power)
+    cov = covariance(F, known)
+    if t_ref != 0.0 or m_ref != 0.0:
+        blocks = []
+        for i, row in enumerate(rows):
+            try:
+                to_reference(d, lam, row, t_ref, m_ref)
+            except ValueError as e:
+                raise ValueError(f"targets[{i}]: {e}") from None
+            blocks.append(jacobian(d, lam, row, t_ref, m_ref))
+        cov = transform_covariance(cov, blocks)
+    bounds = bounds_from_covariance(cov)
+    if return_fim:
+        return bounds, F
+    return bounds
+
+
+def bounds_from_covariance(cov: np.ndarray, scale: float = 1.0) -> list:
+    """Per-target TargetCrb from the diagonal of ``cov`` (theta in rad -> deg), std multiplied by ``scale``."""
+    std = np.sqrt(np.diag(cov)) * scale
     bounds = []
-    for p in range(P):
+    for p in range(cov.shape[0] // 6):
         th, om, vr, ar = std[6 * p: 6 * p + 4]
         bounds.append(TargetCrb(theta0_deg=float(np.degrees(th)), omega_e=float(om), v_r=float(vr),
                                 a_r=float(ar)))
-    if return_fim:
-        return bounds, F
     return bounds

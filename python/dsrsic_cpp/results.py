@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ._crb import TargetCrb
+
 __all__ = ["Result", "TargetEstimate"]
 
 #: Values of :attr:`TargetEstimate.refine_status` and :attr:`Result.status`.
@@ -18,18 +20,22 @@ REFINE_STATUSES = ("converged", "max_iterations", "not_refined")
 class TargetEstimate:
     """One extracted target, in extraction order (strongest matched-filter peak first).
 
+    Every parameter is reported at ``Result.reference_epoch`` / ``Result.reference_element`` (0 / 0: the
+    paper convention, t = 0 and sensor 0; see :func:`dsrsic_cpp.to_reference`).
+
     Attributes
     ----------
     theta0_deg : float
-        DOA at t = 0 from broadside [deg], in the grid's theta range.
+        DOA at the reference epoch from broadside [deg].
     omega_e : float
         Drift rate of the direction cosine sin(theta) [1/s].
     v_r : float
-        Bistatic range rate [m/s] (positive: range grows).
+        Bistatic range rate [m/s] at the reference epoch seen from the reference element (positive: range grows).
     a_r : float
         Bistatic range acceleration [m/s^2].
     amplitude : complex
-        Complex amplitude alpha at full rate (same scale as ``simulate``'s ``Target.amplitude``).
+        Complex amplitude alpha at full rate (same scale as ``simulate``'s ``Target.amplitude``), with the
+        constant phase of the reference.
     residual_energy : float
         ||residual||_F^2 / D of the working data after this target's cancellation (Eq. 31).
     peak : float
@@ -45,6 +51,13 @@ class TargetEstimate:
         ``"converged"``, ``"max_iterations"`` or ``"not_refined"``.
     refine_iterations : int
         Levenberg-Marquardt iterations spent on this target (0 when not refined).
+    crb : TargetCrb
+        CRB standard deviations (same units and reference as the estimates) at the final estimates of all
+        detected targets jointly, with the estimated ``Result.noise_power`` (docs/algorithm.md section 8).
+        0 for a parameter pinned by a one-point grid, inf if unidentifiable; all 0 with ``uncertainty=False``.
+    unobservable : tuple of bool
+        Per parameter (theta0_deg, omega_e, v_r, a_r): not observable in this CPI, i.e. its grid range
+        ``hi - lo`` is > 0 and ``crb`` is not below it (the estimate is set by the search box, not the data).
     """
 
     theta0_deg: float
@@ -59,6 +72,8 @@ class TargetEstimate:
     grid_index: tuple[int, int, int, int]
     refine_status: str
     refine_iterations: int
+    crb: TargetCrb = TargetCrb(0.0, 0.0, 0.0, 0.0)
+    unobservable: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
 @dataclass(frozen=True)
@@ -84,6 +99,10 @@ class Result:
     status : str
         ``"not_refined"`` if refinement was off, ``"max_iterations"`` if any target's refinement hit the
         iteration limit, else ``"converged"``.
+    reference_epoch : float
+        Epoch t_ref [s] at which the targets are reported (0: start of the CPI, paper convention).
+    reference_element : float
+        Reference element m_ref (sensor index) of the reported targets (0: sensor 0).
     """
 
     targets: list[TargetEstimate] = field(default_factory=list)
@@ -94,3 +113,5 @@ class Result:
     threshold: float = 0.0
     automatic_count: bool = False
     status: str = "not_refined"
+    reference_epoch: float = 0.0
+    reference_element: float = 0.0

@@ -45,12 +45,21 @@
 // numerical null space of C is unidentifiable and gets a +inf standard deviation (a parameter with
 // F_ii = 0 is unidentifiable outright); the other parameters get the exact bound e_i^T S C^+ S e_i (the
 // same for every generalised inverse of F, since e_i lies in the range of F). Results never contain NaN.
+//
+// Reference epoch and element (CrbOptions::reference_epoch t_ref, reference_element m_ref; dsrsic/
+// reference_frame.hpp). The targets are given in the paper convention (as for simulate()); the bound is
+// that of the converted parameters eta_c = (theta_c [rad], omega_e, v_c, a_r, Re alpha_c, Im alpha_c),
+// computed exactly by the Jacobian transform Cov_c = G Cov G^T with G = d eta_c / d eta
+// (detail::reference_jacobian, block diagonal over targets). `known` names parameters known in the paper
+// convention (omega_e and a_r are the same in both frames; a known theta0 still leaves theta_c uncertain
+// through omega_e). An unidentifiable input makes every output that depends on it unidentifiable.
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
 #include "dsrsic/geometry.hpp"
+#include "dsrsic/reference_frame.hpp"
 
 namespace dsrsic {
 
@@ -66,10 +75,17 @@ constexpr double kCrbNullTol = 1e-6;
 struct CrbOptions {
   double noise_power = 1.0;  ///< sigma^2, noise variance per complex sample (same units as |alpha|^2), finite > 0
   std::vector<Param> known;  ///< parameters known for every target (not estimated), unique entries, may be empty
+  /// Epoch t_ref [s] at which the bounds are reported (0 = paper convention, start of the CPI), finite;
+  /// cpi_centre(sampling) decorrelates theta from omega_e and v_r from a_r.
+  double reference_epoch = 0.0;
+  /// Reference element m_ref (sensor index, may be fractional), in [0, M-1] (0 = sensor 0);
+  /// phase_centre(ula) = (M-1)/2 decorrelates v_r from omega_e.
+  double reference_element = 0.0;
   void validate() const;     ///< throws std::invalid_argument naming the bad field
 };
 
-/// Standard deviations (square roots of the CRB diagonal) of one target, in the API units.
+/// Standard deviations (square roots of the CRB diagonal) of one target, in the API units, at the reference
+/// of the computation (CrbResult / Result::reference_epoch, reference_element).
 /// A known parameter is reported as 0; an unidentifiable one as +inf.
 struct TargetBound {
   double theta0_deg = 0.0;  ///< std of theta0 [deg]
@@ -80,13 +96,16 @@ struct TargetBound {
 
 /// Result of crb().
 struct CrbResult {
-  std::vector<TargetBound> targets;  ///< one per input target, same order
-  /// Full 6P x 6P Fisher information, order (theta0 [rad], omega_e, v_r, a_r, Re alpha, Im alpha) per
-  /// target (index 6 p + c), before removing known parameters.
+  std::vector<TargetBound> targets;  ///< one per input target, same order, at the reference below
+  double reference_epoch = 0.0;      ///< t_ref [s] of `targets` and `covariance`
+  double reference_element = 0.0;    ///< m_ref of `targets` and `covariance`
+  /// Full 6P x 6P Fisher information in the paper convention, order (theta0 [rad], omega_e, v_r, a_r,
+  /// Re alpha, Im alpha) per target (index 6 p + c), before removing known parameters.
   Eigen::MatrixXd fim;
-  /// Inverse of the reduced FIM embedded back into 6P x 6P (same order, theta0 in rad): rows/columns of
-  /// known parameters are 0; an unidentifiable parameter has +inf on the diagonal and 0 elsewhere in its
-  /// row and column.
+  /// Covariance bound at the reference (theta_c [rad], omega_e, v_c, a_r, Re alpha_c, Im alpha_c per
+  /// target): G (reduced FIM)^-1 G^T embedded in 6P x 6P; with the paper reference the inverse itself.
+  /// Rows/columns of known parameters are 0; an unidentifiable parameter has +inf on the diagonal and 0
+  /// elsewhere in its row and column.
   Eigen::MatrixXd covariance;
 };
 

@@ -7,6 +7,7 @@
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"
 #include "dsrsic/options.hpp"
+#include "dsrsic/reference_frame.hpp"
 #include "dsrsic/result.hpp"
 #include "dsrsic/simulate.hpp"
 #include "dsrsic/types.hpp"

@@ -56,6 +56,17 @@ struct Options {
   int max_targets = 8;
   /// OpenMP threads, >= 0 (0 = the OpenMP default). Results do not depend on it.
   int n_threads = 0;
+  /// Epoch t_ref [s] at which the estimates are reported, any finite value (0 = paper convention, the start
+  /// of the CPI; cpi_centre(sampling) = (K-1)/(2 fs) is the CPI centre). The estimator works in the paper
+  /// convention and converts the final estimates exactly (dsrsic/reference_frame.hpp).
+  double reference_epoch = 0.0;
+  /// Reference element m_ref of the reported estimates (sensor index, may be fractional), in [0, M-1]
+  /// (0 = sensor 0, paper convention; phase_centre(ula) = (M-1)/2). The upper bound is checked by the
+  /// Estimator, which knows M.
+  double reference_element = 0.0;
+  /// Per-target CRB standard deviations and "not observable" flags in every TargetEstimate
+  /// (docs/algorithm.md section 8; about 0.05 ms for the Table-1 CPI). false leaves them at 0 / false.
+  bool uncertainty = true;
 
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };

@@ -5,6 +5,8 @@
 #include <complex>
 #include <vector>
 
+#include "dsrsic/crb.hpp"
+
 namespace dsrsic {
 
 enum class RefineStatus {
@@ -13,12 +15,14 @@ enum class RefineStatus {
   MaxIterationsReached,  ///< stopped at Options::max_refine_iterations
 };
 
+/// Every estimate is reported at Result::reference_epoch / reference_element (Options; 0 / 0 is the paper
+/// convention, t = 0 and sensor 0). dsrsic/reference_frame.hpp gives the exact conversion.
 struct TargetEstimate {
-  double theta0_deg = 0.0;               ///< DOA at t = 0 [deg]
+  double theta0_deg = 0.0;               ///< DOA at the reference epoch [deg]
   double omega_e = 0.0;                  ///< drift of sin(theta) [1/s]
-  double v_r = 0.0;                      ///< range rate [m/s]
+  double v_r = 0.0;                      ///< range rate at the reference epoch, seen from the reference element [m/s]
   double a_r = 0.0;                      ///< range acceleration [m/s^2]
-  std::complex<double> amplitude{};      ///< full-rate complex amplitude alpha
+  std::complex<double> amplitude{};      ///< full-rate complex amplitude alpha at the reference
   double residual_energy = 0.0;          ///< ||residual||_F^2 / D after this target's SIC cancellation
   double peak = 0.0;                     ///< J(u) = |<A(u), R>|^2 / (M K') at the final parameters
   /// Step-1 peak of the residual when this target was detected, normalised by the map's noise estimate
@@ -28,6 +32,13 @@ struct TargetEstimate {
   std::array<int, 4> grid_index{};       ///< coarse indices (theta0, omega_e, v_r, a_r)
   RefineStatus refine_status = RefineStatus::NotRefined;
   int refine_iterations = 0;             ///< LM iterations spent
+  /// CRB standard deviations (same units and reference as the estimates) evaluated at the final estimates
+  /// of all detected targets jointly, with Result::noise_power (docs/algorithm.md section 8). 0 for a
+  /// parameter pinned by a one-point grid; +inf if unidentifiable; all 0 with Options::uncertainty = false.
+  TargetBound crb{};
+  /// Per parameter (theta0_deg, omega_e, v_r, a_r): not observable in this CPI, i.e. the grid range of the
+  /// parameter (hi - lo) is > 0 and the CRB standard deviation is not below it.
+  std::array<bool, 4> unobservable{};
 };
 
 struct Result {
@@ -42,6 +53,8 @@ struct Result {
   bool automatic_count = false;         ///< true if the number of targets was chosen by the stopping rule
   /// NotRefined if refinement was off, MaxIterationsReached if any target hit the limit, else Converged.
   RefineStatus status = RefineStatus::NotRefined;
+  double reference_epoch = 0.0;    ///< t_ref [s] of the reported estimates (Options::reference_epoch)
+  double reference_element = 0.0;  ///< m_ref of the reported estimates (Options::reference_element)
 };
 
 }  // namespace dsrsic

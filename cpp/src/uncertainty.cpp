@@ -1,0 +1,163 @@
+// Per-target CRB of the final estimates (dsrsic/detail/uncertainty.hpp, docs/algorithm.md section 8).
+#include "dsrsic/detail/uncertainty.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "dsrsic/detail/phasor.hpp"
+#include "dsrsic/reference_frame.hpp"
+
+namespace dsrsic::detail {
+
+namespace {
+
+using cd = std::complex<double>;
+constexpr int kMaxTerms = kAxisPowers - kFimMaxL;  // N <= 6: U[r] needs r < N + kFimMaxL <= 10
+constexpr double kSeriesTol = 1e-6;   // first omitted term of the drift series, relative
+
+double dirichlet(double f, int D, double fs) {
+  const double x = M_PI * f / fs;
+  if (D == 1 || std::abs(std::sin(x)) < 1e-300) return 1.0;
+  return std::sin(D * x) / (D * std::sin(x));
+}
+
+}  // namespace
+
+WorkingAxis::WorkingAxis(const Plan& plan) : tc(cpi_centre(plan.sampling)), tau_pow(kAxisPowers, plan.n_work) {
+  for (int j = 0; j < plan.n_work; ++j) {
+    const double tau = plan.time(j) - tc;
+    double v = 1.0;
+    for (int r = 0; r < kAxisPowers; ++r, v *= tau) tau_pow(r, j) = v;
+  }
+}
+
+FimMoments cross_moments_working(const Plan& plan, const WorkingAxis& axis, const Target& tp,
+                                 const Target& tq) {
+  const Ula& ula = plan.ula;
+  const int M = plan.n_sensors, Kp = plan.n_work, D = plan.decimation;
+  const double k0 = plan.k0, d = ula.spacing, tc = axis.tc;
+  const double ds = std::sin(tp.theta0_deg * M_PI / 180.0) - std::sin(tq.theta0_deg * M_PI / 180.0);
+  const double dw = tp.omega_e - tq.omega_e, dv = tp.v_r - tq.v_r, da = tp.a_r - tq.a_r;
+  const double f_pq = (dv + da * tc + 0.5 * (M - 1) * d * dw) / ula.wavelength;
+  const double gain = D * dirichlet(f_pq, D, plan.sampling.fs);
+  // Common time phase k0 (dv t_j + da t_j^2 / 2) with t_j = t0 + j dt, as a quadratic in j.
+  const double t0 = plan.t0, dt = plan.dt;
+  QuadPhase ph;
+  ph.c0 = k0 * (dv * t0 + 0.5 * da * t0 * t0);
+  ph.c1 = k0 * (dv + da * t0) * dt;
+  ph.c2 = 0.5 * k0 * da * dt * dt;
+  // U[r] = sum_j tau_j^r e_j for the phasor e_j of `q` (two real matrix-vector products).
+  Eigen::Matrix<cd, Eigen::Dynamic, 1> e(Kp);
+  const auto moments = [&](const QuadPhase& q, int n, cd* U) {
+    quad_phasor(q, Kp, e.data());
+    using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2>>;
+    const double* ed = reinterpret_cast<const double*>(e.data());
+    Eigen::Matrix<double, kAxisPowers, 1> ur, ui;
+    ur.head(n).noalias() = axis.tau_pow.topRows(n) * Strided(ed, Kp);
+    ui.head(n).noalias() = axis.tau_pow.topRows(n) * Strided(ed + 1, Kp);
+    for (int r = 0; r < n; ++r) U[r] = cd(ur(r), ui(r));
+  };
+
+  const double tau_max = std::max(tc - t0, t0 + dt * (Kp - 1) - tc);
+  const double x = k0 * d * (M - 1) * std::abs(dw) * tau_max;
+  int N = 1;
+  double term = x;  // x^N / N!
+  while (term > kSeriesTol && N < kMaxTerms) {
+    ++N;
+    term *= x / N;
+  }
+  FimMoments S{};
+  double tcpow[kFimMaxL + 1];
+  tcpow[0] = 1.0;
+  for (int l = 1; l <= kFimMaxL; ++l) tcpow[l] = tcpow[l - 1] * tc;
+  const auto from_tau = [&](const cd* U, int n, cd* w) {  // w[l] = sum_j tau^n t^l e_j, t = tau + t_c
+    for (int l = 0; l <= kFimMaxL; ++l) {
+      cd acc = 0.0;
+      double binom = 1.0;  // C(l, r)
+      for (int r = 0; r <= l; ++r) {
+        acc += binom * tcpow[l - r] * U[n + r];
+        binom = binom * (l - r) / (r + 1);
+      }
+      w[l] = acc;
+    }
+  };
+  if (term <= kSeriesTol) {
+    cd U[kAxisPowers];
+    moments(ph, N + kFimMaxL, U);
+    cd Z[kFimMaxI + kMaxTerms];
+    for (cd& z : Z) z = 0.0;
+    for (int m = 0; m < M; ++m) {
+      const cd em = std::polar(1.0, k0 * m * d * (ds + dw * tc));
+      double mi = 1.0;
+      for (int i = 0; i < kFimMaxI + N; ++i, mi *= m) Z[i] += mi * em;
+    }
+    cd coef = 1.0;  // (i k0 d dw)^n / n!
+    for (int n = 0; n < N; ++n) {
+      cd w[kFimMaxL + 1];
+      from_tau(U, n, w);
+      for (int l = 0; l <= kFimMaxL; ++l)
+        for (int i = 0; i <= kFimMaxI; ++i) S[i][l] += coef * Z[i + n] * w[l];
+      coef *= cd(0.0, k0 * d * dw) / double(n + 1);
+    }
+  } else {  // fast drift difference: direct sum over the sensors on the working samples
+    for (int m = 0; m < M; ++m) {
+      QuadPhase pm = ph;
+      pm.c0 += k0 * m * d * (ds + dw * t0);
+      pm.c1 += k0 * m * d * dw * dt;
+      cd U[kFimMaxL + 1], w[kFimMaxL + 1];
+      moments(pm, kFimMaxL + 1, U);
+      from_tau(U, 0, w);
+      double mi = 1.0;
+      for (int i = 0; i <= kFimMaxI; ++i, mi *= m)
+        for (int l = 0; l <= kFimMaxL; ++l) S[i][l] += mi * w[l];
+    }
+  }
+  for (auto& row : S)
+    for (cd& v : row) v *= gain;
+  return S;
+}
+
+void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Result& out) {
+  const int P = static_cast<int>(paper.size());
+  if (P == 0) return;
+  const SearchGrid& g = plan.grid;
+  const double width[4] = {g.theta0_deg.hi - g.theta0_deg.lo, g.omega_e.hi - g.omega_e.lo,
+                           g.v_r.hi - g.v_r.lo, g.a_r.hi - g.a_r.lo};
+  std::array<bool, 4> known{};
+  for (int c = 0; c < 4; ++c) known[c] = !(width[c] > 0.0);  // pinned by a one-point grid
+
+  const FimMoments self = self_moments(plan.n_sensors, plan.n_snapshots, plan.sampling.fs);
+  std::vector<std::vector<FimMoments>> cross(P, std::vector<FimMoments>(P));
+  if (P > 1) {
+    const WorkingAxis axis(plan);
+    for (int p = 0; p < P; ++p)
+      for (int q = p + 1; q < P; ++q) cross[p][q] = cross_moments_working(plan, axis, paper[p], paper[q]);
+  }
+  // Unit noise power; the bound scales with sigma^2 (std with sigma).
+  const Eigen::MatrixXd fim = assemble_fim(plan.ula, paper, 1.0, self, cross);
+  Eigen::MatrixXd cov = fim_covariance(fim, known);
+  const double t_ref = plan.options.reference_epoch, m_ref = plan.options.reference_element;
+  if (t_ref != 0.0 || m_ref != 0.0) {
+    std::vector<Eigen::Matrix<double, 6, 6>> G(P);
+    for (int p = 0; p < P; ++p) {
+      // The estimator clamps sin(theta) at the reference to [-1, 1]; the Jacobian is then infinite in theta.
+      G[p] = reference_jacobian(plan.ula, paper[p], t_ref, m_ref);
+    }
+    cov = transform_covariance(cov, G);
+  }
+  const double sigma = std::sqrt(std::max(0.0, out.noise_power));
+  for (int p = 0; p < P; ++p) {
+    double sd[4];
+    for (int c = 0; c < 4; ++c) {
+      const double v = cov(kFimParams * p + c, kFimParams * p + c);
+      sd[c] = std::isfinite(v) ? std::sqrt(std::max(0.0, v)) * sigma
+                               : std::numeric_limits<double>::infinity();
+    }
+    sd[0] *= 180.0 / M_PI;
+    TargetEstimate& est = out.targets[p];
+    est.crb = TargetBound{sd[0], sd[1], sd[2], sd[3]};
+    for (int c = 0; c < 4; ++c) est.unobservable[c] = width[c] > 0.0 && !(sd[c] < width[c]);
+  }
+}
+
+}  // namespace dsrsic::detail
