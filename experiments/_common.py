@@ -92,14 +92,15 @@ def params_record(targets) -> list[dict]:
     return [{p_: getattr(t, p_) for p_ in PARAMS} for t in targets]
 
 
-def record_crb(bound: dict, trial: int, ula, sampling, truth) -> dict:
-    """CRB standard deviations of ``truth`` for every set in KNOWN: stored into
-    ``bound[known][param][trial, target]`` and returned as ``{known: [{param: std} per target]}``."""
+def record_crb(bound: dict, trial: int, ula, sampling, truth, **reference) -> dict:
+    """CRB standard deviations of ``truth`` (paper convention) for every set in KNOWN: stored into
+    ``bound[known][param][trial, target]`` and returned as ``{known: [{param: std} per target]}``.
+    ``reference`` (``reference_epoch``, ``reference_element``) goes to ``dsrsic_cpp.crb``."""
     import dsrsic_cpp as ds
 
     out = {}
     for kn, known in KNOWN.items():
-        b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known)
+        b = ds.crb(ula, sampling, truth, noise_power=1.0, known=known, **reference)
         for i, bi in enumerate(b):
             for p_ in REPORTED:
                 bound[kn][p_][trial, i] = getattr(bi, p_)

@@ -186,7 +186,8 @@ def crb(ula, sampling, targets, *, noise_power=1.0, known=(), reference_epoch=0.
 
 def bounds_from_covariance(cov: np.ndarray, scale: float = 1.0) -> list:
     """Per-target TargetCrb from the diagonal of ``cov`` (theta in rad -> deg), std multiplied by ``scale``."""
-    std = np.sqrt(np.diag(cov)) * scale
+    var = np.diag(cov)
+    std = np.where(np.isfinite(var), np.sqrt(np.where(np.isfinite(var), var, 0.0)) * scale, np.inf)
     bounds = []
     for p in range(cov.shape[0] // 6):
         th, om, vr, ar = std[6 * p: 6 * p + 4]

@@ -14,7 +14,10 @@ stage is spelled out with explicit arrays so that each line can be checked again
 * refinement                                   bounded Levenberg-Marquardt on ``J(u) = |c(u)|**2 / (M K')``,
   ``c(u) = sum_{m,j} R[m, j] exp(+1j*psi_m(t_j; u))``;
 * Step 3 (Eqs. 30, 31)                         ``alpha = <A, R>_F / (M K')``, ``R <- R - alpha A``;
-* direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid.
+* direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid;
+* reported reference (algorithm.md Sec. 8)      estimates converted exactly to ``(t_ref, m_ref)``
+  (:mod:`dsrsic_cpp._reference_frame`); per-target CRB from the explicit full-rate Jacobian at the final
+  estimates (:func:`dsrsic_cpp._reference_crb.fisher_information`), ``G C G^T``, times ``noise_power``.
 
 Parameter objects are duck-typed: ``ula.n_sensors, ula.spacing, ula.wavelength``; ``sampling.fs,
 sampling.n_snapshots``; targets ``t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude``; search grids
@@ -26,16 +29,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import replace
 
 import numpy as np
 
+from . import _reference_crb, _reference_frame
 from ._reference_crb import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
+from ._reference_frame import from_reference, to_reference
 from ._validate import as_bool, as_int, as_real, check_sampling, check_ula, finite_float, is_int
 from .results import Result, TargetEstimate
 
 __all__ = [
     "Estimator",
     "crb",
+    "from_reference",
+    "to_reference",
     "decimate",
     "decimation_factor",
     "full_atom",
@@ -530,6 +538,11 @@ class Estimator:
         Automatic target count (``n_targets=None``): false-alarm probability per CPI and cap (Sec. 5).
     n_threads : int
         Accepted for signature compatibility and ignored (the reference is single-threaded).
+    reference_epoch, reference_element : float or "centre"
+        Reference of the reported estimates (as in :class:`dsrsic_cpp.Estimator`; algorithm.md Sec. 8).
+    uncertainty : bool
+        Per-target CRB and ``unobservable`` flags; here from the explicit full-rate Jacobian (exact, slow:
+        ``O(P**2 M K)`` memory-bounded, ~0.1-0.5 s for the reference scenario).
     """
 
     def __init__(
@@ -553,6 +566,9 @@ class Estimator:
         false_alarm=1e-3,
         max_targets=8,
         n_threads=0,
+        reference_epoch=0.0,
+        reference_element=0.0,
+        uncertainty=True,
     ):
         # Same checks and messages as the compiled facade (dsrsic_cpp._validate, C++ Options::validate).
         self._M, self._d, self._lam = _check_ula(ula)
@@ -596,6 +612,9 @@ class Estimator:
             raise ValueError(f"false_alarm: expected a probability in (0, 0.5], got {false_alarm!r}")
         max_targets = as_int(max_targets, "max_targets", lo=1)
         n_threads = as_int(n_threads, "n_threads", lo=0)
+        self.reference_epoch, self.reference_element = _reference_frame.resolve_reference(
+            reference_epoch, reference_element, self._M, self._fs, self._K)
+        self.uncertainty = as_bool(uncertainty, "uncertainty")
 
         self.ula = ula
         self.sampling = sampling
@@ -733,9 +752,47 @@ class Estimator:
             status = "converged"
         residual_energy = float(np.vdot(R, R).real) / D
         dof = M * Kp - 6 * len(targets)
+        noise_power = residual_energy / dof if dof > 0 else 0.0
+        if self.uncertainty and targets:
+            targets = self._uncertainty(params, alphas, targets, noise_power)
         return Result(targets=targets, decimation=D, input_energy=input_energy, residual_energy=residual_energy,
-                      noise_power=residual_energy / dof if dof > 0 else 0.0, threshold=threshold,
-                      automatic_count=automatic, status=status)
+                      noise_power=noise_power, threshold=threshold,
+                      automatic_count=automatic, status=status, reference_epoch=self.reference_epoch,
+                      reference_element=self.reference_element)
+
+    def _paper(self, u, alpha_work):
+        """(theta0_deg, omega_e, v_r, a_r, alpha) in the paper convention, alpha at full rate (Sec. 2)."""
+        M, K, D = self._M, self._K, self.decimation
+        f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
+        alpha = alpha_work / (D * _dirichlet_gain(f_bar, D, self._fs))
+        return (float(np.degrees(np.arcsin(np.clip(u[0], -1.0, 1.0)))), float(u[1]), float(u[2]), float(u[3]),
+                complex(alpha))
+
+    def _uncertainty(self, params, alphas, targets, noise_power):
+        """Per-target CRB (algorithm.md Sec. 8): the FIM of all targets at the final estimates (explicit
+        full-rate Jacobian), grid dimensions with one point known, inverse, ``G C G^T`` to the reported
+        reference, std times ``sqrt(noise_power)``; ``unobservable`` = range > 0 and std >= range."""
+        from types import SimpleNamespace
+
+        rows = [self._paper(u, a) for u, a in zip(params, alphas)]
+        paper = [SimpleNamespace(theta0_deg=r[0], omega_e=r[1], v_r=r[2], a_r=r[3], amplitude=r[4]) for r in rows]
+        g = self.grid
+        width = [float(g.theta0_deg.hi - g.theta0_deg.lo), float(g.omega_e.hi - g.omega_e.lo),
+                 float(g.v_r.hi - g.v_r.lo), float(g.a_r.hi - g.a_r.lo)]
+        known = tuple(name for name, w in zip(("theta0_deg", "omega_e", "v_r", "a_r"), width) if not w > 0)
+        F = _reference_crb.fisher_information(self.ula, self.sampling, paper, 1.0)
+        cov = _reference_crb.covariance(F, known)
+        t_ref, m_ref = self.reference_epoch, self.reference_element
+        if t_ref != 0.0 or m_ref != 0.0:
+            cov = _reference_frame.transform_covariance(
+                cov, [_reference_frame.jacobian(self._d, self._lam, r, t_ref, m_ref) for r in rows])
+        bounds = _reference_crb.bounds_from_covariance(cov, math.sqrt(max(0.0, noise_power)))
+        out = []
+        for tg, b in zip(targets, bounds):
+            sd = (b.theta0_deg, b.omega_e, b.v_r, b.a_r)
+            flags = tuple(bool(w > 0 and not s < w) for s, w in zip(sd, width))
+            out.append(replace(tg, crb=b, unobservable=flags))
+        return out
 
     # ------------------------------------------------------------------------------------------------------
 
@@ -770,16 +827,24 @@ class Estimator:
         return alpha_work, float(abs(inner) ** 2 / A.size), R - alpha_work * A
 
     def _target(self, u, alpha_work, peak, residual_energy, beam_deg, index, status, n_iter, stat):
-        """A TargetEstimate with the full-rate amplitude alpha_work / (D G_D(f_bar)) (algorithm.md Sec. 2)."""
-        M, K, D = self._M, self._K, self.decimation
-        f_bar = (u[2] + u[3] * (K - 1) / (2.0 * self._fs) + (M - 1) / 2.0 * self._d * u[1]) / self._lam
-        alpha = alpha_work / (D * _dirichlet_gain(f_bar, D, self._fs))
+        """A TargetEstimate with the full-rate amplitude alpha_work / (D G_D(f_bar)) (algorithm.md Sec. 2),
+        reported at (reference_epoch, reference_element) with the direction cosine clamped to [-1, 1]
+        (algorithm.md Sec. 8)."""
+        th, om, vr, ar, alpha = self._paper(u, alpha_work)
+        t_ref, m_ref = self.reference_epoch, self.reference_element
+        if t_ref != 0.0 or m_ref != 0.0:
+            s0 = float(np.clip(u[0], -1.0, 1.0))
+            sc = s0 + om * t_ref
+            th = float(np.degrees(np.arcsin(np.clip(sc, -1.0, 1.0))))
+            phi = m_ref * self._d * sc + vr * t_ref + 0.5 * ar * t_ref**2
+            vr = vr + ar * t_ref + m_ref * self._d * om
+            alpha = complex(alpha * np.exp(-1j * self._k0 * phi))
         return TargetEstimate(
-            theta0_deg=float(np.degrees(np.arcsin(np.clip(u[0], -1.0, 1.0)))),
-            omega_e=float(u[1]),
-            v_r=float(u[2]),
-            a_r=float(u[3]),
-            amplitude=complex(alpha),
+            theta0_deg=th,
+            omega_e=om,
+            v_r=vr,
+            a_r=ar,
+            amplitude=alpha,
             residual_energy=float(residual_energy),
             peak=float(peak),
             detection_statistic=float(stat),

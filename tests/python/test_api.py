@@ -19,7 +19,8 @@ def test_facade_defaults_equal_cpp_options():
     for name in ("beam_spacing_deg", "refine", "backfit_cycles", "decimation", "max_decimation_loss_db",
                  "max_thinning_loss_db", "use_fft", "search_decimation", "max_search_loss_db",
                  "max_refine_iterations", "refine_step_tol",
-                 "false_alarm", "max_targets", "n_threads"):
+                 "false_alarm", "max_targets", "n_threads", "reference_epoch", "reference_element",
+                 "uncertainty"):
         assert sig[name].default == getattr(o, name), name
         assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
     assert sig["search"].default == o.search.name
