@@ -17,6 +17,7 @@ TOL = {
     "a_r": 5.0,
     "amplitude_rel": 1e-6,
     "energy_rel": 1e-6,  # the compiled Step-1 map is updated by a series truncated at 1e-4 of an atom
+    "crb_rel": 1e-4,  # per-target CRB: working-axis cross moments (< 1e-6) at estimates agreeing to TOL
 }
 
 

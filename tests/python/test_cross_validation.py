@@ -32,6 +32,12 @@ def assert_results_agree(got: ds.Result, want: ds.Result, *, refined: bool):
         np.testing.assert_allclose(g.residual_energy, w.residual_energy, rtol=TOL["energy_rel"])
         np.testing.assert_allclose(g.peak, w.peak, rtol=1e-6)
         assert g.refine_status == w.refine_status
+        # per-target CRB: working-axis cross blocks (compiled) vs explicit full-rate Jacobian (reference), at
+        # estimates that agree to TOL; the flags compare the same bounds with the grid widths
+        np.testing.assert_allclose([g.crb.theta0_deg, g.crb.omega_e, g.crb.v_r, g.crb.a_r],
+                                   [w.crb.theta0_deg, w.crb.omega_e, w.crb.v_r, w.crb.a_r], rtol=TOL["crb_rel"])
+        assert g.unobservable == w.unobservable
+    assert (got.reference_epoch, got.reference_element) == (want.reference_epoch, want.reference_element)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -127,3 +133,18 @@ def test_table1_matches_reference():
     for g, w in zip(got.targets, want.targets):  # default stopping rule: agreement ~1e-3 curvature widths
         np.testing.assert_allclose(g.amplitude, w.amplitude, rtol=1e-4)
         np.testing.assert_allclose(g.residual_energy, w.residual_energy, rtol=1e-6)
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+@pytest.mark.parametrize(("reference_epoch", "reference_element"), [("centre", "centre"), (2.5e-4, 6.0)])
+def test_reported_reference_matches_reference(seed, reference_epoch, reference_element):
+    """Estimates reported at another epoch / element (and their per-target CRB) agree as well."""
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup()
+    grid = small_grid()
+    truth = random_targets(rng, 2, grid)
+    X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+    kw = dict(refine_step_tol=1e-9, reference_epoch=reference_epoch, reference_element=reference_element)
+    got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
+    want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
+    assert_results_agree(got, want, refined=True)

@@ -16,7 +16,8 @@
 // da t_j^2/2)}, r < N + 4 <= 10. N (<= 6) is the smallest order whose first omitted term, bounded by
 // x^N/N! with x = k0 d (M-1) |dw| max|t - t_c|, is <= 1e-6; a pair with a larger x is summed directly over
 // the sensors on the working samples (M passes). The remaining error is that of the block-sum rule for the
-// polynomial and chirp factors, O((D/(K fs))^2)-relative (test_uncertainty: < 1e-4 of the exact crb()).
+// polynomial and chirp factors, O((D/K)^2): <= 2e-6 of the self-moment scale for the Table-1 CPI, and the
+// resulting standard deviations agree with the exact crb() to < 1e-6 relative (tests: 1e-5).
 #pragma once
 
 #include <complex>
