@@ -165,6 +165,9 @@ def main(args) -> int:
     configs = {  # name -> (estimator, repeats)
         "compiled 1 thread": (ds.Estimator(ula, sampling, **base, n_threads=1), args.repeats),
         "compiled 2 threads": (ds.Estimator(ula, sampling, **base, n_threads=2), args.repeats),
+        # the same without the per-target CRB (Options::uncertainty), to measure its cost alongside
+        "compiled 1 thread, no CRB": (ds.Estimator(ula, sampling, **base, n_threads=1, uncertainty=False),
+                                      args.repeats),
     }
     key_c1 = "compiled 1 thread"
     if matched != base:
@@ -286,6 +289,10 @@ def main(args) -> int:
             med["reference literal"] / med["compiled exact path 1 thread"])
         ratios["reference literal / compiled 1 thread"] = med["reference literal"] / cd
         ratios["compiled exact path / compiled 1 thread"] = med["compiled exact path 1 thread"] / cd
+    crb_cost = med["compiled 1 thread"] - med["compiled 1 thread, no CRB"]
+    print(f"per-target CRB (uncertainty=True, the default) costs {crb_cost * 1e3:.3f} ms per CPI (median"
+          f" difference, 1 thread; {med['compiled 1 thread'] * 1e3:.2f} vs"
+          f" {med['compiled 1 thread, no CRB'] * 1e3:.2f} ms)")
     print("ratios (medians, this run):")
     for k, v in ratios.items():
         print(f"  {k:<58} {v:10.2f}")
@@ -353,7 +360,7 @@ def main(args) -> int:
         "environment": env, "loadavg_end": C._loadavg(), "reference": ref_info, "notes": notes,
         "decimation": configs[key_c1][0].decimation, "compiled_options": base, "matched_options": matched,
         "reference_options": ref_kw, "reference_literal_options": ref_full_kw,
-        "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios,
+        "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios, "crb_cost_s": crb_cost,
         "agreement": agree, "threads_bit_identical": same,
         "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
                           "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},

@@ -39,7 +39,7 @@ from ._crb import TargetCrb, check_known, check_noise_power
 from ._reference_frame import jacobian, resolve_reference, to_reference, transform_covariance
 from ._validate import as_bool, check_sampling, check_ula, finite_float, target_list
 
-__all__ = ["crb", "covariance", "fisher_information", "bounds_from_covariance"]
+__all__ = ["bounds_from_covariance", "covariance", "crb", "fisher_information", "fisher_information_moments"]
 
 #: Upper bound on one block of the Jacobian (bytes).
 _CHUNK_BYTES = 32 * 2**20
@@ -105,6 +105,43 @@ def fisher_information(ula, sampling, targets, noise_power=1.0) -> np.ndarray:
         J = _jacobian(k0, d, m, t, rows)
         G += J.conj().T @ J
     return 2.0 / sigma2 * G.real
+
+
+def fisher_information_moments(ula, sampling, targets, noise_power=1.0) -> np.ndarray:
+    """The same FIM from the moments of ``dsrsic/crb.hpp`` (exact, full rate, vectorised; used by the
+    reference estimator's per-target CRB, ~10x faster than the explicit Jacobian):
+    ``F[6p+c, 6q+c'] = 2/sigma**2 Re(conj(beta_pc) beta_qc' S_pq[i_c + i_c', l_c + l_c'])`` with
+    ``S_pq[i][l] = sum_{m,k} m**i t_k**l conj(A_p[m,k]) A_q[m,k]`` and the column factors ``beta`` and
+    monomials ``m**i_c t**l_c`` of the module docstring."""
+    M, d, lam, fs, K, rows = _check_inputs(ula, sampling, targets)
+    sigma2 = check_noise_power(noise_power)
+    k0 = 2.0 * np.pi / lam
+    P = len(rows)
+    m = np.arange(M, dtype=np.float64)
+    t = np.arange(K, dtype=np.float64) / fs
+    Tl = t[:, None] ** np.arange(5)[None, :]          # (K, 5): t^l
+    Mi = m[:, None] ** np.arange(3)[None, :]          # (M, 3): m^i
+    pow_m, pow_t = (1, 1, 0, 0, 0, 0), (0, 1, 1, 2, 0, 0)
+    beta, psi = [], []
+    for th_deg, om, vr, ar, alpha in rows:
+        th = np.radians(th_deg)
+        beta.append(np.array([-1j * k0 * d * np.cos(th) * alpha, -1j * k0 * d * alpha, -1j * k0 * alpha,
+                              -0.5j * k0 * alpha, 1.0, 1j]))
+        psi.append(k0 * (m[:, None] * d * (np.sin(th) + om * t[None, :]) + vr * t[None, :] + 0.5 * ar * t[None, :] ** 2))
+    F = np.zeros((6 * P, 6 * P))
+    for p in range(P):
+        for q in range(p, P):
+            if p == q:
+                S = np.outer(Mi.sum(axis=0), Tl.sum(axis=0)).astype(complex)
+            else:
+                E = np.exp(1j * (psi[p] - psi[q]))         # conj(A_p) A_q
+                S = Mi.T @ (E @ Tl)                         # (3, 5)
+            for c in range(6):
+                for c2 in range(6):
+                    f = 2.0 / sigma2 * (np.conj(beta[p][c]) * beta[q][c2]
+                                        * S[pow_m[c] + pow_m[c2], pow_t[c] + pow_t[c2]]).real
+                    F[6 * p + c, 6 * q + c2] = F[6 * q + c2, 6 * p + c] = f
+    return F
 
 
 def covariance(F: np.ndarray, known=()) -> np.ndarray:

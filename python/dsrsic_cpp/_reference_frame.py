@@ -21,8 +21,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["resolve_reference", "to_reference", "from_reference", "jacobian", "transform_covariance",
-           "cpi_centre", "phase_centre"]
+__all__ = ["cpi_centre", "from_reference", "jacobian", "phase_centre", "resolve_reference", "to_reference",
+           "transform_covariance"]
 
 CENTRE = "centre"
 

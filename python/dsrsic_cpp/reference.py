@@ -16,8 +16,8 @@ stage is spelled out with explicit arrays so that each line can be checked again
 * Step 3 (Eqs. 30, 31)                         ``alpha = <A, R>_F / (M K')``, ``R <- R - alpha A``;
 * direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid;
 * reported reference (algorithm.md Sec. 8)      estimates converted exactly to ``(t_ref, m_ref)``
-  (:mod:`dsrsic_cpp._reference_frame`); per-target CRB from the explicit full-rate Jacobian at the final
-  estimates (:func:`dsrsic_cpp._reference_crb.fisher_information`), ``G C G^T``, times ``noise_power``.
+  (:mod:`dsrsic_cpp._reference_frame`); per-target CRB from the exact full-rate FIM at the final estimates
+  (:func:`dsrsic_cpp._reference_crb.fisher_information_moments`), ``G C G^T``, times ``noise_power``.
 
 Parameter objects are duck-typed: ``ula.n_sensors, ula.spacing, ula.wavelength``; ``sampling.fs,
 sampling.n_snapshots``; targets ``t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude``; search grids
@@ -42,14 +42,14 @@ from .results import Result, TargetEstimate
 __all__ = [
     "Estimator",
     "crb",
-    "from_reference",
-    "to_reference",
     "decimate",
     "decimation_factor",
+    "from_reference",
     "full_atom",
     "simulate",
     "steering_atom",
     "time_atom",
+    "to_reference",
 ]
 
 #: Upper bound on the size of one block of generated atoms (bytes), to bound the memory of the searches.
@@ -541,8 +541,8 @@ class Estimator:
     reference_epoch, reference_element : float or "centre"
         Reference of the reported estimates (as in :class:`dsrsic_cpp.Estimator`; algorithm.md Sec. 8).
     uncertainty : bool
-        Per-target CRB and ``unobservable`` flags; here from the explicit full-rate Jacobian (exact, slow:
-        ``O(P**2 M K)`` memory-bounded, ~0.1-0.5 s for the reference scenario).
+        Per-target CRB and ``unobservable`` flags; here from the exact full-rate FIM (``O(P**2 M K)``, about
+        0.1 s for the Table-1 CPI).
     """
 
     def __init__(
@@ -769,8 +769,8 @@ class Estimator:
                 complex(alpha))
 
     def _uncertainty(self, params, alphas, targets, noise_power):
-        """Per-target CRB (algorithm.md Sec. 8): the FIM of all targets at the final estimates (explicit
-        full-rate Jacobian), grid dimensions with one point known, inverse, ``G C G^T`` to the reported
+        """Per-target CRB (algorithm.md Sec. 8): the exact full-rate FIM of all targets at the final
+        estimates (moment form, :func:`dsrsic_cpp._reference_crb.fisher_information_moments`), grid dimensions with one point known, inverse, ``G C G^T`` to the reported
         reference, std times ``sqrt(noise_power)``; ``unobservable`` = range > 0 and std >= range."""
         from types import SimpleNamespace
 
@@ -780,7 +780,7 @@ class Estimator:
         width = [float(g.theta0_deg.hi - g.theta0_deg.lo), float(g.omega_e.hi - g.omega_e.lo),
                  float(g.v_r.hi - g.v_r.lo), float(g.a_r.hi - g.a_r.lo)]
         known = tuple(name for name, w in zip(("theta0_deg", "omega_e", "v_r", "a_r"), width) if not w > 0)
-        F = _reference_crb.fisher_information(self.ula, self.sampling, paper, 1.0)
+        F = _reference_crb.fisher_information_moments(self.ula, self.sampling, paper, 1.0)
         cov = _reference_crb.covariance(F, known)
         t_ref, m_ref = self.reference_epoch, self.reference_element
         if t_ref != 0.0 or m_ref != 0.0:

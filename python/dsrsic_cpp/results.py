@@ -72,7 +72,7 @@ class TargetEstimate:
     grid_index: tuple[int, int, int, int]
     refine_status: str
     refine_iterations: int
-    crb: TargetCrb = TargetCrb(0.0, 0.0, 0.0, 0.0)
+    crb: TargetCrb = field(default_factory=lambda: TargetCrb(0.0, 0.0, 0.0, 0.0))
     unobservable: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 

@@ -296,3 +296,16 @@ def test_identical_targets_with_independent_amplitudes():
     a, b = as_array(crb(ula, smp, targets)), as_array(crb_ref(ula, smp, targets))
     assert np.isfinite(a).all()
     np.testing.assert_allclose(a, b, rtol=1e-6)
+
+
+def test_moment_form_equals_explicit_jacobian():
+    """The reference estimator's FIM (moment form) equals the literal explicit-Jacobian FIM."""
+    from dsrsic_cpp import _reference_crb
+
+    rng = np.random.default_rng(5)
+    ula, sampling = ds.ULA(6, 0.1, 0.2), ds.Sampling(2e5, 300)
+    truth = [ds.Target(float(rng.uniform(-60, 60)), float(rng.uniform(-1, 1)), float(rng.uniform(-3e3, 3e3)),
+                       float(rng.uniform(-100, 100)), complex(rng.normal(), rng.normal())) for _ in range(3)]
+    a = _reference_crb.fisher_information_moments(ula, sampling, truth, 0.5)
+    b = _reference_crb.fisher_information(ula, sampling, truth, 0.5)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * np.abs(b).max())

@@ -144,7 +144,7 @@ def test_reported_reference_matches_reference(seed, reference_epoch, reference_e
     grid = small_grid()
     truth = random_targets(rng, 2, grid)
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-    kw = dict(refine_step_tol=1e-9, reference_epoch=reference_epoch, reference_element=reference_element)
+    kw = {"refine_step_tol": 1e-9, "reference_epoch": reference_epoch, "reference_element": reference_element}
     got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     assert_results_agree(got, want, refined=True)

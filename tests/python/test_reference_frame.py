@@ -42,7 +42,8 @@ def test_phase_identity(seed, t_ref, m_ref):
                                                 + 0.5 * c.a_r * tau**2))
     model = tgt.amplitude * ds.full_atom(ula, sampling, tgt.theta0_deg, tgt.omega_e, tgt.v_r, tgt.a_r)
     np.testing.assert_allclose(model_c, model, rtol=0, atol=1e-9 * abs(tgt.amplitude))
-    assert c.omega_e == tgt.omega_e and c.a_r == tgt.a_r
+    assert c.omega_e == tgt.omega_e
+    assert c.a_r == tgt.a_r
 
 
 @pytest.mark.parametrize("seed", range(3))

@@ -87,7 +87,7 @@ def test_compiled_matches_reference():
     grid = small_grid()
     truth = random_targets(rng, 2, grid)
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=21)
-    kw = dict(refine_step_tol=1e-9, **CENTRE)
+    kw = {"refine_step_tol": 1e-9, **CENTRE}
     got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, 2)
     for g, w in zip(got.targets, want.targets):
@@ -105,7 +105,8 @@ def test_pinned_dimensions_are_known(cls):
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=2)
     res = cls(ula, sampling, grid).estimate(X, 1)
     t = res.targets[0]
-    assert t.crb.omega_e == 0.0 and t.crb.a_r == 0.0
+    assert t.crb.omega_e == 0.0
+    assert t.crb.a_r == 0.0
     assert t.unobservable == (False, False, False, False)
     want = ds.crb(ula, sampling, _paper_targets(res, ula, sampling), noise_power=res.noise_power,
                   known=("omega_e", "a_r"))[0]
@@ -118,7 +119,8 @@ def test_uncertainty_off_and_noise_free(cls):
     grid = small_grid()
     X = ds.simulate(ula, sampling, [ds.Target(5.0, 0.0, 2000.0, 0.0)], noise_power=0.0, seed=1)
     off = cls(ula, sampling, grid, uncertainty=False).estimate(X, 1).targets[0]
-    assert _std(off.crb).tolist() == [0.0] * 4 and off.unobservable == (False,) * 4
+    assert _std(off.crb).tolist() == [0.0] * 4
+    assert off.unobservable == (False,) * 4
     # noise-free data: the estimated noise power (residual of a 1e-3 curvature-width refinement) and so
     # the bound are tiny (the bound at unit noise is ~1e-2 deg / 1e1 m/s here)
     on = cls(ula, sampling, grid).estimate(X, 1)
@@ -132,5 +134,6 @@ def test_uncertainty_does_not_change_estimates_and_is_thread_invariant():
     runs = [ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=n, uncertainty=u, **CENTRE).estimate(X, 4)
             for n, u in ((1, True), (2, True), (1, False))]
     for a, b, c in zip(*(r.targets for r in runs)):
-        assert a.crb == b.crb and a.unobservable == b.unobservable
+        assert a.crb == b.crb
+        assert a.unobservable == b.unobservable
         assert (a.theta0_deg, a.v_r, a.amplitude) == (c.theta0_deg, c.v_r, c.amplitude)
