@@ -96,7 +96,8 @@ def _convert(r: _core.Result) -> Result:
             grid_index=tuple(int(i) for i in t.grid_index),
             refine_status=t.refine_status.name,
             refine_iterations=t.refine_iterations,
-            crb=TargetCrb(theta0_deg=t.crb.theta0_deg, omega_e=t.crb.omega_e, v_r=t.crb.v_r, a_r=t.crb.a_r),
+            crb=TargetCrb(theta0_deg=t.crb.theta0_deg, omega_e=t.crb.omega_e, v_r=t.crb.v_r, a_r=t.crb.a_r,
+                          reference_epoch=r.reference_epoch, reference_element=r.reference_element),
             unobservable=tuple(bool(f) for f in t.unobservable),
         )
         for t in r.targets

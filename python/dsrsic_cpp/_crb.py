@@ -40,14 +40,18 @@ class TargetCrb:
     a_r : float
         Standard deviation of the bistatic range acceleration [m/s^2].
 
-    The bounds are at the reference of the computation (``crb(..., reference_epoch, reference_element)``
-    or the ``Result`` that carries them).
+    reference_epoch : float
+        Epoch t_ref [s] at which the bounds hold (0: start of the CPI, paper convention).
+    reference_element : float
+        Reference element m_ref (sensor index) of the bounds (0: sensor 0).
     """
 
     theta0_deg: float
     omega_e: float
     v_r: float
     a_r: float
+    reference_epoch: float = 0.0
+    reference_element: float = 0.0
 
 
 def check_known(known) -> tuple[str, ...]:
@@ -151,7 +155,8 @@ def crb(ula, sampling, targets, *, noise_power=_DEFAULTS.noise_power, known=(),
     return_fim = as_bool(return_fim, "return_fim")
 
     res = _core.crb(ula, sampling, targets, opts)
-    bounds = [TargetCrb(theta0_deg=b.theta0_deg, omega_e=b.omega_e, v_r=b.v_r, a_r=b.a_r)
+    bounds = [TargetCrb(theta0_deg=b.theta0_deg, omega_e=b.omega_e, v_r=b.v_r, a_r=b.a_r,
+                        reference_epoch=res.reference_epoch, reference_element=res.reference_element)
               for b in res.targets]
     if return_fim:
         return bounds, np.asarray(res.fim)

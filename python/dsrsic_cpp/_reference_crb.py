@@ -215,19 +215,21 @@ def crb(ula, sampling, targets, *, noise_power=1.0, known=(), reference_epoch=0.
                 raise ValueError(f"targets[{i}]: {e}") from None
             blocks.append(jacobian(d, lam, row, t_ref, m_ref))
         cov = transform_covariance(cov, blocks)
-    bounds = bounds_from_covariance(cov)
+    bounds = bounds_from_covariance(cov, reference=(t_ref, m_ref))
     if return_fim:
         return bounds, F
     return bounds
 
 
-def bounds_from_covariance(cov: np.ndarray, scale: float = 1.0) -> list:
-    """Per-target TargetCrb from the diagonal of ``cov`` (theta in rad -> deg), std multiplied by ``scale``."""
+def bounds_from_covariance(cov: np.ndarray, scale: float = 1.0, reference=(0.0, 0.0)) -> list:
+    """Per-target TargetCrb from the diagonal of ``cov`` (theta in rad -> deg), std multiplied by ``scale``,
+    labelled with ``reference = (t_ref, m_ref)``."""
     var = np.diag(cov)
     std = np.where(np.isfinite(var), np.sqrt(np.where(np.isfinite(var), var, 0.0)) * scale, np.inf)
     bounds = []
     for p in range(cov.shape[0] // 6):
         th, om, vr, ar = std[6 * p: 6 * p + 4]
         bounds.append(TargetCrb(theta0_deg=float(np.degrees(th)), omega_e=float(om), v_r=float(vr),
-                                a_r=float(ar)))
+                                a_r=float(ar), reference_epoch=float(reference[0]),
+                                reference_element=float(reference[1])))
     return bounds

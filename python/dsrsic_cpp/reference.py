@@ -786,7 +786,7 @@ class Estimator:
         if t_ref != 0.0 or m_ref != 0.0:
             cov = _reference_frame.transform_covariance(
                 cov, [_reference_frame.jacobian(self._d, self._lam, r, t_ref, m_ref) for r in rows])
-        bounds = _reference_crb.bounds_from_covariance(cov, math.sqrt(max(0.0, noise_power)))
+        bounds = _reference_crb.bounds_from_covariance(cov, math.sqrt(max(0.0, noise_power)), (t_ref, m_ref))
         out = []
         for tg, b in zip(targets, bounds):
             sd = (b.theta0_deg, b.omega_e, b.v_r, b.a_r)

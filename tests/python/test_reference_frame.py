@@ -135,6 +135,7 @@ def test_crb_at_reference_matches_direct_parametrisation(known, t_ref, m_ref):
     for impl in (ds.crb, reference.crb):
         got = impl(ula, sampling, truth, known=known, reference_epoch=t_ref, reference_element=m_ref)
         for g, w in zip(got, want):
+            assert (g.reference_epoch, g.reference_element) == (t_ref, m_ref)
             np.testing.assert_allclose((g.theta0_deg, g.omega_e, g.v_r, g.a_r), w, rtol=1e-6)
 
 

@@ -61,6 +61,7 @@ def test_table1_cpi_matches_exact_crb(ref):
                    reference_epoch=res.reference_epoch, reference_element=res.reference_element)
     for t, b in zip(res.targets, exact):
         np.testing.assert_allclose(_std(t.crb), _std(b), rtol=RTOL_APPROX)
+        assert (t.crb.reference_epoch, t.crb.reference_element) == (b.reference_epoch, b.reference_element)
         # the documented rule, per parameter
         widths = (180.0, 1.0, 16000.0, 200.0)
         assert t.unobservable == tuple(bool(not s < w) for s, w in zip(_std(t.crb), widths))
