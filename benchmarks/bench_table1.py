@@ -289,10 +289,13 @@ def main(args) -> int:
             med["reference literal"] / med["compiled exact path 1 thread"])
         ratios["reference literal / compiled 1 thread"] = med["reference literal"] / cd
         ratios["compiled exact path / compiled 1 thread"] = med["compiled exact path 1 thread"] / cd
-    crb_cost = med["compiled 1 thread"] - med["compiled 1 thread, no CRB"]
-    print(f"per-target CRB (uncertainty=True, the default) costs {crb_cost * 1e3:.3f} ms per CPI (median"
-          f" difference, 1 thread; {med['compiled 1 thread'] * 1e3:.2f} vs"
-          f" {med['compiled 1 thread, no CRB'] * 1e3:.2f} ms)")
+    # same CPI, consecutive calls: the paired difference cancels most of the load changes of a shared machine
+    paired = np.subtract(times["compiled 1 thread"], times["compiled 1 thread, no CRB"])
+    crb_cost = float(np.median(paired))
+    crb_cost_min = min(times["compiled 1 thread"]) - min(times["compiled 1 thread, no CRB"])
+    print(f"per-target CRB (uncertainty=True, the default): {crb_cost * 1e3:.3f} ms per CPI (median of the"
+          f" paired per-CPI differences; difference of the minima {crb_cost_min * 1e3:.3f} ms), 1 thread,"
+          f" against {med['compiled 1 thread, no CRB'] * 1e3:.2f} ms without it")
     print("ratios (medians, this run):")
     for k, v in ratios.items():
         print(f"  {k:<58} {v:10.2f}")
@@ -360,7 +363,7 @@ def main(args) -> int:
         "environment": env, "loadavg_end": C._loadavg(), "reference": ref_info, "notes": notes,
         "decimation": configs[key_c1][0].decimation, "compiled_options": base, "matched_options": matched,
         "reference_options": ref_kw, "reference_literal_options": ref_full_kw,
-        "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios, "crb_cost_s": crb_cost,
+        "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios, "crb_cost_s": {"median_paired": crb_cost, "min_difference": crb_cost_min},
         "agreement": agree, "threads_bit_identical": same,
         "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
                           "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},

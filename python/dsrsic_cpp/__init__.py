@@ -171,7 +171,7 @@ class Estimator:
         decorrelated from omega_e and a_r, and their bound halves for a 1 ms CPI.
     uncertainty : bool
         Attach to every target its CRB standard deviations ``crb`` at the final joint estimates and the
-        ``unobservable`` flags (docs/algorithm.md section 8; default True, ~0.05 ms for 4 targets).
+        ``unobservable`` flags (docs/algorithm.md section 8; default True, ~0.06 ms for 4 targets).
 
     Raises
     ------

@@ -65,7 +65,7 @@ struct Options {
   /// Estimator, which knows M.
   double reference_element = 0.0;
   /// Per-target CRB standard deviations and "not observable" flags in every TargetEstimate
-  /// (docs/algorithm.md section 8; about 0.05 ms for the Table-1 CPI). false leaves them at 0 / false.
+  /// (docs/algorithm.md section 8; about 0.06 ms for the Table-1 CPI). false leaves them at 0 / false.
   bool uncertainty = true;
 
   void validate() const;  ///< throws std::invalid_argument naming the bad field
