@@ -212,3 +212,18 @@ def test_estimates_are_converted_exactly(cls):
         np.testing.assert_allclose(_row(c)[:4], _row(want)[:4], rtol=1e-12, atol=1e-9)
         np.testing.assert_allclose(c.amplitude, want.amplitude, rtol=1e-9)
         assert c.grid_index == p.grid_index
+
+
+@pytest.mark.parametrize("cls", [ds.Estimator, reference.Estimator])
+def test_estimator_clamps_past_endfire(cls):
+    """An algorithmic outcome never throws: when sin(theta0) + omega_e t_ref leaves [-1, 1] the estimator
+    reports theta = +-90 deg, with an infinite (not observable) theta bound."""
+    ula, sampling = small_setup()
+    grid = ds.SearchGrid(ds.Grid(60.0, 90.0, 31), ds.Grid(0.5, 0.5, 1), ds.Grid(-8000.0, 8000.0, 41),
+                         ds.Grid(0.0, 0.0, 1))
+    X = ds.simulate(ula, sampling, [ds.Target(89.5, 0.5, 1000.0, 0.0, 3.0)], noise_power=1.0, seed=5)
+    t = cls(ula, sampling, grid, reference_epoch=1.0).estimate(X, 1).targets[0]
+    assert t.theta0_deg == 90.0
+    assert t.crb.theta0_deg == np.inf
+    assert t.unobservable[0]
+    assert np.isfinite(t.crb.v_r)
