@@ -65,6 +65,9 @@ void bind_estimator(py::module_& m) {
       .def_readonly("noise_power", &Result::noise_power)
       .def_readonly("threshold", &Result::threshold)
       .def_readonly("automatic_count", &Result::automatic_count)
+      .def_readonly("joint_status", &Result::joint_status)
+      .def_readonly("joint_iterations", &Result::joint_iterations)
+      .def_readonly("joint_targets", &Result::joint_targets)
       .def_readonly("status", &Result::status)
       .def_readonly("reference_epoch", &Result::reference_epoch)
       .def_readonly("reference_element", &Result::reference_element);

@@ -1,4 +1,4 @@
-// Options (the single source of defaults) and the Search / RefineStatus enums.
+// Options (the single source of defaults) and the Search / JointRefine / RefineStatus enums.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -12,6 +12,10 @@ void bind_options(py::module_& m) {
   py::enum_<Search>(m, "Search")
       .value("decomposed", Search::Decomposed)
       .value("direct4d", Search::Direct4D);
+  py::enum_<JointRefine>(m, "JointRefine")
+      .value("off", JointRefine::Off)
+      .value("auto", JointRefine::Auto)
+      .value("on", JointRefine::On);
   py::enum_<RefineStatus>(m, "RefineStatus")
       .value("not_refined", RefineStatus::NotRefined)
       .value("converged", RefineStatus::Converged)
@@ -21,6 +25,10 @@ void bind_options(py::module_& m) {
       .def_readwrite("beam_spacing_deg", &Options::beam_spacing_deg)
       .def_readwrite("refine", &Options::refine)
       .def_readwrite("backfit_cycles", &Options::backfit_cycles)
+      .def_readwrite("joint_refine", &Options::joint_refine)
+      .def_readwrite("joint_cluster_cells", &Options::joint_cluster_cells)
+      .def_readwrite("max_joint_iterations", &Options::max_joint_iterations)
+      .def_readwrite("joint_step_tol", &Options::joint_step_tol)
       .def_readwrite("decimation", &Options::decimation)
       .def_readwrite("max_decimation_loss_db", &Options::max_decimation_loss_db)
       .def_readwrite("max_thinning_loss_db", &Options::max_thinning_loss_db)

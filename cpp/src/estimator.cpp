@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/joint_refine.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "dsrsic/detail/uncertainty.hpp"
@@ -96,6 +97,33 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
   }
 }
 
+// Joint refinement (docs/algorithm.md section 4) of the clusters of Options::joint_refine, after backfit.
+void joint(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& params,
+           std::vector<std::complex<double>>& alphas, Result& out) {
+  if (!plan.options.refine) return;
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
+  out.joint_targets = 0;  // counts the clusters of this (the last) joint pass
+  for (const std::vector<int>& members : detail::joint_clusters(plan, params)) {
+    const detail::JointRefinement jr = detail::joint_refine(plan, r, params, alphas, members);
+    out.joint_iterations += jr.iterations;
+    if (jr.status == RefineStatus::NotRefined) continue;
+    out.joint_targets += static_cast<int>(members.size());
+    if (out.joint_status != RefineStatus::MaxIterationsReached) out.joint_status = jr.status;
+    out.residual_energy = jr.residual / plan.decimation;
+    for (int p : members) {
+      out.targets[p].peak = std::norm(alphas[p]) * norm;  // J(u_p) of the final residual + target p
+      finish_target(plan, params[p], alphas[p], out.targets[p]);
+    }
+  }
+}
+
+// Backfitting, then the joint refinement.
+void refit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& params,
+           std::vector<std::complex<double>>& alphas, Result& out) {
+  backfit(plan, r, params, alphas, out);
+  joint(plan, r, params, alphas, out);
+}
+
 // Refinement tolerance of the SIC pass when backfitting refines every target again afterwards.
 constexpr double kSicStepTol = 1e-2;
 
@@ -168,17 +196,18 @@ Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) 
     out.targets.push_back(est);
     params.push_back(u);
     alphas.push_back(alpha_work);
-    if (automatic && n_targets > 1 && refine && plan.options.backfit_cycles > 0) {
+    const bool refits = plan.options.backfit_cycles > 0 || plan.options.joint_refine != JointRefine::Off;
+    if (automatic && n_targets > 1 && refine && refits) {
       // RELAX: re-fit every target found so far before testing the residual for the next one, so that
       // the imperfect cancellation of a biased estimate is not mistaken for a new target; the map is then
       // rebuilt from the residual (several atoms changed).
-      backfit(plan, r, params, alphas, out);
+      refit(plan, r, params, alphas, out);
       if (map) map.emplace(plan, r);
     } else if (map && (automatic || p + 1 < cap)) {
       map->add_atom(u, -alpha_work);
     }
   }
-  if (!automatic) backfit(plan, r, params, alphas, out);
+  if (!automatic) refit(plan, r, params, alphas, out);
   const double dof = static_cast<double>(capacity) - 6.0 * n_targets;
   out.noise_power = dof > 0 ? out.residual_energy / dof : 0.0;  // ||R||^2 / (D (M K' - 6 P))
   out.reference_epoch = plan.options.reference_epoch;

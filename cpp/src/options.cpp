@@ -30,6 +30,16 @@ void Options::validate() const {
                max_refine_iterations);
   DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,
                "refine_step_tol: expected a finite value > 0, got ", refine_step_tol);
+  DSRSIC_CHECK(joint_refine == JointRefine::Off || joint_refine == JointRefine::Auto ||
+                   joint_refine == JointRefine::On,
+               "joint_refine: expected Off, Auto or On, got ", static_cast<int>(joint_refine));
+  DSRSIC_CHECK(std::isfinite(joint_cluster_cells) && joint_cluster_cells > 0,
+               "joint_cluster_cells: expected a finite number of resolution cells > 0, got ",
+               joint_cluster_cells);
+  DSRSIC_CHECK(max_joint_iterations >= 1, "max_joint_iterations: expected an integer >= 1, got ",
+               max_joint_iterations);
+  DSRSIC_CHECK(std::isfinite(joint_step_tol) && joint_step_tol > 0,
+               "joint_step_tol: expected a finite value > 0, got ", joint_step_tol);
   DSRSIC_CHECK(backfit_cycles >= 0, "backfit_cycles: expected an integer >= 0, got ", backfit_cycles);
   DSRSIC_CHECK(std::isfinite(false_alarm) && false_alarm > 0 && false_alarm <= 0.5,
                "false_alarm: expected a probability in (0, 0.5], got ", false_alarm);

@@ -8,23 +8,11 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Cholesky>
-
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/bounded_step.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
-
-namespace {
-
-// g_p = k0 * d^dexp * m^i * t^l * f
-struct Basis {
-  int i, l, dexp;
-  double f;
-};
-constexpr Basis kBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0, 1, 0, 1.0}, {0, 2, 0, 0.5}};
-
-}  // namespace
 
 CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Params& u) {
   const int M = plan.n_sensors, Kw = plan.n_work;
@@ -37,13 +25,13 @@ CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Param
   out.cost = std::norm(out.c) / norm;
   std::complex<double> dc[4];
   for (int p = 0; p < 4; ++p) {
-    const Basis& b = kBasis[p];
+    const PhaseBasis& b = kPhaseBasis[p];
     dc[p] = I * (k0 * std::pow(d, b.dexp) * b.f) * mu[b.i][b.l];
   }
   for (int p = 0; p < 4; ++p) {
     out.grad(p) = 2.0 * std::real(std::conj(out.c) * dc[p]) / norm;
     for (int q = 0; q < 4; ++q) {
-      const Basis &bp = kBasis[p], &bq = kBasis[q];
+      const PhaseBasis &bp = kPhaseBasis[p], &bq = kPhaseBasis[q];
       const std::complex<double> d2c = -(k0 * k0 * std::pow(d, bp.dexp + bq.dexp) * bp.f * bq.f) *
                                        mu[bp.i + bq.i][bp.l + bq.l];
       out.hess(p, q) = 2.0 * std::real(std::conj(dc[p]) * dc[q] + std::conj(out.c) * d2c) / norm;
@@ -85,6 +73,12 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double s
     Eigen::MatrixXd ns(nf, nf);
     Eigen::VectorXd gs(nf), scale(nf);
     for (int a = 0; a < nf; ++a) scale(a) = 1.0 / std::sqrt(std::abs(nmat(free_idx[a], free_idx[a])));
+    Eigen::VectorXd xf(nf), lof(nf), hif(nf);
+    for (int a = 0; a < nf; ++a) {
+      xf(a) = res.u[free_idx[a]];
+      lof(a) = plan.lower[free_idx[a]];
+      hif(a) = plan.upper[free_idx[a]];
+    }
     for (int a = 0; a < nf; ++a) {
       gs(a) = cd.grad(free_idx[a]) * scale(a);
       for (int b = 0; b < nf; ++b) ns(a, b) = nmat(free_idx[a], free_idx[b]) * scale(a) * scale(b);
@@ -92,44 +86,9 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double s
     bool accepted = false;
     double step_scaled = 0.0;
     for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
-      // Damped Newton step of the free coordinates; a coordinate whose step would leave the box is pinned
-      // at that bound and the others are re-solved given its displacement (at most nf rounds).
-      Eigen::VectorXd delta_s = Eigen::VectorXd::Zero(nf);
-      std::vector<bool> pinned(nf, false);
-      bool pd = true;
-      for (int round = 0; round <= nf; ++round) {
-        std::vector<int> act;
-        for (int a = 0; a < nf; ++a)
-          if (!pinned[a]) act.push_back(a);
-        if (act.empty()) break;
-        const int na = static_cast<int>(act.size());
-        Eigen::MatrixXd sys(na, na);
-        Eigen::VectorXd rhs(na);
-        for (int x = 0; x < na; ++x) {
-          rhs(x) = gs(act[x]);
-          for (int a = 0; a < nf; ++a)
-            if (pinned[a]) rhs(x) -= ns(act[x], a) * delta_s(a);
-          for (int y = 0; y < na; ++y) sys(x, y) = ns(act[x], act[y]) + (x == y ? mu : 0.0);
-        }
-        Eigen::LLT<Eigen::MatrixXd> llt(sys);
-        if (llt.info() != Eigen::Success) {
-          pd = false;
-          break;
-        }
-        const Eigen::VectorXd sol = llt.solve(rhs);
-        bool violated = false;
-        for (int x = 0; x < na; ++x) {
-          const int a = act[x], p = free_idx[a];
-          delta_s(a) = sol(x);
-          const double target = res.u[p] + delta_s(a) * scale(a);
-          if (target < plan.lower[p] || target > plan.upper[p]) {
-            delta_s(a) = ((target < plan.lower[p] ? plan.lower[p] : plan.upper[p]) - res.u[p]) / scale(a);
-            pinned[a] = true;
-            violated = true;
-          }
-        }
-        if (!violated) break;
-      }
+      // Damped Newton step of the free coordinates, pinned at the box (dsrsic/detail/bounded_step.hpp).
+      Eigen::VectorXd delta_s;
+      const bool pd = bounded_damped_step(ns, gs, mu, xf, lof, hif, scale, delta_s);
       if (!pd) {
         mu *= 10.0;
         continue;

@@ -51,16 +51,23 @@ __all__ = [
 
 _DEFAULTS = _core.Options()
 _SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.direct4d}
+_JOINT = {"off": _core.JointRefine.off, "auto": _core.JointRefine.auto, "on": _core.JointRefine.on}
 
 
-def _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
-             max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db, max_refine_iterations,
-             refine_step_tol, search, false_alarm, max_targets, n_threads, reference,
-             uncertainty) -> _core.Options:
+def _options(beam_spacing_deg, refine, backfit_cycles, joint_refine, joint_cluster_cells, max_joint_iterations,
+             joint_step_tol, decimation, max_decimation_loss_db, max_thinning_loss_db, use_fft,
+             search_decimation, max_search_loss_db, max_refine_iterations, refine_step_tol, search,
+             false_alarm, max_targets, n_threads, reference, uncertainty) -> _core.Options:
     o = _core.Options()
     o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
     o.refine = as_bool(refine, "refine")
     o.backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
+    if not isinstance(joint_refine, str) or joint_refine not in _JOINT:
+        raise ValueError(f"joint_refine: expected one of {sorted(_JOINT)}, got {joint_refine!r}")
+    o.joint_refine = _JOINT[joint_refine]
+    o.joint_cluster_cells = as_real(joint_cluster_cells, "joint_cluster_cells")
+    o.max_joint_iterations = as_int(max_joint_iterations, "max_joint_iterations", lo=1)
+    o.joint_step_tol = as_real(joint_step_tol, "joint_step_tol")
     o.decimation = as_int(decimation, "decimation", lo=0)
     o.max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
     o.max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
@@ -104,7 +111,8 @@ def _convert(r: _core.Result) -> Result:
     ]
     return Result(targets=targets, decimation=r.decimation, input_energy=r.input_energy,
                   residual_energy=r.residual_energy, noise_power=r.noise_power, threshold=r.threshold,
-                  automatic_count=r.automatic_count, status=r.status.name,
+                  automatic_count=r.automatic_count, status=r.status.name, joint_status=r.joint_status.name,
+                  joint_iterations=r.joint_iterations, joint_targets=r.joint_targets,
                   reference_epoch=r.reference_epoch, reference_element=r.reference_element)
 
 
@@ -128,6 +136,21 @@ class Estimator:
         cost (default True).
     backfit_cycles : int
         RELAX-style cycles after the SIC pass (each target re-refined with the others cancelled), >= 0.
+    joint_refine : {"auto", "off", "on"}
+        Joint refinement after the backfitting (needs ``refine``): all parameters of a cluster of targets by
+        bounded Levenberg-Marquardt on the residual with the amplitudes concentrated out (variable
+        projection, Gauss-Newton normal matrix); the amplitudes become the joint LS amplitudes and the
+        residual energy never increases. ``"auto"`` (default): clusters of targets whose ambiguity main
+        lobes overlap (``joint_cluster_cells``); ``"on"``: all targets together; ``"off"``: none
+        (docs/algorithm.md section 4).
+    joint_cluster_cells : float
+        ``"auto"`` joins two targets whose mean direction cosines differ by less than this many array cells
+        lambda/(M d) and whose mean range rates differ by less than this many Doppler cells lambda/T
+        (T = K/fs), > 0 (default 2: overlapping main lobes).
+    max_joint_iterations : int
+        Joint Levenberg-Marquardt iteration limit per cluster, >= 1.
+    joint_step_tol : float
+        Joint refinement stopping tolerance on the scaled step (curvature widths), > 0.
     decimation : int
         Block-sum factor: 0 automatic (default), 1 exact full rate, or a divisor of ``n_snapshots``.
     max_decimation_loss_db : float
@@ -183,6 +206,10 @@ class Estimator:
                  beam_spacing_deg=_DEFAULTS.beam_spacing_deg,
                  refine=_DEFAULTS.refine,
                  backfit_cycles=_DEFAULTS.backfit_cycles,
+                 joint_refine=_DEFAULTS.joint_refine.name,
+                 joint_cluster_cells=_DEFAULTS.joint_cluster_cells,
+                 max_joint_iterations=_DEFAULTS.max_joint_iterations,
+                 joint_step_tol=_DEFAULTS.joint_step_tol,
                  decimation=_DEFAULTS.decimation,
                  max_decimation_loss_db=_DEFAULTS.max_decimation_loss_db,
                  max_thinning_loss_db=_DEFAULTS.max_thinning_loss_db,
@@ -201,7 +228,8 @@ class Estimator:
         check_instance(ula, ULA, "ula")
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
-        opts = _options(beam_spacing_deg, refine, backfit_cycles, decimation, max_decimation_loss_db,
+        opts = _options(beam_spacing_deg, refine, backfit_cycles, joint_refine, joint_cluster_cells,
+                        max_joint_iterations, joint_step_tol, decimation, max_decimation_loss_db,
                         max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db,
                         max_refine_iterations, refine_step_tol, search, false_alarm, max_targets, n_threads,
                         resolve_reference(reference_epoch, reference_element, ula.n_sensors, sampling.fs,

@@ -50,6 +50,11 @@ class Search(Enum):
     decomposed = ...
     direct4d = ...
 
+class JointRefine(Enum):
+    off = ...
+    auto = ...
+    on = ...
+
 class RefineStatus(Enum):
     not_refined = ...
     converged = ...
@@ -59,6 +64,10 @@ class Options:
     beam_spacing_deg: float | None
     refine: bool
     backfit_cycles: int
+    joint_refine: JointRefine
+    joint_cluster_cells: float
+    max_joint_iterations: int
+    joint_step_tol: float
     decimation: int
     max_decimation_loss_db: float
     max_thinning_loss_db: float
@@ -101,6 +110,9 @@ class Result:
     noise_power: float
     threshold: float
     automatic_count: bool
+    joint_status: RefineStatus
+    joint_iterations: int
+    joint_targets: int
     status: RefineStatus
     reference_epoch: float
     reference_element: float

@@ -99,6 +99,14 @@ class Result:
     status : str
         ``"not_refined"`` if refinement was off, ``"max_iterations"`` if any target's refinement hit the
         iteration limit, else ``"converged"``.
+    joint_status : str
+        Joint refinement: ``"not_refined"`` if no cluster was refined jointly (``joint_refine="off"``, no
+        cluster, or every result rejected), ``"max_iterations"`` if a cluster hit ``max_joint_iterations``,
+        else ``"converged"``.
+    joint_iterations : int
+        Joint Levenberg-Marquardt iterations, summed over clusters (and extractions of the automatic count).
+    joint_targets : int
+        Targets whose final estimates come from the (last) joint refinement.
     reference_epoch : float
         Epoch t_ref [s] at which the targets are reported (0: start of the CPI, paper convention).
     reference_element : float
@@ -113,5 +121,8 @@ class Result:
     threshold: float = 0.0
     automatic_count: bool = False
     status: str = "not_refined"
+    joint_status: str = "not_refined"
+    joint_iterations: int = 0
+    joint_targets: int = 0
     reference_epoch: float = 0.0
     reference_element: float = 0.0

@@ -11,6 +11,14 @@ enum class Search {
   Direct4D,    ///< exhaustive 4-D matched filter over the full grid (paper Sec. 3.3, timing baseline)
 };
 
+/// Which targets the joint (variable-projection) refinement refits together after backfitting
+/// (docs/algorithm.md section 4, "Joint refinement").
+enum class JointRefine {
+  Off,   ///< none: the SIC + backfitting estimates are reported
+  Auto,  ///< clusters of targets whose ambiguity main lobes overlap (joint_cluster_cells)
+  On,    ///< all targets of the CPI together (when there are at least two)
+};
+
 struct Options {
   /// Multi-beam pre-screening (Eq. 20): beams spaced at most this far apart [deg] over the grid's theta
   /// range, > 0. Empty: the broadside sensor sum of Eq. 23.
@@ -26,6 +34,19 @@ struct Options {
   /// re-refined with all other targets cancelled, and cancelled again. Needs refine = true to act.
   /// Removes the bias that a still-present neighbour leaves on a target refined before it was cancelled.
   int backfit_cycles = 1;
+  /// Joint refinement after the backfitting: all parameters of a cluster of targets by bounded
+  /// Levenberg-Marquardt on the residual with the amplitudes concentrated out (variable projection).
+  /// Needs refine = true to act. Auto: only targets whose main lobes overlap (see joint_cluster_cells).
+  JointRefine joint_refine = JointRefine::Auto;
+  /// Auto policy: two targets belong to one cluster when their mean direction cosines differ by less than
+  /// this many array resolution cells lambda / (M d) AND their mean range rates by less than this many
+  /// Doppler cells lambda / T (T = K / fs), > 0. 2 = the main lobes of their ambiguity functions overlap.
+  double joint_cluster_cells = 2.0;
+  /// Joint refinement: Levenberg-Marquardt iteration limit per cluster, >= 1.
+  int max_joint_iterations = 30;
+  /// Joint refinement stops when the scaled step max |delta| sqrt(N_kk / (|alpha_p|^2 M K')) (the step in
+  /// units of each target's curvature width, dimensionless) drops below this, > 0.
+  double joint_step_tol = 1e-3;
   /// Coherent loss [dB] allowed when the coarse searches thin a grid dimension that the CPI cannot
   /// resolve (a_r in Step 1, omega_e in Step 2; docs/algorithm.md section 3), >= 0. 0 evaluates every grid
   /// point as the paper does. The refinement always works over the full box.

@@ -51,6 +51,12 @@ struct Result {
   /// Detection threshold ln(N_cells / false_alarm) of the automatic target count (also set for a fixed count).
   double threshold = 0.0;
   bool automatic_count = false;         ///< true if the number of targets was chosen by the stopping rule
+  /// Joint refinement (Options::joint_refine): NotRefined if no cluster was refined jointly (policy Off,
+  /// no cluster, or every result rejected), MaxIterationsReached if a cluster hit max_joint_iterations,
+  /// else Converged.
+  RefineStatus joint_status = RefineStatus::NotRefined;
+  int joint_iterations = 0;             ///< joint Levenberg-Marquardt iterations, summed over clusters
+  int joint_targets = 0;                ///< targets whose final estimates come from a joint refinement
   /// NotRefined if refinement was off, MaxIterationsReached if any target hit the limit, else Converged.
   RefineStatus status = RefineStatus::NotRefined;
   double reference_epoch = 0.0;    ///< t_ref [s] of the reported estimates (Options::reference_epoch)

@@ -12,6 +12,14 @@
 
 namespace dsrsic::detail {
 
+/// The phase is linear in u = (s0, omega_e, v_r, a_r): psi_m(t; u) = sum_p u_p g_p with
+/// g_p = k0 d^dexp m^i t^l f, i.e. g = k0 (m d, m d t, t, t^2/2); derivatives of atoms are moments.
+struct PhaseBasis {
+  int i, l, dexp;
+  double f;
+};
+inline constexpr PhaseBasis kPhaseBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0, 1, 0, 1.0}, {0, 2, 0, 0.5}};
+
 /// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)) for i <= 2, l <= 4 - i (the moments the
 /// cost's gradient and Hessian use); the others are set to 0.
 void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
