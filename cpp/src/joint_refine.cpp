@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Cholesky>
@@ -159,6 +160,21 @@ std::vector<std::vector<int>> joint_clusters(const Plan& plan, const std::vector
   return out;
 }
 
+double joint_cost(const Plan& plan, const CMatrix& y, const std::vector<Params>& u, Eigen::VectorXd* grad,
+                  Eigen::MatrixXd* normal) {
+  const Cluster cluster(plan, y, static_cast<int>(u.size()));
+  const Evaluation ev = cluster.evaluate(u);
+  if (!ev.ok) return std::numeric_limits<double>::quiet_NaN();
+  if (grad || normal) {
+    Eigen::MatrixXd nmat;
+    Eigen::VectorXd g;
+    cluster.normal_equations(ev, nmat, g);
+    if (grad) *grad = g;
+    if (normal) *normal = nmat;
+  }
+  return ev.cost;
+}
+
 JointRefinement joint_refine(const Plan& plan, CMatrix& r, std::vector<Params>& params,
                              std::vector<std::complex<double>>& alphas, const std::vector<int>& members) {
   constexpr int kMaxTries = 12;
@@ -212,9 +228,9 @@ JointRefinement joint_refine(const Plan& plan, CMatrix& r, std::vector<Params>& 
     }
     Eigen::MatrixXd ns(nf, nf);
     Eigen::VectorXd gs(nf), scale(nf), xf(nf), lof(nf), hif(nf), width(nf);
+    for (int a = 0; a < nf; ++a) scale(a) = 1.0 / std::sqrt(nmat(free_idx[a], free_idx[a]));
     for (int a = 0; a < nf; ++a) {
       const int x = free_idx[a], p = x / 4, k = x % 4;
-      scale(a) = 1.0 / std::sqrt(nmat(x, x));
       xf(a) = u[p][k];
       lof(a) = plan.lower[k];
       hif(a) = plan.upper[k];

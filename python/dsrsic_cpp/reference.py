@@ -14,6 +14,8 @@ stage is spelled out with explicit arrays so that each line can be checked again
 * refinement                                   bounded Levenberg-Marquardt on ``J(u) = |c(u)|**2 / (M K')``,
   ``c(u) = sum_{m,j} R[m, j] exp(+1j*psi_m(t_j; u))``;
 * Step 3 (Eqs. 30, 31)                         ``alpha = <A, R>_F / (M K')``, ``R <- R - alpha A``;
+* joint refinement (algorithm.md Sec. 4)       bounded Levenberg-Marquardt on ``||P_A^perp Y||**2`` over the
+  parameters of a cluster, amplitudes by ``np.linalg.lstsq`` (variable projection, explicit Jacobian);
 * direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid;
 * reported reference (algorithm.md Sec. 8)      estimates converted exactly to ``(t_ref, m_ref)``
   (:mod:`dsrsic_cpp._reference_frame`); per-target CRB from the exact full-rate FIM at the final estimates
@@ -65,6 +67,7 @@ _SIC_STEP_TOL = 1e-2
 _LM_MAX_TRIES = 12
 
 _SEARCHES = ("decomposed", "direct4d")
+_JOINT = ("auto", "off", "on")
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -513,6 +516,12 @@ class Estimator:
         Bounded Levenberg-Marquardt refinement of each coarse peak (default on).
     backfit_cycles : int
         RELAX-style cycles after the SIC pass (each target re-refined with the others cancelled), >= 0.
+    joint_refine : {"auto", "off", "on"}
+        Joint variable-projection refinement of clusters after the backfitting (algorithm.md Sec. 4).
+    joint_cluster_cells : float
+        ``"auto"``: targets closer than this many array and Doppler cells form a cluster, > 0.
+    max_joint_iterations, joint_step_tol : int, float
+        Joint Levenberg-Marquardt iteration limit per cluster (>= 1) and scaled-step tolerance (> 0).
     decimation : int
         ``0`` automatic, ``1`` full rate, ``D > 1`` a divisor of K (algorithm.md Sec. 2).
     max_decimation_loss_db : float
@@ -554,6 +563,10 @@ class Estimator:
         beam_spacing_deg=None,
         refine=True,
         backfit_cycles=1,
+        joint_refine="auto",
+        joint_cluster_cells=2.0,
+        max_joint_iterations=30,
+        joint_step_tol=1e-3,
         decimation=0,
         max_decimation_loss_db=0.05,
         max_thinning_loss_db=0.01,
@@ -585,6 +598,16 @@ class Estimator:
                                  f"[deg], got {beam_spacing_deg!r}")
         refine = as_bool(refine, "refine")
         backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
+        if not isinstance(joint_refine, str) or joint_refine not in _JOINT:
+            raise ValueError(f"joint_refine: expected one of {sorted(_JOINT)}, got {joint_refine!r}")
+        joint_cluster_cells = as_real(joint_cluster_cells, "joint_cluster_cells")
+        if not (math.isfinite(joint_cluster_cells) and joint_cluster_cells > 0):
+            raise ValueError("joint_cluster_cells: expected a finite number of resolution cells > 0, "
+                             f"got {joint_cluster_cells!r}")
+        max_joint_iterations = as_int(max_joint_iterations, "max_joint_iterations", lo=1)
+        joint_step_tol = as_real(joint_step_tol, "joint_step_tol")
+        if not (math.isfinite(joint_step_tol) and joint_step_tol > 0):
+            raise ValueError(f"joint_step_tol: expected a finite value > 0, got {joint_step_tol!r}")
         decimation = as_int(decimation, "decimation", lo=0)
         if decimation > 0 and (decimation > self._K or self._K % decimation != 0):
             raise ValueError("decimation: expected 0 (automatic), 1 (full rate) or a divisor of "
@@ -622,6 +645,10 @@ class Estimator:
         self.beam_spacing_deg = beam_spacing_deg
         self.refine = bool(refine)
         self.backfit_cycles = int(backfit_cycles)
+        self.joint_refine = joint_refine
+        self.joint_cluster_cells = float(joint_cluster_cells)
+        self.max_joint_iterations = int(max_joint_iterations)
+        self.joint_step_tol = float(joint_step_tol)
         self.false_alarm = float(false_alarm)
         self.max_targets = int(max_targets)
         self.max_decimation_loss_db = max_decimation_loss_db
@@ -705,6 +732,7 @@ class Estimator:
         input_energy = float(np.vdot(Y, Y).real) / D
         R = Y.copy()
         targets, params, alphas = [], [], []
+        joint = {"status": "not_refined", "iterations": 0, "targets": 0}
         n_cells = self.beam_angles_deg.size * self.a_search.size * self._v.size
         threshold = float(np.log(n_cells / self.false_alarm))
         for _ in range(int(cap)):
@@ -738,11 +766,14 @@ class Estimator:
             targets.append(self._target(u, alpha_work, peak, residual_energy, beam_deg, (ith, iw, iv, ia),
                                         status, n_iter, stat))
             if automatic:
-                # RELAX: re-fit all targets found so far before testing the residual for the next one
+                # RELAX (and the joint refinement): re-fit all targets found so far before testing the
+                # residual for the next one
                 R = self._backfit(R, t, targets, params, alphas)
+                R = self._joint(R, t, targets, params, alphas, joint)
 
         if not automatic:
             R = self._backfit(R, t, targets, params, alphas)
+            R = self._joint(R, t, targets, params, alphas, joint)
 
         if not self.refine:
             status = "not_refined"
@@ -757,7 +788,9 @@ class Estimator:
             targets = self._uncertainty(params, alphas, targets, noise_power)
         return Result(targets=targets, decimation=D, input_energy=input_energy, residual_energy=residual_energy,
                       noise_power=noise_power, threshold=threshold,
-                      automatic_count=automatic, status=status, reference_epoch=self.reference_epoch,
+                      automatic_count=automatic, status=status, joint_status=joint["status"],
+                      joint_iterations=joint["iterations"], joint_targets=joint["targets"],
+                      reference_epoch=self.reference_epoch,
                       reference_element=self.reference_element)
 
     def _paper(self, u, alpha_work):
@@ -812,6 +845,142 @@ class Estimator:
                                           old.grid_index, status, old.refine_iterations + n_iter,
                                           old.detection_statistic)
         return R
+
+    def _joint_clusters(self, params):
+        """Clusters refined jointly (algorithm.md Sec. 4): ``"on"`` all targets, ``"auto"`` the connected
+        components of "closer than ``joint_cluster_cells`` array cells lambda/(M d) in mean sin(theta) and
+        Doppler cells lambda/T in mean v_r" (means at the working time centre), ``"off"`` none; only
+        clusters of two or more targets, each sorted, in order of their first member."""
+        n = len(params)
+        if n < 2 or self.joint_refine == "off":
+            return []
+        if self.joint_refine == "on":
+            return [list(range(n))]
+        _, t = _block_times(self._K, self.decimation, self._fs)
+        t_bar = 0.5 * (t[0] + t[-1])
+        s_cell = self._lam / (self._M * self._d)
+        v_cell = self._lam * self._fs / self._K
+        label = list(range(n))
+        for p in range(n):
+            for q in range(p + 1, n):
+                ds = (params[p][0] + params[p][1] * t_bar) - (params[q][0] + params[q][1] * t_bar)
+                dv = (params[p][2] + params[p][3] * t_bar) - (params[q][2] + params[q][3] * t_bar)
+                close_s = self._M == 1 or abs(ds) / s_cell < self.joint_cluster_cells
+                if close_s and abs(dv) / v_cell < self.joint_cluster_cells:
+                    old, new = max(label[p], label[q]), min(label[p], label[q])
+                    label = [new if lb == old else lb for lb in label]
+        clusters = {}
+        for p in range(n):
+            clusters.setdefault(label[p], []).append(p)
+        return [c for c in clusters.values() if len(c) >= 2]
+
+    def _joint(self, R, t, targets, params, alphas, joint):
+        """Joint refinement of every cluster (needs ``refine``); updates the lists and ``joint`` (status,
+        iterations, targets) in place, returns R."""
+        if not self.refine:
+            return R
+        joint["targets"] = 0
+        norm = R.size
+        for members in self._joint_clusters(params):
+            R, status, n_iter = self._joint_refine(R, t, params, alphas, members)
+            joint["iterations"] += n_iter
+            if status == "not_refined":
+                continue
+            joint["targets"] += len(members)
+            if joint["status"] != "max_iterations":
+                joint["status"] = status
+            for p in members:
+                old = targets[p]
+                # J(u_p) of the final residual + target p: the residual is orthogonal to every cluster atom
+                targets[p] = self._target(params[p], alphas[p], abs(alphas[p]) ** 2 * norm, old.residual_energy,
+                                          old.beam_theta_deg, old.grid_index, old.refine_status,
+                                          old.refine_iterations, old.detection_statistic)
+        return R
+
+    def _joint_refine(self, R, t, params, alphas, members):
+        """Variable-projection refinement of ``members`` (algorithm.md Sec. 4); returns (R, status, iterations).
+
+        ``Y = R + sum_p alpha_p A(u_p)``; minimise ``||Y - A(U) alpha||**2`` with ``alpha = lstsq(A(U), Y)``
+        over the stacked ``U`` (each ``u_p`` in the box) by bounded Levenberg-Marquardt on the Gauss-Newton
+        normal matrix of the projected residual, ``N = 2 Re((P^perp J_U)^H P^perp J_U)``, gradient
+        ``2 Re(J_U^H r)``, where column ``(p, k)`` of ``J_U`` is ``d(alpha_p a_p)/du_pk = -1j alpha_p g_k a_p``
+        (``g = k0 (m d, m d t, t, t**2/2)``). Damping, tries, acceptance and the bounded step are those of
+        ``_refine``; the scaled step of coordinate ``(p, k)`` is ``|delta| sqrt(N_kk / (|alpha_p|**2 M K'))``.
+        The result is kept only if the residual energy did not grow.
+        """
+        M, Kp = R.shape
+        n = len(members)
+        k0, d = self._k0, self._d
+        lo, hi = np.tile(self._box_lo, n), np.tile(self._box_hi, n)
+        Y = R.copy()
+        for p in members:
+            Y = Y + alphas[p] * self._atom(params[p], t)
+        y = Y.ravel()
+        m = np.arange(M, dtype=np.float64)[:, None] * np.ones((1, Kp))
+        tt = np.ones((M, 1)) * t[None, :]
+        g = [(k0 * d * m).ravel(), (k0 * d * m * tt).ravel(), (k0 * tt).ravel(), (0.5 * k0 * tt**2).ravel()]
+
+        def evaluate(theta):
+            A = np.stack([self._atom(theta[4 * i:4 * i + 4], t).ravel() for i in range(n)], axis=1)
+            if np.linalg.matrix_rank(A) < n:
+                return None
+            alpha = np.linalg.lstsq(A, y, rcond=None)[0]
+            r = y - A @ alpha
+            return A, alpha, r, float(np.vdot(y, y).real - np.vdot(r, r).real)  # J = ||P_A y||^2
+
+        theta = np.clip(np.concatenate([params[p] for p in members]), lo, hi)
+        ev = evaluate(theta)
+        if ev is None:
+            return R, "not_refined", 0
+        mu = _LM_MU0
+        status, it = "max_iterations", 0
+        for it in range(1, self.max_joint_iterations + 1):
+            A, alpha, r, J = ev
+            if not J > 0:
+                status = "converged"
+                break
+            JU = np.stack([-1j * alpha[i] * g[k] * A[:, i] for i in range(n) for k in range(4)], axis=1)
+            JU_perp = JU - A @ np.linalg.lstsq(A, JU, rcond=None)[0]  # P^perp J_U
+            N = 2.0 * np.real(JU_perp.conj().T @ JU_perp)
+            grad = 2.0 * np.real(JU.conj().T @ r)
+            n_diag = np.diag(N)
+            frozen = ((theta <= lo) & (grad <= 0)) | ((theta >= hi) & (grad >= 0)) | (lo == hi) | ~(n_diag > 0)
+            free = ~frozen
+            if not np.any(free):
+                status = "converged"
+                break
+            width = np.sqrt(np.repeat(np.abs(alpha) ** 2 * M * Kp, 4) / np.where(n_diag > 0, n_diag, 1.0))
+            N_FF, g_F = N[np.ix_(free, free)], grad[free]
+            accepted = False
+            for _try in range(_LM_MAX_TRIES):
+                damped = N_FF + mu * np.diag(np.diag(N_FF))
+                delta_F = self._bounded_step(damped, g_F, theta[free], lo[free], hi[free])
+                if delta_F is None:
+                    mu *= 10.0
+                    continue
+                delta = np.zeros_like(theta)
+                delta[free] = delta_F
+                trial = np.clip(theta + delta, lo, hi)
+                ev_trial = evaluate(trial)
+                if ev_trial is None or ev_trial[3] < J * (1.0 - _ROUNDOFF):
+                    mu *= 10.0
+                    continue
+                scaled_step = float(np.max(np.abs(trial - theta)[free] / width[free]))
+                theta, ev = trial, ev_trial
+                mu = max(mu / 10.0, _LM_MU_MIN)
+                accepted = True
+                break
+            if not accepted or scaled_step < self.joint_step_tol:
+                status = "converged"
+                break
+        A, alpha, r, _ = ev
+        R_new = r.reshape(M, Kp)
+        if not float(np.vdot(R_new, R_new).real) <= float(np.vdot(R, R).real):
+            return R, "not_refined", it
+        for i, p in enumerate(members):
+            params[p] = theta[4 * i:4 * i + 4].copy()
+            alphas[p] = complex(alpha[i])
+        return R_new, status, it
 
     def _atom(self, u, t):
         """Full atom A(u) on the working time axis (Eq. 17)."""

@@ -21,6 +21,8 @@
 #include <complex>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "dsrsic/result.hpp"
 #include "dsrsic/types.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -35,6 +37,13 @@ namespace dsrsic::detail {
 /// T = K / fs (the spatial condition is dropped for M = 1, which has no angular resolution).
 ///   params: current estimates u_p = (s0, omega_e, v_r, a_r), in extraction order.
 std::vector<std::vector<int>> joint_clusters(const Plan& plan, const std::vector<Params>& params);
+
+/// J(U) = Re(c^H G^{-1} c) = ||Y||^2 - min_alpha ||Y - A(U) alpha||^2 of the data y (M, K') at the
+/// parameters u (n >= 1 targets); with grad given, also its gradient 2 Re(J_U^H r) (size 4n, coordinates
+/// (s0, omega_e, v_r, a_r) per target: the exact gradient, since r is orthogonal to every atom), and with
+/// normal given the Gauss-Newton matrix N of the header. Returns NaN if G is singular.
+double joint_cost(const Plan& plan, const CMatrix& y, const std::vector<Params>& u, Eigen::VectorXd* grad = nullptr,
+                  Eigen::MatrixXd* normal = nullptr);
 
 struct JointRefinement {
   RefineStatus status = RefineStatus::NotRefined;  ///< NotRefined: nothing changed (see joint_refine)
