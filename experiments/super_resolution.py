@@ -2,8 +2,11 @@
 
 Two targets at SNR 10 dB each, theta0 = 10 -+ dtheta/2 deg, v_r = 2500 -+ dv_r/2 m/s (2000 and 3000 m/s for
 dv_r = 1000), omega_e = 0, a_r = 0, random amplitude phases; the pair centre is moved off-grid at random in
-every trial (U(+-0.25) deg, U(+-25) m/s; the separations stay exact). Default estimator (broadside sensor sum,
-default grid and refinement), ``n_targets=2``. Sweeps: (a) dtheta in {0.5, 1, 2, 3, 4, 6} deg at dv_r = 1000
+every trial (U(+-0.25) deg, U(+-25) m/s; the separations stay exact). Default estimator (default grid,
+refinement, backfitting and joint refinement) with Step 1 on 10-deg multi-beams (the Table-1 setting),
+``n_targets=2``. The broadside sensor sum (``--beam-spacing 0``) has its first null at
+sin(theta) = lambda / (M d), theta = 7.18 deg, where the lower target of the 6-deg pairs lies: Step 1 then
+misses it in a few % of trials, whatever the resolution. Sweeps: (a) dtheta in {0.5, 1, 2, 3, 4, 6} deg at dv_r = 1000
 and at dv_r = 200 m/s; (b) dtheta = 3 deg with dv_r in {0, 50, 100, 200, 400} m/s. A trial resolves the pair
 when both matched DOA errors are below min(1 deg, dtheta/2) (paper rule); for information also the rate of
 trials with both targets within 0.1 deg and 10 m/s ("tight"), since the paper rule allows 1 deg errors.
@@ -32,7 +35,9 @@ HERE = Path(__file__).resolve().parent
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    C.add_common_args(p, "super_resolution", trials=100, trials_help="trials per point")
+    C.add_common_args(p, "super_resolution", trials=100, trials_help="trials per point", beam_spacing=10.0,
+                      beam_help="multi-beam spacing [deg] (default 10; 0 = broadside sensor sum, blind near its"
+                                " first null at 7.18 deg)")
     p.add_argument("--snr", type=float, default=10.0, help="per-sensor SNR of both targets [dB] (default 10)")
     p.add_argument("--dtheta", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0, 4.0, 6.0],
                    help="sweep (a) DOA separations [deg]")

@@ -16,7 +16,8 @@ from dsrsic_cpp import scenarios
 def test_facade_defaults_equal_cpp_options():
     o = ds.Options()
     sig = inspect.signature(ds.Estimator.__init__).parameters
-    for name in ("beam_spacing_deg", "refine", "backfit_cycles", "decimation", "max_decimation_loss_db",
+    for name in ("beam_spacing_deg", "refine", "backfit_cycles", "joint_cluster_cells", "max_joint_iterations",
+                 "joint_step_tol", "decimation", "max_decimation_loss_db",
                  "max_thinning_loss_db", "use_fft", "search_decimation", "max_search_loss_db",
                  "max_refine_iterations", "refine_step_tol",
                  "false_alarm", "max_targets", "n_threads", "reference_epoch", "reference_element",
@@ -24,6 +25,7 @@ def test_facade_defaults_equal_cpp_options():
         assert sig[name].default == getattr(o, name), name
         assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
     assert sig["search"].default == o.search.name
+    assert sig["joint_refine"].default == o.joint_refine.name == "auto"
 
 
 def test_reference_defaults_equal_cpp_options():
@@ -104,6 +106,14 @@ def small():
     ({"max_search_loss_db": 3.5}, ValueError, "max_search_loss_db"),
     ({"refine_step_tol": -1.0}, ValueError, "refine_step_tol"),
     ({"backfit_cycles": -1}, ValueError, "backfit_cycles"),
+    ({"joint_refine": "sometimes"}, ValueError, "joint_refine"),
+    ({"joint_refine": True}, ValueError, "joint_refine"),
+    ({"joint_cluster_cells": 0.0}, ValueError, "joint_cluster_cells"),
+    ({"joint_cluster_cells": float("inf")}, ValueError, "joint_cluster_cells"),
+    ({"joint_cluster_cells": "2"}, TypeError, "joint_cluster_cells"),
+    ({"max_joint_iterations": 0}, ValueError, "max_joint_iterations"),
+    ({"max_joint_iterations": 2.5}, TypeError, "max_joint_iterations"),
+    ({"joint_step_tol": 0.0}, ValueError, "joint_step_tol"),
     ({"search": "music"}, ValueError, "search"),
     ({"n_threads": -2}, ValueError, "n_threads"),
     ({"false_alarm": 0.0}, ValueError, "false_alarm"),

@@ -59,6 +59,34 @@ def test_decomposed_matches_reference(seed, decimation, beam_spacing_deg, refine
     assert_results_agree(got, want, refined=refine)
 
 
+@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("joint_refine", ["auto", "on"])
+def test_joint_refinement_matches_reference(seed, joint_refine):
+    """A pair 0.27 array cells and one Doppler cell apart (the joint refinement acts in both policies) plus,
+    for "on", a distant third target in the same cluster. The joint Levenberg-Marquardt path is the same in
+    both implementations up to rounding (the compiled one forms every inner product from atom moments,
+    the reference from explicit atoms and lstsq); at a 1e-9 stopping rule the estimates agree far inside
+    TOL. The iteration counts may differ by the last few rounding-level steps and are not compared."""
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup()
+    grid = small_grid()
+    truth = [ds.Target(10.0, 0.0, 1500.0, 0.0, 3 * np.exp(2j * np.pi * rng.uniform())),
+             ds.Target(14.0, 0.0, 1700.0, 0.0, 3 * np.exp(2j * np.pi * rng.uniform()))]
+    n = 2
+    if joint_refine == "on":
+        truth.append(ds.Target(-30.0, 0.2, -4000.0, 50.0, 2.0))
+        n = 3
+    X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+    kw = dict(joint_refine=joint_refine, refine_step_tol=1e-9, joint_step_tol=1e-9)
+    got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, n)
+    want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, n)
+    assert got.joint_status == want.joint_status == "converged"
+    assert got.joint_targets == want.joint_targets == n
+    assert_results_agree(got, want, refined=True)
+    off = ds.Estimator(ula, sampling, grid, joint_refine="off", refine_step_tol=1e-9).estimate(X, n)
+    assert got.residual_energy < off.residual_energy  # the joint refinement changed the answer
+
+
 @pytest.mark.parametrize("seed", [5, 6])
 def test_unthinned_grids_match_reference(seed):
     """max_thinning_loss_db=0: Steps 1 and 2 over every a_r and omega_e point (paper-literal)."""

@@ -57,13 +57,19 @@ def test_residual_energy_never_increases(seed):
     ula, sampling = small_setup()
     grid = small_grid()
     X = ds.simulate(ula, sampling, random_targets(rng, 3, grid), noise_power=1.0, seed=seed)
-    r = ds.Estimator(ula, sampling, grid, backfit_cycles=0).estimate(X, 6)
+    # the SIC pass alone (no backfitting, no joint refinement: the 3 noise "targets" may form a cluster)
+    r = ds.Estimator(ula, sampling, grid, backfit_cycles=0, joint_refine="off").estimate(X, 6)
     e = [r.input_energy] + [t.residual_energy for t in r.targets]
     assert all(b <= a * (1 + 1e-12) for a, b in zip(e, e[1:]))
     # each cancellation removes exactly the matched-filter peak (Eq. 30/31, working units / D)
     np.testing.assert_allclose(np.diff(e), [-t.peak / r.decimation for t in r.targets], rtol=1e-9)
-    rb = ds.Estimator(ula, sampling, grid, backfit_cycles=2).estimate(X, 6)
+    rb = ds.Estimator(ula, sampling, grid, backfit_cycles=2, joint_refine="off").estimate(X, 6)
     assert rb.residual_energy <= r.residual_energy * (1 + 1e-12)
+    # the joint refinement (after the same backfitting) can only lower it further
+    for policy in ("auto", "on"):
+        rj = ds.Estimator(ula, sampling, grid, backfit_cycles=2, joint_refine=policy).estimate(X, 6)
+        assert rj.residual_energy <= rb.residual_energy * (1 + 1e-12)
+    assert ds.Estimator(ula, sampling, grid, backfit_cycles=2, joint_refine="on").estimate(X, 6).joint_targets == 6
 
 
 def test_multibeam_finds_far_off_broadside_target():
@@ -112,3 +118,31 @@ def test_table1_scenario_finds_all_four_targets():
             best = min(got, key=lambda e: abs(e.theta0_deg - t.theta0_deg) + abs(e.v_r - t.v_r) / 100)
             assert abs(best.theta0_deg - t.theta0_deg) <= 0.2
             assert abs(best.v_r - t.v_r) <= 10.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_joint_refinement_never_increases_residual_and_recovers_close_pair(seed):
+    """Closely spaced pair (about 0.3 array cells and 1 Doppler cell apart), noise-free and noisy: the joint
+    refinement ("on") reaches the joint optimum, with a residual never above SIC + RELAX alone ("off"); on
+    noise-free data the parameters come back to ~1e-6 while SIC + one RELAX cycle stay biased."""
+    rng = np.random.default_rng(seed)
+    ula, sampling = small_setup()
+    grid = small_grid(n_v=81)
+    dth, dv = rng.uniform(1.5, 4.0), rng.uniform(180.0, 260.0)
+    truth = [ds.Target(5.0, 0.1, 1000.0, 20.0, 1.0),
+             ds.Target(5.0 + dth, -0.2, 1000.0 + dv, -30.0, 0.9 * np.exp(2j * np.pi * rng.uniform()))]
+    for noise in (0.0, 1.0):
+        X = ds.simulate(ula, sampling, truth, noise_power=noise, seed=seed)
+        kw = dict(refine_step_tol=1e-9, joint_step_tol=1e-9)
+        off = ds.Estimator(ula, sampling, grid, joint_refine="off", **kw).estimate(X, 2)
+        on = ds.Estimator(ula, sampling, grid, joint_refine="on", **kw).estimate(X, 2)
+        assert on.residual_energy <= off.residual_energy
+        assert on.joint_status == "converged"
+        if noise == 0.0:
+            got = sorted(on.targets, key=lambda t: t.theta0_deg)
+            biased = sorted(off.targets, key=lambda t: t.theta0_deg)
+            assert max(abs(b.theta0_deg - w.theta0_deg) for b, w in zip(biased, truth)) > 1e-3
+            for g, w in zip(got, truth):
+                assert g.theta0_deg == pytest.approx(w.theta0_deg, abs=1e-6)
+                assert g.v_r == pytest.approx(w.v_r, abs=1e-4)
+                np.testing.assert_allclose(g.amplitude, w.amplitude, rtol=1e-6)

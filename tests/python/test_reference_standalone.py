@@ -325,8 +325,10 @@ def test_residual_energy_non_increasing_with_noise(decimation):
     targets = [make_target(5.3, 0.1, 777.0, 20.0, 0.3), make_target(-17.0, -0.2, -1234.0, -50.0, 0.2j)]
     X = reference.simulate(ula, smp, targets, noise_power=1.0, seed=11)
     X_copy = X.copy()
-    # backfit_cycles=0: the SIC pass alone (peak and residual energy are then those of Eqs. 30-31)
-    res = reference.Estimator(ula, smp, grid, decimation=decimation, backfit_cycles=0).estimate(X, 5)
+    # backfit_cycles=0 and no joint refinement: the SIC pass alone (peak and residual energy are then those of
+    # Eqs. 30-31; the noise "targets" 3-5 may be close enough to form a joint-refinement cluster)
+    res = reference.Estimator(ula, smp, grid, decimation=decimation, backfit_cycles=0,
+                              joint_refine="off").estimate(X, 5)
     np.testing.assert_array_equal(X, X_copy)  # the input is not modified
     D = res.decimation
     Y, _ = reference.decimate(X, D, smp.fs)
