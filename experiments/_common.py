@@ -47,17 +47,20 @@ def add_common_args(p, name: str, *, trials: int, trials_help: str, beam_spacing
     p.add_argument("--threads", type=int, default=1,
                    help="estimator n_threads (default 1; results are identical for any value, 0 = OpenMP"
                         " default, which is slow on a loaded shared machine)")
+    p.add_argument("--joint-refine", choices=("auto", "off", "on"), default="auto",
+                   help="estimator joint_refine policy (default auto, the estimator default)")
     p.add_argument("--out", type=Path, default=REPO / "experiments" / "results" / f"{name}.json",
                    help="JSON output")
 
 
 def reference_estimator(args, **options):
     """(ula, sampling, Estimator) on the reference array with --snapshots, --beam-spacing (None or 0: the
-    broadside sum) and --threads; ``options`` go to the Estimator."""
+    broadside sum), --threads and --joint-refine; ``options`` go to the Estimator."""
     import dsrsic_cpp as ds
     from dsrsic_cpp import scenarios
 
     ula, sampling = scenarios.reference_array(args.snapshots)
+    options.setdefault("joint_refine", getattr(args, "joint_refine", "auto"))
     est = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads,
                        **options)
     return ula, sampling, est

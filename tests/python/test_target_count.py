@@ -83,3 +83,23 @@ def test_max_targets_caps_the_count():
     X = ds.simulate(ula, sampling, random_targets(rng, 4, grid, snr_db=(0.0, 5.0)), seed=11)
     r = ds.Estimator(ula, sampling, grid, beam_spacing_deg=20.0, max_targets=2).estimate(X, None)
     assert len(r.targets) == 2 and r.automatic_count
+
+
+def test_joint_refinement_keeps_close_pair_from_spawning_false_targets():
+    """A close pair (1.5-4 deg, 180-260 m/s apart, 10 dB): SIC fits both with one atom and one RELAX cycle
+    leaves a residual that the stopping rule takes for further targets; the default joint refinement
+    (after every extraction) reaches the joint optimum and exactly two targets are reported."""
+    ula, sampling = small_setup()
+    grid = small_grid(n_v=81)
+    extra = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        dth, dv = rng.uniform(1.5, 4.0), rng.uniform(180.0, 260.0)
+        truth = [ds.Target(5.0, 0.1, 1000.0, 20.0, 3.0),
+                 ds.Target(5.0 + dth, -0.2, 1000.0 + dv, -30.0, 3 * np.exp(2j * np.pi * rng.uniform()))]
+        X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+        auto = ds.Estimator(ula, sampling, grid).estimate(X, None)
+        assert len(auto.targets) == 2, seed
+        assert auto.joint_targets == 2 and auto.joint_status == "converged"
+        extra += len(ds.Estimator(ula, sampling, grid, joint_refine="off").estimate(X, None).targets) - 2
+    assert extra >= 3  # without it: 4 false targets over these 6 CPIs
