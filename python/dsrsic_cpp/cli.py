@@ -45,8 +45,14 @@ def _demo(args) -> int:
                   f" {snr_t:14.2f}")
             print(f"     est  {e.theta0_deg:10.3f} {e.omega_e:16.3f} {e.v_r:22.2f} {e.a_r:16.1f}"
                   f" {snr_e:14.2f}   (extracted #{j + 1})")
+            b, flag = e.crb, e.unobservable
+            cells = [f"{'n/o' if f else '+-'} {v:.3g}" for v, f in
+                     zip((b.theta0_deg, b.omega_e, b.v_r, b.a_r), flag)]
+            print(f"     CRB  {cells[0]:>10} {cells[1]:>16} {cells[2]:>22} {cells[3]:>16}")
     print(f"\nworst |theta0 error| = {worst_th:.3f} deg, worst |v_r error| = {worst_v:.2f} m/s "
           f"over {args.trials} trial(s)")
+    print("CRB: standard deviation of each estimate (Cramer-Rao bound at the joint final estimates, estimated"
+          " noise power); n/o: the bound exceeds the search range, not observable in this CPI.")
     print("note: omega_e and a_r are barely observable in a 1 ms CPI; their estimates stay inside the "
           "search box.")
     return 0

@@ -289,3 +289,16 @@ def test_atoms_closed_forms():
                                rtol=0, atol=1e-13)
     np.testing.assert_allclose(ds.full_atom(ula, sampling, 20.0, 0.4, 900.0, -30.0),
                                sa * ds.time_atom(ula, sampling, 900.0, -30.0)[None, :], rtol=0, atol=1e-13)
+
+
+def test_cli_demo_prints_estimates_and_bounds(capsys):
+    """`dsrsic demo` (the README's main job): one seeded Table-1 CPI, every target matched within 0.2 deg /
+    10 m/s, and a CRB row per target."""
+    from dsrsic_cpp import cli
+
+    assert cli.main(["demo", "--trials", "1", "--seed", "2"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("     CRB  ") == 4 and "n/o" in out
+    worst = out.split("worst |theta0 error| = ")[1]
+    th, v = float(worst.split(" deg")[0]), float(worst.split("|v_r error| = ")[1].split(" m/s")[0])
+    assert th < 0.2 and v < 10.0
