@@ -51,22 +51,25 @@ void make_phasors(const Plan& plan, const Params& u, Chunk c, Phasors& ph) {
   }
 }
 
-// Per-chunk sensor sums S_i[n] = sum_m m^i z_mn (i = 0, 1, 2) with z = R e^{i psi}.
+// Per-chunk sensor sums S_i[n] = sum_m m^i z_mn (i < NQ <= 3) with z = R e^{i psi}; atom_correlate needs
+// only S_0 (NQ = 1), the moments all three.
 struct SensorSums {
   alignas(64) double r[3][kChunk], i[3][kChunk];
 };
 
+template <int NQ>
 inline __attribute__((always_inline)) void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
+  static_assert(NQ >= 1 && NQ <= 3, "sensor_sums: 1 to 3 sensor moments");
   alignas(64) double wr[kChunk], wi[kChunk];
   const int len = c.len;
   for (int n = 0; n < len; ++n) {
     wr[n] = ph.er[n];
     wi[n] = ph.ei[n];
-    for (int q = 0; q < 3; ++q) s.r[q][n] = s.i[q][n] = 0.0;
+    for (int q = 0; q < NQ; ++q) s.r[q][n] = s.i[q][n] = 0.0;
   }
   for (int m = 0; m < plan.n_sensors; ++m) {
     const double* x = reinterpret_cast<const double*>(r.row(m).data() + c.j0);
-    const double fm = m, fm2 = static_cast<double>(m) * m;
+    [[maybe_unused]] const double fm = m, fm2 = static_cast<double>(m) * m;
     if (m > 0) {
       for (int n = 0; n < len; ++n) {  // w <- w P
         const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
@@ -81,10 +84,14 @@ inline __attribute__((always_inline)) void sensor_sums(const Plan& plan, const C
       const double zi = xr * wi[n] + xi * wr[n];
       s.r[0][n] += zr;
       s.i[0][n] += zi;
-      s.r[1][n] += fm * zr;
-      s.i[1][n] += fm * zi;
-      s.r[2][n] += fm2 * zr;
-      s.i[2][n] += fm2 * zi;
+      if constexpr (NQ > 1) {
+        s.r[1][n] += fm * zr;
+        s.i[1][n] += fm * zi;
+      }
+      if constexpr (NQ > 2) {
+        s.r[2][n] += fm2 * zr;
+        s.i[2][n] += fm2 * zi;
+      }
     }
   }
 }
@@ -101,7 +108,7 @@ void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::comp
     Phasors ph;
     SensorSums s;
     make_phasors(plan, u, c, ph);
-    sensor_sums(plan, r, c, ph, s);
+    sensor_sums<3>(plan, r, c, ph, s);
     for (int q = 0; q < 3; ++q)
       for (int l = 0; l <= 4 - q; ++l) {  // the 12 moments the gradient and Hessian use
         const double* tp = plan.t_pow.row(l).data() + c.j0;
@@ -138,7 +145,7 @@ std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Pa
     Phasors ph;
     SensorSums s;
     make_phasors(plan, u, c, ph);
-    sensor_sums(plan, r, c, ph, s);
+    sensor_sums<1>(plan, r, c, ph, s);
     double ar = 0, ai = 0;
     for (int n = 0; n < c.len; ++n) {
       ar += s.r[0][n];

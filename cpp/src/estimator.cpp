@@ -66,12 +66,11 @@ void finish_target(const detail::Plan& plan, const detail::Params& u, std::compl
   est.amplitude = t.amplitude;
   const double t_ref = plan.options.reference_epoch, m_ref = plan.options.reference_element;
   if (t_ref == 0.0 && m_ref == 0.0) return;
-  const double s0 = std::min(1.0, std::max(-1.0, u[0])), d = plan.ula.spacing;
-  const double sc = s0 + u[1] * t_ref;
-  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, sc))) * 180.0 / M_PI;
-  est.v_r = u[2] + u[3] * t_ref + m_ref * d * u[1];
-  const double phi = m_ref * d * sc + u[2] * t_ref + 0.5 * u[3] * t_ref * t_ref;
-  est.amplitude = t.amplitude * std::polar(1.0, -plan.k0 * phi);
+  const detail::ReferenceShift sh =
+      detail::reference_shift(plan.ula, std::min(1.0, std::max(-1.0, u[0])), u[1], u[2], u[3], t_ref, m_ref);
+  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, sh.sin_theta))) * 180.0 / M_PI;
+  est.v_r = sh.v_r;
+  est.amplitude = t.amplitude * sh.phase;
 }
 
 // RELAX-style backfitting (docs/algorithm.md section 4): Options::backfit_cycles cycles, each re-refining

@@ -34,14 +34,6 @@ double max_doppler(const Ula& ula, const Sampling& sampling, const SearchGrid& g
          ula.wavelength;
 }
 
-// Real Dirichlet gain of a D-sample block sum for a tone of frequency f [Hz].
-double dirichlet_gain(double f, int D, double fs) {
-  if (D == 1) return 1.0;
-  const double x = M_PI * f / fs;
-  if (std::abs(std::sin(x)) < 1e-300) return 1.0;
-  return std::sin(D * x) / (D * std::sin(x));
-}
-
 // Coherent loss [dB] of an atom evaluated with a_r off by `da`, once the v_r search has absorbed the
 // linear part: the residual phase k0 da (t^2 - fit(t))/2 over the working samples.
 double thinning_loss_a(double da, double k0, const std::vector<double>& t) {
@@ -111,13 +103,20 @@ int decimation_factor(const Ula& ula, const Sampling& sampling, const SearchGrid
   for (int D = K / kMinWorkSamples; D > 1; --D) {
     if (K % D != 0) continue;
     if (f_max * D / fs >= 0.5) continue;  // beyond half the first Dirichlet null: never acceptable
-    const double g = dirichlet_gain(f_max, D, fs);
+    const double g = detail::dirichlet_gain(f_max, D, fs);
     if (g > 0 && -20.0 * std::log10(g) <= max_loss_db) return D;
   }
   return 1;
 }
 
 namespace detail {
+
+double dirichlet_gain(double f, int D, double fs) {
+  if (D == 1) return 1.0;
+  const double x = M_PI * f / fs;
+  if (std::abs(std::sin(x)) < 1e-300) return 1.0;
+  return std::sin(D * x) / (D * std::sin(x));
+}
 
 Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, const Options& options_)
     : ula(ula_), sampling(sampling_), grid(grid_), options(options_) {
@@ -210,9 +209,14 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     const double fft = 0.625 * L * std::log2(std::max(2.0, L));
     beams_first = Nb * M * Ks + Nb * fft <= M * fft + Nb * M * Nv;
   }
+  t_centre = 0.5 * (time(0) + time(Kw - 1));
+  tau_pow.resize(kCentredPowers, Kw);
+  for (int j = 0; j < Kw; ++j) {
+    double p = 1.0;
+    for (int q = 0; q < kCentredPowers; ++q, p *= time(j) - t_centre) tau_pow(q, j) = p;
+  }
   // Series order of the Step-1 map update: x = k0 (M-1) d max|w| max|t - t_c| bounds the phase expanded.
   if (fft_len > 0) {
-    map_tc = 0.5 * (time(0) + time(Kw - 1));
     const double x = k0 * (M - 1) * ula.spacing * max_abs(grid.omega_e) * 0.5 * (time(Kw - 1) - time(0));
     double term = 1.0;
     int n = 1;
@@ -220,14 +224,7 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
       term *= x / n;  // x^n / n!: the first omitted term when n terms are kept
       if (term <= kMapSeriesTol) break;
     }
-    if (n <= 8) {
-      map_terms = n;
-      tau_pow.resize(n, Kw);
-      for (int j = 0; j < Kw; ++j) {
-        double p = 1.0;
-        for (int q = 0; q < n; ++q, p *= time(j) - map_tc) tau_pow(q, j) = p;
-      }
-    }
+    if (n <= 8) map_terms = n;
   }
   t_pow.resize(5, Kw);
   for (int j = 0; j < Kw; ++j) {

@@ -215,7 +215,7 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     double fact = 1.0;
     for (int q = 2; q <= n; ++q) fact *= q;
     for (int m = 0; m < M; ++m)
-      coef(m) = std::polar(1.0, -kd * m * (s0 + w * plan.map_tc)) *
+      coef(m) = std::polar(1.0, -kd * m * (s0 + w * plan.t_centre)) *
                 std::pow(std::complex<double>(0.0, -kd * m * w), n) / fact;
     g.col(n) = plan.beam_conj * coef;
   }

@@ -39,16 +39,16 @@ void check_reference(const Ula& ula, double reference_epoch, double reference_el
 Target to_reference(const Ula& ula, const Target& paper, double reference_epoch, double reference_element) {
   check_reference(ula, reference_epoch, reference_element);
   paper.validate("target");
-  const double s0 = std::sin(paper.theta0_deg * kDeg);
-  const double sc = s0 + paper.omega_e * reference_epoch;
+  const detail::ReferenceShift sh = detail::reference_shift(ula, std::sin(paper.theta0_deg * kDeg), paper.omega_e,
+                                                            paper.v_r, paper.a_r, reference_epoch, reference_element);
+  const double sc = sh.sin_theta;
   DSRSIC_CHECK(std::abs(sc) <= 1.0, "reference_epoch: sin(theta) at the reference epoch, sin(theta0) + ",
                "omega_e * reference_epoch = ", sc, ", leaves [-1, 1] (the drift passes endfire); choose an ",
                "epoch closer to the CPI");
   Target out = paper;
   out.theta0_deg = std::asin(sc) / kDeg;
-  out.v_r = paper.v_r + paper.a_r * reference_epoch + reference_element * ula.spacing * paper.omega_e;
-  const double phi = constant_phase(ula, s0, paper, reference_epoch, reference_element);
-  out.amplitude = paper.amplitude * std::polar(1.0, -ula.wavenumber() * phi);
+  out.v_r = sh.v_r;
+  out.amplitude = paper.amplitude * sh.phase;
   return out;
 }
 
@@ -70,6 +70,16 @@ Target from_reference(const Ula& ula, const Target& at_reference, double referen
 }
 
 namespace detail {
+
+ReferenceShift reference_shift(const Ula& ula, double s0, double omega_e, double v_r, double a_r, double t_ref,
+                               double m_ref) {
+  ReferenceShift sh;
+  sh.sin_theta = s0 + omega_e * t_ref;
+  sh.v_r = v_r + a_r * t_ref + m_ref * ula.spacing * omega_e;
+  const double phi = m_ref * ula.spacing * sh.sin_theta + v_r * t_ref + 0.5 * a_r * t_ref * t_ref;
+  sh.phase = std::polar(1.0, -ula.wavenumber() * phi);
+  return sh;
+}
 
 Eigen::Matrix<double, 6, 6> reference_jacobian(const Ula& ula, const Target& paper, double t_ref,
                                                double m_ref) {

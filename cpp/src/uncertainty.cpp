@@ -12,34 +12,20 @@ namespace dsrsic::detail {
 namespace {
 
 using cd = std::complex<double>;
-constexpr int kMaxTerms = kAxisPowers - kFimMaxL;  // N <= 6: U[r] needs r < N + kFimMaxL <= 10
+constexpr int kMaxTerms = kCentredPowers - kFimMaxL;  // N <= 6: U[r] needs r < N + kFimMaxL <= 10
 constexpr double kSeriesTol = 1e-6;   // first omitted term of the drift series, relative
-
-double dirichlet(double f, int D, double fs) {
-  const double x = M_PI * f / fs;
-  if (D == 1 || std::abs(std::sin(x)) < 1e-300) return 1.0;
-  return std::sin(D * x) / (D * std::sin(x));
-}
 
 }  // namespace
 
-WorkingAxis::WorkingAxis(const Plan& plan) : tc(cpi_centre(plan.sampling)), tau_pow(kAxisPowers, plan.n_work) {
-  for (int j = 0; j < plan.n_work; ++j) {
-    const double tau = plan.time(j) - tc;
-    double v = 1.0;
-    for (int r = 0; r < kAxisPowers; ++r, v *= tau) tau_pow(r, j) = v;
-  }
-}
-
-FimMoments cross_moments_working(const Plan& plan, const WorkingAxis& axis, const Target& tp,
+FimMoments cross_moments_working(const Plan& plan, const Target& tp,
                                  const Target& tq) {
   const Ula& ula = plan.ula;
   const int M = plan.n_sensors, Kp = plan.n_work, D = plan.decimation;
-  const double k0 = plan.k0, d = ula.spacing, tc = axis.tc;
+  const double k0 = plan.k0, d = ula.spacing, tc = plan.t_centre;
   const double ds = std::sin(tp.theta0_deg * M_PI / 180.0) - std::sin(tq.theta0_deg * M_PI / 180.0);
   const double dw = tp.omega_e - tq.omega_e, dv = tp.v_r - tq.v_r, da = tp.a_r - tq.a_r;
   const double f_pq = (dv + da * tc + 0.5 * (M - 1) * d * dw) / ula.wavelength;
-  const double gain = D * dirichlet(f_pq, D, plan.sampling.fs);
+  const double gain = D * dirichlet_gain(f_pq, D, plan.sampling.fs);
   // Common time phase k0 (dv t_j + da t_j^2 / 2) with t_j = t0 + j dt, as a quadratic in j.
   const double t0 = plan.t0, dt = plan.dt;
   QuadPhase ph;
@@ -52,9 +38,9 @@ FimMoments cross_moments_working(const Plan& plan, const WorkingAxis& axis, cons
     quad_phasor(q, Kp, e.data());
     using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2>>;
     const double* ed = reinterpret_cast<const double*>(e.data());
-    Eigen::Matrix<double, kAxisPowers, 1> ur, ui;
-    ur.head(n).noalias() = axis.tau_pow.topRows(n) * Strided(ed, Kp);
-    ui.head(n).noalias() = axis.tau_pow.topRows(n) * Strided(ed + 1, Kp);
+    Eigen::Matrix<double, kCentredPowers, 1> ur, ui;
+    ur.head(n).noalias() = plan.tau_pow.topRows(n) * Strided(ed, Kp);
+    ui.head(n).noalias() = plan.tau_pow.topRows(n) * Strided(ed + 1, Kp);
     for (int r = 0; r < n; ++r) U[r] = cd(ur(r), ui(r));
   };
 
@@ -82,7 +68,7 @@ FimMoments cross_moments_working(const Plan& plan, const WorkingAxis& axis, cons
     }
   };
   if (term <= kSeriesTol) {
-    cd U[kAxisPowers];
+    cd U[kCentredPowers];
     moments(ph, N + kFimMaxL, U);
     cd Z[kFimMaxI + kMaxTerms];
     for (cd& z : Z) z = 0.0;
@@ -129,9 +115,8 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
   const FimMoments self = self_moments(plan.n_sensors, plan.n_snapshots, plan.sampling.fs);
   std::vector<std::vector<FimMoments>> cross(P, std::vector<FimMoments>(P));
   if (P > 1) {
-    const WorkingAxis axis(plan);
     for (int p = 0; p < P; ++p)
-      for (int q = p + 1; q < P; ++q) cross[p][q] = cross_moments_working(plan, axis, paper[p], paper[q]);
+      for (int q = p + 1; q < P; ++q) cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);
   }
   // Unit noise power; the bound scales with sigma^2 (std with sigma).
   const Eigen::MatrixXd fim = assemble_fim(plan.ula, paper, 1.0, self, cross);

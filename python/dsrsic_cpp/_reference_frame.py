@@ -63,21 +63,26 @@ def _phi(d, s0, omega_e, v_r, a_r, t_ref, m_ref):
     return m_ref * d * (s0 + omega_e * t_ref) + v_r * t_ref + 0.5 * a_r * t_ref**2
 
 
+def shift(d: float, lam: float, s0: float, om: float, vr: float, ar: float, t_ref: float, m_ref: float):
+    """The conversion itself, without checks, for ``s0 = sin(theta0)``: ``(sin(theta) at the reference (may
+    leave [-1, 1]), v_r at the reference, amplitude factor exp(-1j k0 phi))``. Shared by :func:`to_reference`
+    (which checks) and the reference estimator (which clamps)."""
+    k0 = 2.0 * math.pi / lam
+    phi = _phi(d, s0, om, vr, ar, t_ref, m_ref)
+    return s0 + om * t_ref, vr + ar * t_ref + m_ref * d * om, complex(np.exp(-1j * k0 * phi))
+
+
 def to_reference(d: float, lam: float, params, t_ref: float, m_ref: float):
     """``(theta0_deg, omega_e, v_r, a_r, alpha)`` in the paper convention -> the same at the reference.
 
     Raises ValueError if ``|sin(theta0) + omega_e t_ref| > 1`` (no real DOA at the reference epoch).
     """
     th, om, vr, ar, alpha = params
-    s0 = math.sin(math.radians(th))
-    sc = s0 + om * t_ref
+    sc, vc, factor = shift(d, lam, math.sin(math.radians(th)), om, vr, ar, t_ref, m_ref)
     if abs(sc) > 1.0:
         raise ValueError(f"reference_epoch: sin(theta) at the reference epoch, sin(theta0) + omega_e * "
                          f"reference_epoch = {sc!r}, leaves [-1, 1] (the drift passes endfire)")
-    k0 = 2.0 * math.pi / lam
-    phi = _phi(d, s0, om, vr, ar, t_ref, m_ref)
-    return (math.degrees(math.asin(sc)), om, vr + ar * t_ref + m_ref * d * om, ar,
-            complex(alpha) * complex(np.exp(-1j * k0 * phi)))
+    return math.degrees(math.asin(sc)), om, vc, ar, complex(alpha) * factor
 
 
 def from_reference(d: float, lam: float, params, t_ref: float, m_ref: float):

@@ -1002,12 +1002,10 @@ class Estimator:
         th, om, vr, ar, alpha = self._paper(u, alpha_work)
         t_ref, m_ref = self.reference_epoch, self.reference_element
         if t_ref != 0.0 or m_ref != 0.0:
-            s0 = float(np.clip(u[0], -1.0, 1.0))
-            sc = s0 + om * t_ref
+            sc, vr, factor = _reference_frame.shift(self._d, self._lam, float(np.clip(u[0], -1.0, 1.0)), om, vr,
+                                                    ar, t_ref, m_ref)
             th = float(np.degrees(np.arcsin(np.clip(sc, -1.0, 1.0))))
-            phi = m_ref * self._d * sc + vr * t_ref + 0.5 * ar * t_ref**2
-            vr = vr + ar * t_ref + m_ref * self._d * om
-            alpha = complex(alpha * np.exp(-1j * self._k0 * phi))
+            alpha = complex(alpha * factor)
         return TargetEstimate(
             theta0_deg=th,
             omega_e=om,

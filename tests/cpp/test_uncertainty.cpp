@@ -30,14 +30,13 @@ TEST(Uncertainty, WorkingAxisCrossMomentsMatchExact) {
   Options o;
   const detail::Plan plan(ula, smp, SearchGrid{}, o);
   ASSERT_EQ(plan.decimation, 25);
-  const detail::WorkingAxis axis(plan);
   const detail::FimMoments self = detail::self_moments(16, 25000, 25e6);
   // includes a fast drift difference (dw = 3 1/s) that takes the direct per-sensor branch
   std::vector<Target> tg = kTable1;
   tg.push_back(Target(-11.0, -2.8, 2100.0, -90.0));
   for (std::size_t p = 0; p < tg.size(); ++p)
     for (std::size_t q = p + 1; q < tg.size(); ++q) {
-      const detail::FimMoments a = detail::cross_moments_working(plan, axis, tg[p], tg[q]);
+      const detail::FimMoments a = detail::cross_moments_working(plan, tg[p], tg[q]);
       const detail::FimMoments b = detail::cross_moments_exact(ula, smp, tg[p], tg[q]);
       for (int i = 0; i <= detail::kFimMaxI; ++i)
         for (int l = 0; l <= detail::kFimMaxL; ++l)

@@ -33,6 +33,8 @@
 //   reference_element m_ref, sensor index (may be fractional), in [0, M-1] (0 = paper convention)
 #pragma once
 
+#include <complex>
+
 #include <Eigen/Core>
 
 #include "dsrsic/geometry.hpp"
@@ -61,6 +63,17 @@ Target from_reference(const Ula& ula, const Target& at_reference, double referen
                       double reference_element);
 
 namespace detail {
+
+/// The conversion itself, without checks, for s0 = sin(theta0) and the other paper-convention parameters:
+/// sin(theta) at the reference (may leave [-1, 1]), v_r at the reference, and the factor exp(-i k0 phi) that
+/// multiplies the amplitude. Shared by to_reference (which checks) and the estimator (which clamps).
+struct ReferenceShift {
+  double sin_theta = 0.0;
+  double v_r = 0.0;
+  std::complex<double> phase{1.0, 0.0};
+};
+ReferenceShift reference_shift(const Ula& ula, double s0, double omega_e, double v_r, double a_r,
+                               double reference_epoch, double reference_element);
 
 /// Jacobian G = d eta_c / d eta (6 x 6) of to_reference at `paper`, parameter order
 /// (theta [rad], omega_e, v_r, a_r, Re alpha, Im alpha) in both frames (the order of crb()):

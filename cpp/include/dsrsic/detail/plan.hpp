@@ -19,6 +19,13 @@ namespace dsrsic::detail {
 /// Parameters in direction-cosine space: u = (s0 = sin theta0, omega_e, v_r, a_r).
 using Params = std::array<double, 4>;
 
+/// Real Dirichlet gain G_D(f) = sin(pi f D / fs) / (D sin(pi f / fs)) of a D-sample block sum for a tone of
+/// frequency f [Hz] (docs/algorithm.md section 2); 1 for D = 1 and at multiples of fs.
+double dirichlet_gain(double f, int D, double fs);
+
+/// Rows of Plan::tau_pow: the map series needs at most 8, the CRB cross moments 10.
+constexpr int kCentredPowers = 10;
+
 struct Plan {
   Ula ula;
   Sampling sampling;
@@ -53,11 +60,13 @@ struct Plan {
   CVector fft_pre;   // (K''): exp(+i k0 v_0 dtau n)
   CVector fft_post;  // (N_v): exp(+i k0 v_i tau_0)
 
+  // Centre t_c of the working time axis (= the CPI centre) and the powers (t_j - t_c)^r, r < kCentredPowers,
+  // shared by the Step-1 map series and the per-target CRB's cross moments.
+  double t_centre = 0.0;
+  Eigen::MatrixXd tau_pow;  // (kCentredPowers, K')
   // Step-1 map update by series (RadialMap): number of terms n of exp(-i k0 m d w (t - t_c)) needed for a
-  // truncation error <= 1e-4 over the whole box, and the expansion centre t_c; 0 = recompute instead.
+  // truncation error <= 1e-4 over the whole box (<= 8 < kCentredPowers); 0 = recompute instead.
   int map_terms = 0;
-  double map_tc = 0.0;
-  Eigen::MatrixXd tau_pow;  // (map_terms, K'): (t_j - t_c)^n
   RowMatrix<double> t_pow;  // (5, K'): t_j^l, l = 0..4 (refinement moments)
 
   CMatrix beam_conj;          // (N_b, M): conj(w_b[m]) = exp(+i k0 m d sin theta_b) / M   (Eq. 20)

@@ -9,7 +9,7 @@
 //
 //   sum_k g(t_k) e^{i phi(t_k)} ~= D G_D(f_pq) sum_j g(t_j) e^{i phi(t_j)}       (block sum of a tone,
 //                                   f_pq = mean difference frequency, G_D the Dirichlet gain of Sec. 2),
-//   e^{i k0 m d dw t} = e^{i k0 m d dw t_c} sum_{n<N} (i k0 m d dw (t - t_c))^n / n!,  t_c = cpi_centre,
+//   e^{i k0 m d dw t} = e^{i k0 m d dw t_c} sum_{n<N} (i k0 m d dw (t - t_c))^n / n!,  t_c = the CPI centre,
 //
 // so S_pq[i][l] = D G_D sum_n (i k0 d dw)^n/n! Z[i+n] sum_r C(l,r) t_c^(l-r) U[n+r] with the array sums
 // Z[i] = sum_m m^i e^{i k0 m d (ds + dw t_c)} and one phasor pass U[r] = sum_j (t_j - t_c)^r e^{i k0 (dv t_j +
@@ -29,18 +29,9 @@
 
 namespace dsrsic::detail {
 
-constexpr int kAxisPowers = 10;  ///< powers (t_j - t_c)^r, r < 10, of the working axis
-
-/// Powers of the centred working time axis, built once per estimate() for all pairs.
-struct WorkingAxis {
-  double tc;                                                        ///< cpi_centre(sampling) [s]
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> tau_pow;  ///< (10, K'): (t_j - t_c)^r
-  explicit WorkingAxis(const Plan& plan);
-};
-
-/// Cross moments S_pq on the working time axis of `plan` (see above).
-FimMoments cross_moments_working(const Plan& plan, const WorkingAxis& axis, const Target& tp,
-                                 const Target& tq);
+/// Cross moments S_pq on the working time axis of `plan` (see above; the centred powers (t_j - t_c)^r are
+/// the plan's tau_pow, t_c = Plan::t_centre).
+FimMoments cross_moments_working(const Plan& plan, const Target& tp, const Target& tq);
 
 /// Fills TargetEstimate::crb and ::unobservable of out.targets from the paper-convention estimates
 /// `paper` (one per target, full-rate amplitudes) and out.noise_power.
