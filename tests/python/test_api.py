@@ -99,6 +99,8 @@ def small():
     ({"max_thinning_loss_db": -0.1}, ValueError, "max_thinning_loss_db"),
     ({"max_thinning_loss_db": 4.0}, ValueError, "max_thinning_loss_db"),
     ({"use_fft": "yes"}, TypeError, "use_fft"),
+    ({"uncertainty": 1}, TypeError, "uncertainty"),
+    ({"search_decimation": float("nan")}, TypeError, "search_decimation"),
     ({"search_decimation": -1}, ValueError, "search_decimation"),
     ({"search_decimation": 7}, ValueError, "search_decimation"),
     ({"search_decimation": 2.0}, TypeError, "search_decimation"),
