@@ -208,7 +208,7 @@ def main(args) -> int:
     if not ref_info["matches_source_tree"]:
         why = ("it matches git HEAD: uncommitted edits" if ref_info["matches_git_head"]
                else "and from git HEAD: reinstall the package")
-        print("NOTE: the imported reference differs from python/dsrsic_cpp/reference.py in the working tree"
+        print("NOTE: the imported reference differs from python/dsrsic_cpp/reference/engineered.py in the working tree"
               f" ({why} or pass --reference-file)")
     for n in notes:
         print("NOTE: " + n)

@@ -388,26 +388,28 @@ def _sha(path: Path) -> str | None:
 
 
 def load_reference(path: str | None = None):
-    """``dsrsic_cpp.reference``: the installed module, or the file ``path`` loaded in its place.
+    """``dsrsic_cpp.reference.engineered``: the installed module, or the file ``path`` loaded in its place.
 
     Returns ``(module, info)``; ``info`` says which file was used and whether it matches the source tree's
-    ``python/dsrsic_cpp/reference.py`` (the installed copy goes stale until the package is reinstalled).
+    ``python/dsrsic_cpp/reference/engineered.py`` (the installed copy goes stale until the package is
+    reinstalled).
     """
     import dsrsic_cpp
 
     if path is None:
-        import dsrsic_cpp.reference as ref
+        import dsrsic_cpp.reference.engineered as ref
     else:
-        spec = importlib.util.spec_from_file_location("dsrsic_cpp.reference", path)
+        name = "dsrsic_cpp.reference.engineered"
+        spec = importlib.util.spec_from_file_location(name, path)
         ref = importlib.util.module_from_spec(spec)
-        sys.modules["dsrsic_cpp.reference"] = ref
+        sys.modules[name] = ref
         spec.loader.exec_module(ref)
-        dsrsic_cpp.reference = ref
+        dsrsic_cpp.reference.engineered = ref
     used = Path(ref.__file__).resolve()
-    source = REPO / "python" / "dsrsic_cpp" / "reference.py"
+    source = REPO / "python" / "dsrsic_cpp" / "reference" / "engineered.py"
     info = {"file": str(used), "sha256": _sha(used), "source_tree_file": str(source),
             "matches_source_tree": _sha(used) == _sha(source),
-            "matches_git_head": _sha_head("python/dsrsic_cpp/reference.py") == _sha(used)}
+            "matches_git_head": _sha_head("python/dsrsic_cpp/reference/engineered.py") == _sha(used)}
     return ref, info
 
 

@@ -1,6 +1,6 @@
 """Exact deterministic Cramer-Rao bound of the SPEC signal model (compiled path).
 
-The NumPy oracle with the same signature is :mod:`dsrsic_cpp._reference_crb`.
+The NumPy oracle with the same signature is :mod:`dsrsic_cpp.reference.bounds`.
 """
 
 from __future__ import annotations

@@ -46,7 +46,7 @@ def check_instance(value, cls, name: str):
     return value
 
 
-# --- duck-typed checks shared by the NumPy reference modules (reference.py, _reference_crb.py) ---------
+# --- duck-typed checks shared by the NumPy reference modules (reference/engineered.py, reference/bounds.py) ---------
 
 
 def is_int(x) -> bool:

@@ -1,5 +1,5 @@
 """Tests of the exact deterministic CRB: compiled ``dsrsic_cpp._crb.crb`` against the NumPy reference
-``dsrsic_cpp._reference_crb.crb``, against closed-form bounds, invariances, and argument validation.
+``dsrsic_cpp.reference.bounds.crb``, against closed-form bounds, invariances, and argument validation.
 
 Model and parameterisation: ``dsrsic/crb.hpp``. All scenarios are small (M <= 16, K <= 2000) so the
 explicit-Jacobian reference is fast.
@@ -16,7 +16,7 @@ import pytest
 import dsrsic_cpp as ds
 from dsrsic_cpp import _core
 from dsrsic_cpp._crb import PARAM_NAMES, TargetCrb, crb
-from dsrsic_cpp._reference_crb import crb as crb_ref
+from dsrsic_cpp.reference.bounds import crb as crb_ref
 
 IMPLS = [pytest.param(crb, id="cpp"), pytest.param(crb_ref, id="numpy")]
 KNOWN_SUBSETS = [s for r in range(3) for s in itertools.combinations(PARAM_NAMES, r)]
@@ -300,7 +300,7 @@ def test_identical_targets_with_independent_amplitudes():
 
 def test_moment_form_equals_explicit_jacobian():
     """The reference estimator's FIM (moment form) equals the literal explicit-Jacobian FIM."""
-    from dsrsic_cpp import _reference_crb
+    from dsrsic_cpp.reference import bounds as _reference_crb
 
     rng = np.random.default_rng(5)
     ula, sampling = ds.ULA(6, 0.1, 0.2), ds.Sampling(2e5, 300)

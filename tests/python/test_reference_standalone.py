@@ -361,9 +361,9 @@ def test_cost_derivatives_match_central_differences(decimation):
     X = reference.simulate(ula, smp, [make_target(12.0, 0.1, 500.0, 20.0, 0.8)], noise_power=0.5, seed=22)
     R, t = reference.decimate(X, decimation, smp.fs)
     u = np.array([math.sin(math.radians(12.3)), 0.21, 523.0, 41.0]) + rng.normal(0, 1e-6, 4)
-    J, grad, hess = reference._cost_derivatives(R, t, ula, u)
+    J, grad, hess = reference.engineered._cost_derivatives(R, t, ula, u)
     assert grad.shape == (4,) and hess.shape == (4, 4)
-    np.testing.assert_allclose(J, reference._cost(R, t, ula, u), rtol=1e-12)
+    np.testing.assert_allclose(J, reference.engineered._cost(R, t, ula, u), rtol=1e-12)
     np.testing.assert_allclose(hess, hess.T, rtol=1e-12, atol=1e-12 * np.max(np.abs(hess)))
     # steps giving ~1e-4 rad of phase at the end of the array / CPI
     T, Md = t[-1], 7 * 0.1
@@ -373,9 +373,9 @@ def test_cost_derivatives_match_central_differences(decimation):
     for p in range(4):
         e = np.zeros(4)
         e[p] = h[p]
-        fd_grad[p] = (reference._cost(R, t, ula, u + e) - reference._cost(R, t, ula, u - e)) / (2 * h[p])
-        fd_hess[:, p] = (reference._cost_derivatives(R, t, ula, u + e)[1]
-                         - reference._cost_derivatives(R, t, ula, u - e)[1]) / (2 * h[p])
+        fd_grad[p] = (reference.engineered._cost(R, t, ula, u + e) - reference.engineered._cost(R, t, ula, u - e)) / (2 * h[p])
+        fd_hess[:, p] = (reference.engineered._cost_derivatives(R, t, ula, u + e)[1]
+                         - reference.engineered._cost_derivatives(R, t, ula, u - e)[1]) / (2 * h[p])
     # compare in the scaled coordinates u_p / h_p (all parameters on the same phase scale), relative 1e-5
     g_an, g_fd = grad * h, fd_grad * h
     np.testing.assert_allclose(g_fd, g_an, rtol=1e-5, atol=1e-5 * np.max(np.abs(g_an)))

@@ -35,9 +35,9 @@ import math
 
 import numpy as np
 
-from ._crb import TargetCrb, check_known, check_noise_power
-from ._reference_frame import jacobian, resolve_reference, to_reference, transform_covariance
-from ._validate import as_bool, check_sampling, check_ula, finite_float, target_list
+from .._crb import TargetCrb, check_known, check_noise_power
+from .._reference_frame import jacobian, resolve_reference, to_reference, transform_covariance
+from .._validate import as_bool, check_sampling, check_ula, finite_float, target_list
 
 __all__ = ["bounds_from_covariance", "covariance", "crb", "fisher_information", "fisher_information_moments"]
 

@@ -1,4 +1,4 @@
-"""Pure-NumPy reference implementation of the D-SR-SIC estimator (the test oracle).
+"""Pure-NumPy mirror of the engineered (default) D-SR-SIC path: the bit-level oracle of the compiled fast path.
 
 This module is a literal, readable transcription of ``docs/algorithm.md``; it is written for clarity, not
 for speed, and serves as the oracle the compiled :class:`dsrsic_cpp.Estimator` is tested against. Every
@@ -19,7 +19,7 @@ stage is spelled out with explicit arrays so that each line can be checked again
 * direct 4-D search (Sec. 3.3)                 ``P4 = |<A(u), R>_F|**2 / (M K')`` over the full grid;
 * reported reference (algorithm.md Sec. 8)      estimates converted exactly to ``(t_ref, m_ref)``
   (:mod:`dsrsic_cpp._reference_frame`); per-target CRB from the exact full-rate FIM at the final estimates
-  (:func:`dsrsic_cpp._reference_crb.fisher_information_moments`), ``G C G^T``, times ``noise_power``.
+  (:func:`dsrsic_cpp.reference.bounds.fisher_information_moments`), ``G C G^T``, times ``noise_power``.
 
 Parameter objects are duck-typed: ``ula.n_sensors, ula.spacing, ula.wavelength``; ``sampling.fs,
 sampling.n_snapshots``; targets ``t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude``; search grids
@@ -35,11 +35,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import _reference_crb, _reference_frame
-from ._reference_crb import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
-from ._reference_frame import from_reference, to_reference
-from ._validate import as_bool, as_int, as_real, check_sampling, check_ula, finite_float, is_int
-from .results import Result, TargetEstimate
+from .. import _reference_frame
+from .._reference_frame import from_reference, to_reference
+from .._validate import as_bool, as_int, as_real, check_sampling, check_ula, finite_float, is_int
+from ..results import Result, TargetEstimate
+from . import bounds
+from .bounds import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
 
 __all__ = [
     "Estimator",
@@ -803,7 +804,7 @@ class Estimator:
 
     def _uncertainty(self, params, alphas, targets, noise_power):
         """Per-target CRB (algorithm.md Sec. 8): the exact full-rate FIM of all targets at the final
-        estimates (moment form, :func:`dsrsic_cpp._reference_crb.fisher_information_moments`), grid dimensions with one point known, inverse, ``G C G^T`` to the reported
+        estimates (moment form, :func:`dsrsic_cpp.reference.bounds.fisher_information_moments`), grid dimensions with one point known, inverse, ``G C G^T`` to the reported
         reference, std times ``sqrt(noise_power)``; ``unobservable`` = range > 0 and std >= range."""
         from types import SimpleNamespace
 
@@ -813,15 +814,15 @@ class Estimator:
         width = [float(g.theta0_deg.hi - g.theta0_deg.lo), float(g.omega_e.hi - g.omega_e.lo),
                  float(g.v_r.hi - g.v_r.lo), float(g.a_r.hi - g.a_r.lo)]
         known = tuple(name for name, w in zip(("theta0_deg", "omega_e", "v_r", "a_r"), width) if not w > 0)
-        F = _reference_crb.fisher_information_moments(self.ula, self.sampling, paper, 1.0)
-        cov = _reference_crb.covariance(F, known)
+        F = bounds.fisher_information_moments(self.ula, self.sampling, paper, 1.0)
+        cov = bounds.covariance(F, known)
         t_ref, m_ref = self.reference_epoch, self.reference_element
         if t_ref != 0.0 or m_ref != 0.0:
             cov = _reference_frame.transform_covariance(
                 cov, [_reference_frame.jacobian(self._d, self._lam, r, t_ref, m_ref) for r in rows])
-        bounds = _reference_crb.bounds_from_covariance(cov, math.sqrt(max(0.0, noise_power)), (t_ref, m_ref))
+        per_target = bounds.bounds_from_covariance(cov, math.sqrt(max(0.0, noise_power)), (t_ref, m_ref))
         out = []
-        for tg, b in zip(targets, bounds):
+        for tg, b in zip(targets, per_target):
             sd = (b.theta0_deg, b.omega_e, b.v_r, b.a_r)
             flags = tuple(bool(w > 0 and not s < w) for s, w in zip(sd, width))
             out.append(replace(tg, crb=b, unobservable=flags))
