@@ -9,7 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "dsrsic/detail/atom_kernel.hpp"
-#include "dsrsic/detail/bounded_step.hpp"
+#include "dsrsic/detail/lm_driver.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -115,7 +115,42 @@ class Cluster {
   Moments self_;
 };
 
+// The joint cost J(U) for the LM driver: U flat as x = (u_1 .. u_n), coordinate k of target p at 4 p + k;
+// N is the Gauss-Newton matrix of the projected residual, built at the current point only, and the width
+// weight of target p's coordinates is |alpha_p|^2 M K' (the single-target J of that target).
+class JointCost final : public LmProblem {
+ public:
+  JointCost(const Cluster& cluster, int n, double norm) : cluster_(cluster), n_(n), norm_(norm) {}
+
+  bool evaluate(const Eigen::VectorXd& x, double& cost) override {
+    trial_ = cluster_.evaluate(to_params(x));
+    cost = trial_.cost;
+    return trial_.ok;
+  }
+  void accept() override { current_ = std::move(trial_); }
+  void linearize(Eigen::VectorXd& grad, Eigen::MatrixXd& normal, Eigen::VectorXd& weight) override {
+    cluster_.normal_equations(current_, normal, grad);
+    weight.resize(4 * n_);
+    for (int i = 0; i < 4 * n_; ++i) weight(i) = std::norm(current_.alpha(i / 4)) * norm_;
+  }
+  const Evaluation& current() const { return current_; }
+
+  std::vector<Params> to_params(const Eigen::VectorXd& x) const {
+    std::vector<Params> u(n_);
+    for (int p = 0; p < n_; ++p)
+      for (int k = 0; k < 4; ++k) u[p][k] = x(4 * p + k);
+    return u;
+  }
+
+ private:
+  const Cluster& cluster_;
+  int n_;
+  double norm_;
+  Evaluation current_, trial_;
+};
+
 }  // namespace
+
 
 std::vector<std::vector<int>> joint_clusters(const Plan& plan, const std::vector<Params>& params) {
   const int n = static_cast<int>(params.size());
@@ -177,102 +212,42 @@ double joint_cost(const Plan& plan, const CMatrix& y, const std::vector<Params>&
 
 JointRefinement joint_refine(const Plan& plan, CMatrix& r, std::vector<Params>& params,
                              std::vector<std::complex<double>>& alphas, const std::vector<int>& members) {
-  constexpr int kMaxTries = 12;
-  constexpr double kRoundoff = 1e-12;  // relative changes of J below this are rounding (accepted)
   const int n = static_cast<int>(members.size());
-  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
-  const double tol = plan.options.joint_step_tol;
   JointRefinement res;
   if (n < 2) return res;
   const CMatrix r_in = r;
   const double e_in = energy(r, plan.n_threads);
   res.residual = e_in;
 
-  std::vector<Params> u(n);
+  const int nt = 4 * n;
+  Eigen::VectorXd x0(nt), lo(nt), hi(nt);
   for (int p = 0; p < n; ++p) {
-    u[p] = params[members[p]];
-    for (int k = 0; k < 4; ++k) u[p][k] = std::min(std::max(u[p][k], plan.lower[k]), plan.upper[k]);
+    for (int k = 0; k < 4; ++k) {
+      x0(4 * p + k) = params[members[p]][k];
+      lo(4 * p + k) = plan.lower[k];
+      hi(4 * p + k) = plan.upper[k];
+    }
     atom_add(plan, r, params[members[p]], alphas[members[p]]);  // r <- Y (cluster added back)
   }
   const Cluster cluster(plan, r, n);
-  Evaluation ev = cluster.evaluate(u);
-  if (!ev.ok) {
+  JointCost problem(cluster, n, static_cast<double>(plan.n_sensors) * plan.n_work);
+  LmSettings settings;
+  settings.max_iterations = plan.options.max_joint_iterations;
+  settings.step_tol = plan.options.joint_step_tol;
+  settings.gauss_newton = true;
+  settings.unevaluated_final_step = false;  // alpha(U) and the residual are needed at the final point
+  const LmResult lm = lm_maximise(problem, x0, lo, hi, settings);
+  if (lm.status == RefineStatus::NotRefined) {  // G singular at the start
     r = r_in;
     return res;
   }
-  const int nt = 4 * n;
-  double mu = 1e-3;
-  res.status = RefineStatus::MaxIterationsReached;
-  for (int it = 0; it < plan.options.max_joint_iterations; ++it) {
-    res.iterations = it + 1;
-    if (!(ev.cost > 0.0)) {
-      res.status = RefineStatus::Converged;
-      break;
-    }
-    Eigen::MatrixXd nmat;
-    Eigen::VectorXd grad;
-    cluster.normal_equations(ev, nmat, grad);
-    // Free set: inside the box or pushed inwards, and observable (non-zero curvature).
-    std::vector<int> free_idx;
-    for (int x = 0; x < nt; ++x) {
-      const int p = x / 4, k = x % 4;
-      const bool at_lo = u[p][k] <= plan.lower[k] && grad(x) <= 0;
-      const bool at_hi = u[p][k] >= plan.upper[k] && grad(x) >= 0;
-      const bool fixed = plan.lower[k] == plan.upper[k];
-      if (!at_lo && !at_hi && !fixed && nmat(x, x) > 0.0) free_idx.push_back(x);
-    }
-    const int nf = static_cast<int>(free_idx.size());
-    if (nf == 0) {
-      res.status = RefineStatus::Converged;
-      break;
-    }
-    Eigen::MatrixXd ns(nf, nf);
-    Eigen::VectorXd gs(nf), scale(nf), xf(nf), lof(nf), hif(nf), width(nf);
-    for (int a = 0; a < nf; ++a) scale(a) = 1.0 / std::sqrt(nmat(free_idx[a], free_idx[a]));
-    for (int a = 0; a < nf; ++a) {
-      const int x = free_idx[a], p = x / 4, k = x % 4;
-      xf(a) = u[p][k];
-      lof(a) = plan.lower[k];
-      hif(a) = plan.upper[k];
-      gs(a) = grad(x) * scale(a);
-      // curvature width of coordinate x: scale * sqrt(|alpha_p|^2 M K') (as J of the single-target cost)
-      width(a) = scale(a) * std::sqrt(std::norm(ev.alpha(p)) * norm);
-      for (int b = 0; b < nf; ++b) ns(a, b) = nmat(x, free_idx[b]) * scale(a) * scale(b);
-    }
-    bool accepted = false;
-    double step_scaled = 0.0;
-    for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
-      Eigen::VectorXd delta_s;
-      if (!bounded_damped_step(ns, gs, mu, xf, lof, hif, scale, delta_s)) {
-        mu *= 10.0;
-        continue;
-      }
-      std::vector<Params> trial = u;
-      double step = 0.0;
-      for (int a = 0; a < nf; ++a) {
-        const int x = free_idx[a], p = x / 4, k = x % 4;
-        trial[p][k] = std::min(std::max(u[p][k] + delta_s(a) * scale(a), plan.lower[k]), plan.upper[k]);
-        step = std::max(step, std::abs(trial[p][k] - u[p][k]) / width(a));
-      }
-      Evaluation ev_trial = cluster.evaluate(trial);
-      if (!ev_trial.ok || ev_trial.cost < ev.cost * (1.0 - kRoundoff)) {  // worse beyond rounding
-        mu *= 10.0;
-        continue;
-      }
-      u = std::move(trial);
-      ev = std::move(ev_trial);
-      step_scaled = step;
-      accepted = true;
-      mu = std::max(mu / 10.0, 1e-12);
-    }
-    if (!accepted || step_scaled < tol) {
-      res.status = RefineStatus::Converged;
-      break;
-    }
-  }
+  res.status = lm.status;
+  res.iterations = lm.iterations;
   // r <- Y - A(U) alpha(U); keep the result only if the residual did not grow.
+  const std::vector<Params> u = problem.to_params(lm.x);
+  const Eigen::VectorXcd& alpha = problem.current().alpha;
   double e_out = e_in;
-  for (int p = 0; p < n; ++p) e_out = atom_add(plan, r, u[p], -ev.alpha(p));
+  for (int p = 0; p < n; ++p) e_out = atom_add(plan, r, u[p], -alpha(p));
   if (!(e_out <= e_in)) {
     r = r_in;
     res.status = RefineStatus::NotRefined;
@@ -280,7 +255,7 @@ JointRefinement joint_refine(const Plan& plan, CMatrix& r, std::vector<Params>& 
   }
   for (int p = 0; p < n; ++p) {
     params[members[p]] = u[p];
-    alphas[members[p]] = ev.alpha(p);
+    alphas[members[p]] = alpha(p);
   }
   res.residual = e_out;
   return res;

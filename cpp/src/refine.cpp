@@ -6,10 +6,9 @@
 //   dc/du_p = i sum g_p z,   d2c/du_p du_q = - sum g_p g_q z,   z = R exp(i psi),
 // and everything follows from the 15 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4).
 #include <cmath>
-#include <vector>
 
 #include "dsrsic/detail/atom_kernel.hpp"
-#include "dsrsic/detail/bounded_step.hpp"
+#include "dsrsic/detail/lm_driver.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -40,99 +39,57 @@ CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Param
   return out;
 }
 
-Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
-  const double tol = step_tol > 0 ? step_tol : plan.options.refine_step_tol;
-  constexpr int kMaxTries = 12;
-  // J is a sum of ~M K' terms: relative changes below this are rounding, not progress (accepted).
-  constexpr double kRoundoff = 1e-12;
-  Refinement res;
-  res.u = u0;
-  for (int p = 0; p < 4; ++p) res.u[p] = std::min(std::max(res.u[p], plan.lower[p]), plan.upper[p]);
-  CostDerivatives cd = cost_derivatives(plan, r, res.u);
-  double mu = 1e-3;
-  res.status = RefineStatus::MaxIterationsReached;
-  for (int it = 0; it < plan.options.max_refine_iterations; ++it) {
-    res.iterations = it + 1;
-    if (!(cd.cost > 0.0)) {  // nothing to refine (all-zero residual)
-      res.status = RefineStatus::Converged;
-      break;
-    }
-    const Eigen::Matrix4d nmat = -cd.hess;
-    // Free set: inside the box or pushed inwards, and observable (non-zero curvature).
-    int free_idx[4], nf = 0;
-    for (int p = 0; p < 4; ++p) {
-      const bool at_lo = res.u[p] <= plan.lower[p] && cd.grad(p) <= 0;
-      const bool at_hi = res.u[p] >= plan.upper[p] && cd.grad(p) >= 0;
-      const bool fixed = plan.lower[p] == plan.upper[p];
-      if (!at_lo && !at_hi && !fixed && nmat(p, p) != 0.0) free_idx[nf++] = p;
-    }
-    if (nf == 0) {
-      res.status = RefineStatus::Converged;
-      break;
-    }
-    Eigen::MatrixXd ns(nf, nf);
-    Eigen::VectorXd gs(nf), scale(nf);
-    for (int a = 0; a < nf; ++a) scale(a) = 1.0 / std::sqrt(std::abs(nmat(free_idx[a], free_idx[a])));
-    Eigen::VectorXd xf(nf), lof(nf), hif(nf);
-    for (int a = 0; a < nf; ++a) {
-      xf(a) = res.u[free_idx[a]];
-      lof(a) = plan.lower[free_idx[a]];
-      hif(a) = plan.upper[free_idx[a]];
-    }
-    for (int a = 0; a < nf; ++a) {
-      gs(a) = cd.grad(free_idx[a]) * scale(a);
-      for (int b = 0; b < nf; ++b) ns(a, b) = nmat(free_idx[a], free_idx[b]) * scale(a) * scale(b);
-    }
-    bool accepted = false;
-    double step_scaled = 0.0;
-    for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
-      // Damped Newton step of the free coordinates, pinned at the box (dsrsic/detail/bounded_step.hpp).
-      Eigen::VectorXd delta_s;
-      const bool pd = bounded_damped_step(ns, gs, mu, xf, lof, hif, scale, delta_s);
-      if (!pd) {
-        mu *= 10.0;
-        continue;
-      }
-      Params trial = res.u;
-      double predicted = 0.0;  // scaled size of the proposed step
-      for (int a = 0; a < nf; ++a) {
-        const int p = free_idx[a];
-        trial[p] = std::min(std::max(trial[p] + delta_s(a) * scale(a), plan.lower[p]), plan.upper[p]);
-        predicted = std::max(predicted, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
-      }
-      if (predicted < tol && mu <= 1e-2) {
-        // the (nearly undamped) Newton step is already below the tolerance: take it without evaluating the
-        // derivatives there (the error left is of the order of its square); c is recomputed at the final
-        // point so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31)
-        res.u = trial;
-        cd.c = correlate(plan, r, trial);
-        cd.cost = std::norm(cd.c) / (static_cast<double>(plan.n_sensors) * plan.n_work);
-        accepted = true;
-        step_scaled = predicted;
-        break;
-      }
-      const CostDerivatives cd_trial = cost_derivatives(plan, r, trial);
-      if (cd_trial.cost < cd.cost * (1.0 - kRoundoff)) {  // worse beyond rounding: damp more
-        mu *= 10.0;
-        continue;
-      }
-      for (int a = 0; a < nf; ++a) {
-        // |delta_p| sqrt(|N_pp| / J): the step in units of the cost's curvature width (dimensionless)
-        const int p = free_idx[a];
-        step_scaled = std::max(step_scaled, std::abs(trial[p] - res.u[p]) / (scale(a) * std::sqrt(cd.cost)));
-      }
-      res.u = trial;
-      cd = cd_trial;
-      accepted = true;
-      mu = std::max(mu / 10.0, 1e-12);
-    }
-    if (!accepted || step_scaled < tol) {
-      res.status = RefineStatus::Converged;
-      break;
-    }
+namespace {
+
+// The single-target cost J(u) for the LM driver: every evaluation gives the exact gradient and Hessian too
+// (one data pass), so the normal matrix is N = -Hessian and the width weight of every coordinate is J.
+class SingleTargetCost final : public LmProblem {
+ public:
+  SingleTargetCost(const Plan& plan, const CMatrix& r) : plan_(plan), r_(r) {}
+
+  bool evaluate(const Eigen::VectorXd& x, double& cost) override {
+    trial_ = cost_derivatives(plan_, r_, to_params(x));
+    cost = trial_.cost;
+    return true;
   }
-  res.c = cd.c;
-  res.cost = cd.cost;
+  void accept() override { current_ = trial_; }
+  void linearize(Eigen::VectorXd& grad, Eigen::MatrixXd& normal, Eigen::VectorXd& weight) override {
+    grad = current_.grad;
+    normal = -current_.hess;
+    weight = Eigen::VectorXd::Constant(4, current_.cost);
+  }
+  // c is recomputed at the final point so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31)
+  void accept_unevaluated(const Eigen::VectorXd& x) override {
+    current_.c = correlate(plan_, r_, to_params(x));
+    current_.cost = std::norm(current_.c) / (static_cast<double>(plan_.n_sensors) * plan_.n_work);
+  }
+  const CostDerivatives& current() const { return current_; }
+
+  static Params to_params(const Eigen::VectorXd& x) { return {x(0), x(1), x(2), x(3)}; }
+
+ private:
+  const Plan& plan_;
+  const CMatrix& r_;
+  CostDerivatives current_, trial_;
+};
+
+}  // namespace
+
+Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
+  LmSettings settings;
+  settings.max_iterations = plan.options.max_refine_iterations;
+  settings.step_tol = step_tol > 0 ? step_tol : plan.options.refine_step_tol;
+  settings.gauss_newton = false;  // exact Hessian: indefinite away from the peak
+  settings.unevaluated_final_step = true;
+  const Eigen::Map<const Eigen::Vector4d> x0(u0.data()), lo(plan.lower.data()), hi(plan.upper.data());
+  SingleTargetCost problem(plan, r);
+  const LmResult lm = lm_maximise(problem, x0, lo, hi, settings);
+  Refinement res;
+  res.u = SingleTargetCost::to_params(lm.x);
+  res.c = problem.current().c;
+  res.cost = problem.current().cost;
+  res.status = lm.status;
+  res.iterations = lm.iterations;
   return res;
 }
 
