@@ -498,6 +498,99 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
     return J, grad, hess
 
 
+def _bounded_step(damped, g, u, lo, hi):
+    """Solve ``damped @ delta = g``; a coordinate whose step leaves ``[lo, hi]`` is pinned at that bound and
+    the others are re-solved given its displacement (algorithm.md Sec. 4). None if not positive definite."""
+    n = g.size
+    delta = np.zeros(n)
+    pinned = np.zeros(n, dtype=bool)
+    for _round in range(n + 1):
+        act = ~pinned
+        if not np.any(act):
+            break
+        A = damped[np.ix_(act, act)]
+        rhs = g[act] - damped[np.ix_(act, pinned)] @ delta[pinned]
+        try:
+            np.linalg.cholesky(A)
+        except np.linalg.LinAlgError:
+            return None
+        delta[act] = np.linalg.solve(A, rhs)
+        target = u + delta
+        out = act & ((target < lo) | (target > hi))
+        if not np.any(out):
+            break
+        delta[out] = np.where(target[out] < lo[out], lo[out], hi[out]) - u[out]
+        pinned |= out
+    return delta
+
+
+def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: float, *,
+                 unevaluated_final_step: bool = False):
+    """Bounded, damped Levenberg-Marquardt maximisation of a cost ``J`` over ``lo <= x <= hi`` (algorithm.md
+    Sec. 4), shared by ``Estimator._refine`` and ``Estimator._joint_refine`` (the compiled
+    ``detail::lm_maximise``).
+
+    ``evaluate(x)`` returns ``(J, state)`` at ``x`` (``None`` if ``J`` is undefined there: the try is
+    rejected); ``linearize(state)`` returns ``(grad, N, weight)`` there: the gradient of ``J``, its normal
+    matrix ``N`` (negative Hessian or Gauss-Newton matrix) and the width weights ``w > 0`` of the step
+    measure ``max |delta_x| sqrt(|N_xx| / w_x)`` (curvature widths). Coordinates at a bound whose gradient
+    points outwards, fixed ones (``lo == hi``) and unobservable ones (``N_xx == 0``; a Gauss-Newton
+    ``N = 2 Re(X^H X)`` formed as a product has no negative diagonal) are frozen; the damped system
+    ``(N_FF + mu diag|N_FF|) delta_F = grad_F`` is solved with pinning at the box (``_bounded_step``).
+    Damping ``mu`` starts at 1e-3, is divided by 10 after an accepted step (>= 1e-12) and multiplied by 10
+    after a rejected one (``J`` lower by more than rounding, or the damped system not positive definite).
+    Converged when an accepted step is below ``tol`` curvature widths, when nothing is free or ``J <= 0``,
+    when ``_LM_MAX_TRIES`` tries in a row improve nothing, or (``unevaluated_final_step``) when a proposed step
+    with ``mu <= 1e-2`` is already below ``tol`` (taken unevaluated).
+
+    Returns ``(x, state, status, iterations)`` with ``state`` the evaluation at ``x`` (``None`` after an
+    unevaluated final step) and status ``"converged"``, ``"max_iterations"`` or ``"not_refined"`` (``J``
+    undefined at the clipped start).
+    """
+    x = np.clip(np.asarray(x0, dtype=np.float64), lo, hi)
+    ev = evaluate(x)
+    if ev is None:
+        return x, None, "not_refined", 0
+    J, state = ev
+    mu = _LM_MU0
+    for it in range(1, max_iterations + 1):
+        if not J > 0:
+            return x, state, "converged", it
+        grad, N, weight = linearize(state)
+        n_diag = np.abs(np.diag(N))
+        frozen = ((x <= lo) & (grad <= 0)) | ((x >= hi) & (grad >= 0)) | (lo == hi) | ~(n_diag > 0)
+        free = ~frozen
+        if not np.any(free):
+            return x, state, "converged", it
+        N_FF, g_F = N[np.ix_(free, free)], grad[free]
+        inv_width = np.sqrt(n_diag[free] / weight[free])
+        accepted = False
+        for _try in range(_LM_MAX_TRIES):
+            damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
+            delta_F = _bounded_step(damped, g_F, x[free], lo[free], hi[free])
+            if delta_F is None:  # damped system not positive definite
+                mu *= 10.0
+                continue
+            delta = np.zeros_like(x)
+            delta[free] = delta_F
+            trial = np.clip(x + delta, lo, hi)
+            step = float(np.max(np.abs(trial - x)[free] * inv_width))
+            if unevaluated_final_step and step < tol and mu <= 1e-2:
+                # the (nearly undamped) Newton step is already below the tolerance: take it unevaluated
+                return trial, None, "converged", it
+            ev_trial = evaluate(trial)
+            if ev_trial is None or ev_trial[0] < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
+                mu *= 10.0
+                continue
+            x, (J, state) = trial, ev_trial
+            mu = max(mu / 10.0, _LM_MU_MIN)
+            accepted = True
+            break
+        if not accepted or step < tol:
+            return x, state, "converged", it
+    return x, state, "max_iterations", max_iterations
+
+
 # ----------------------------------------------------------------------------------------------------------
 # Estimator
 # ----------------------------------------------------------------------------------------------------------
@@ -905,8 +998,8 @@ class Estimator:
         over the stacked ``U`` (each ``u_p`` in the box) by bounded Levenberg-Marquardt on the Gauss-Newton
         normal matrix of the projected residual, ``N = 2 Re((P^perp J_U)^H P^perp J_U)``, gradient
         ``2 Re(J_U^H r)``, where column ``(p, k)`` of ``J_U`` is ``d(alpha_p a_p)/du_pk = -1j alpha_p g_k a_p``
-        (``g = k0 (m d, m d t, t, t**2/2)``). Damping, tries, acceptance and the bounded step are those of
-        ``_refine``; the scaled step of coordinate ``(p, k)`` is ``|delta| sqrt(N_kk / (|alpha_p|**2 M K'))``.
+        (``g = k0 (m d, m d t, t, t**2/2)``), by the driver of ``_refine`` (``_lm_maximise``); the scaled step
+        of coordinate ``(p, k)`` is ``|delta| sqrt(N_kk / (|alpha_p|**2 M K'))``.
         The result is kept only if the residual energy did not grow.
         """
         M, Kp = R.shape
@@ -927,54 +1020,21 @@ class Estimator:
                 return None
             alpha = np.linalg.lstsq(A, y, rcond=None)[0]
             r = y - A @ alpha
-            return A, alpha, r, float(np.vdot(y, y).real - np.vdot(r, r).real)  # J = ||P_A y||^2
+            return float(np.vdot(y, y).real - np.vdot(r, r).real), (A, alpha, r)  # J = ||P_A y||^2
 
-        theta = np.clip(np.concatenate([params[p] for p in members]), lo, hi)
-        ev = evaluate(theta)
-        if ev is None:
-            return R, "not_refined", 0
-        mu = _LM_MU0
-        status, it = "max_iterations", 0
-        for it in range(1, self.max_joint_iterations + 1):
-            A, alpha, r, J = ev
-            if not J > 0:
-                status = "converged"
-                break
+        def linearize(state):
+            A, alpha, r = state
             JU = np.stack([-1j * alpha[i] * g[k] * A[:, i] for i in range(n) for k in range(4)], axis=1)
             JU_perp = JU - A @ np.linalg.lstsq(A, JU, rcond=None)[0]  # P^perp J_U
             N = 2.0 * np.real(JU_perp.conj().T @ JU_perp)
             grad = 2.0 * np.real(JU.conj().T @ r)
-            n_diag = np.diag(N)
-            frozen = ((theta <= lo) & (grad <= 0)) | ((theta >= hi) & (grad >= 0)) | (lo == hi) | ~(n_diag > 0)
-            free = ~frozen
-            if not np.any(free):
-                status = "converged"
-                break
-            width = np.sqrt(np.repeat(np.abs(alpha) ** 2 * M * Kp, 4) / np.where(n_diag > 0, n_diag, 1.0))
-            N_FF, g_F = N[np.ix_(free, free)], grad[free]
-            accepted = False
-            for _try in range(_LM_MAX_TRIES):
-                damped = N_FF + mu * np.diag(np.diag(N_FF))
-                delta_F = self._bounded_step(damped, g_F, theta[free], lo[free], hi[free])
-                if delta_F is None:
-                    mu *= 10.0
-                    continue
-                delta = np.zeros_like(theta)
-                delta[free] = delta_F
-                trial = np.clip(theta + delta, lo, hi)
-                ev_trial = evaluate(trial)
-                if ev_trial is None or ev_trial[3] < J * (1.0 - _ROUNDOFF):
-                    mu *= 10.0
-                    continue
-                scaled_step = float(np.max(np.abs(trial - theta)[free] / width[free]))
-                theta, ev = trial, ev_trial
-                mu = max(mu / 10.0, _LM_MU_MIN)
-                accepted = True
-                break
-            if not accepted or scaled_step < self.joint_step_tol:
-                status = "converged"
-                break
-        A, alpha, r, _ = ev
+            return grad, N, np.repeat(np.abs(alpha) ** 2 * M * Kp, 4)
+
+        theta, state, status, it = _lm_maximise(np.concatenate([params[p] for p in members]), lo, hi, evaluate,
+                                                linearize, self.max_joint_iterations, self.joint_step_tol)
+        if state is None:  # singular Gram matrix at the start
+            return R, "not_refined", 0
+        A, alpha, r = state
         R_new = r.reshape(M, Kp)
         if not float(np.vdot(R_new, R_new).real) <= float(np.vdot(R, R).real):
             return R, "not_refined", it
@@ -1117,83 +1177,24 @@ class Estimator:
         # argmax on the C-ordered (N_theta, N_omega, N_v, N_a) array: ties -> smallest index tuple.
         return tuple(int(i) for i in np.unravel_index(int(np.argmax(P4)), shape))
 
-    @staticmethod
-    def _bounded_step(damped, g, u, lo, hi):
-        """Solve ``damped @ delta = g``; a coordinate whose step leaves ``[lo, hi]`` is pinned at that bound and
-        the others are re-solved given its displacement (algorithm.md Sec. 4). None if not positive definite."""
-        n = g.size
-        delta = np.zeros(n)
-        pinned = np.zeros(n, dtype=bool)
-        for _round in range(n + 1):
-            act = ~pinned
-            if not np.any(act):
-                break
-            A = damped[np.ix_(act, act)]
-            rhs = g[act] - damped[np.ix_(act, pinned)] @ delta[pinned]
-            try:
-                np.linalg.cholesky(A)
-            except np.linalg.LinAlgError:
-                return None
-            delta[act] = np.linalg.solve(A, rhs)
-            target = u + delta
-            out = act & ((target < lo) | (target > hi))
-            if not np.any(out):
-                break
-            delta[out] = np.where(target[out] < lo[out], lo[out], hi[out]) - u[out]
-            pinned |= out
-        return delta
-
     def _refine(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, tol=None):
-        """Bounded Levenberg-Marquardt maximisation of J(u); returns ``(u, status, iterations)``.
+        """Bounded Levenberg-Marquardt maximisation of J(u) (``_lm_maximise``); returns ``(u, status, iterations)``.
 
-        algorithm.md Sec. 4: damping ``mu`` starts at 1e-3 (divided by 10 after an accepted step, >= 1e-12,
-        multiplied by 10 after a rejected one); a damped system that is not
-        positive definite counts as a rejected try; converged when an accepted step is below
-        ``refine_step_tol`` in units of the curvature width (``|delta_p| sqrt(|N_pp| / J)``), when a proposed
-        step with ``mu <= 1e-2`` is already below it (not evaluated), or when
-        ``_LM_MAX_TRIES`` tries in a row improve nothing.
+        algorithm.md Sec. 4: ``N = -Hessian`` (exact), the scaled step is ``|delta_p| sqrt(|N_pp| / J)``
+        (curvature widths) with tolerance ``refine_step_tol`` unless ``tol`` is given; a proposed step with
+        ``mu <= 1e-2`` already below it is taken unevaluated. Coordinates on which J does not depend at all
+        (``N_pp == 0``, e.g. s0 and omega_e for M = 1) are frozen.
         """
-        lo, hi = self._box_lo, self._box_hi
-        u = np.clip(np.asarray(u0, dtype=np.float64), lo, hi)
-        mu = _LM_MU0
-        tol = self.refine_step_tol if tol is None else tol
-        for it in range(1, self.max_refine_iterations + 1):
+
+        def evaluate(u):
             J, grad, hess = _cost_derivatives(R, t, self.ula, u)
-            if not J > 0:
-                return u, "converged", it
-            N = -hess
-            n_diag = np.abs(np.diag(N))
-            # Freeze coordinates at a bound whose gradient points outwards (or is zero), and coordinates on
-            # which J does not depend at all (N_pp == 0, e.g. s0 and omega_e for M = 1).
-            frozen = ((u <= lo) & (grad <= 0)) | ((u >= hi) & (grad >= 0)) | (n_diag == 0)
-            free = ~frozen
-            if not np.any(free):
-                return u, "converged", it
-            N_FF = N[np.ix_(free, free)]
-            g_F = grad[free]
-            accepted = False
-            for _try in range(_LM_MAX_TRIES):
-                damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
-                delta_F = self._bounded_step(damped, g_F, u[free], lo[free], hi[free])
-                if delta_F is None:  # damped system not positive definite
-                    mu *= 10.0
-                    continue
-                delta = np.zeros(4)
-                delta[free] = delta_F
-                u_trial = np.clip(u + delta, lo, hi)
-                predicted = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
-                if predicted < tol and mu <= 1e-2:
-                    # the (nearly undamped) Newton step is already below the tolerance: take it unevaluated
-                    return u_trial, "converged", it
-                J_trial = _cost(R, t, self.ula, u_trial)
-                if J_trial < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
-                    mu *= 10.0
-                    continue
-                scaled_step = float(np.max(np.abs(u_trial - u) * np.sqrt(n_diag / J)))
-                u = u_trial
-                mu = max(mu / 10.0, _LM_MU_MIN)
-                accepted = True
-                break
-            if not accepted or scaled_step < tol:
-                return u, "converged", it
-        return u, "max_iterations", self.max_refine_iterations
+            return J, (J, grad, hess)
+
+        def linearize(state):
+            J, grad, hess = state
+            return grad, -hess, np.full(4, J)
+
+        u, _, status, it = _lm_maximise(u0, self._box_lo, self._box_hi, evaluate, linearize,
+                                        self.max_refine_iterations,
+                                        self.refine_step_tol if tol is None else tol, unevaluated_final_step=True)
+        return u, status, it
