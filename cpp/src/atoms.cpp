@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
 namespace dsrsic {
@@ -37,7 +38,7 @@ CVector time_atom(const Ula& ula, const Sampling& sampling, double v_r, double a
 
 CMatrix steering_atom(const Ula& ula, const Sampling& sampling, double theta0_deg, double omega_e) {
   check_params(theta0_deg, omega_e, 0.0, 0.0);
-  const double s0 = std::sin(theta0_deg * M_PI / 180.0);
+  const double s0 = std::sin(theta0_deg * detail::kPi / 180.0);
   CMatrix out(ula.n_sensors, sampling.n_snapshots);
   for (int m = 0; m < ula.n_sensors; ++m)
     fill_conj_row(out.row(m).data(), sampling.n_snapshots,
@@ -48,7 +49,7 @@ CMatrix steering_atom(const Ula& ula, const Sampling& sampling, double theta0_de
 CMatrix full_atom(const Ula& ula, const Sampling& sampling, double theta0_deg, double omega_e, double v_r,
                   double a_r) {
   check_params(theta0_deg, omega_e, v_r, a_r);
-  const double s0 = std::sin(theta0_deg * M_PI / 180.0);
+  const double s0 = std::sin(theta0_deg * detail::kPi / 180.0);
   CMatrix out(ula.n_sensors, sampling.n_snapshots);
   for (int m = 0; m < ula.n_sensors; ++m)
     fill_conj_row(out.row(m).data(), sampling.n_snapshots,

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/fim.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/reference_frame.hpp"
@@ -41,7 +42,7 @@ std::array<double, kMaxL + 1> power_sums(int count) {
 std::array<cd, kParams> column_factors(const Ula& ula, const Target& t) {
   const double k0 = ula.wavenumber(), d = ula.spacing;
   const cd a = t.amplitude, mj(0.0, -1.0);
-  return {mj * k0 * d * std::cos(t.theta0_deg * M_PI / 180.0) * a, mj * k0 * d * a, mj * k0 * a,
+  return {mj * k0 * d * std::cos(t.theta0_deg * detail::kPi / 180.0) * a, mj * k0 * d * a, mj * k0 * a,
           mj * (0.5 * k0) * a, cd(1.0, 0.0), cd(0.0, 1.0)};
 }
 
@@ -75,7 +76,7 @@ FimMoments cross_moments_exact(const Ula& ula, const Sampling& smp, const Target
   const double k0 = ula.wavenumber(), d = ula.spacing, fs = smp.fs;
   const int K = smp.n_snapshots;
   const std::vector<cd> ones(K, cd(1.0, 0.0));
-  const double ds = std::sin(tp.theta0_deg * M_PI / 180.0) - std::sin(tq.theta0_deg * M_PI / 180.0);
+  const double ds = std::sin(tp.theta0_deg * kPi / 180.0) - std::sin(tq.theta0_deg * kPi / 180.0);
   const double dw = tp.omega_e - tq.omega_e, dv = tp.v_r - tq.v_r, da = tp.a_r - tq.a_r;
   FimMoments S{};
   for (int m = 0; m < ula.n_sensors; ++m) {
@@ -158,24 +159,23 @@ Eigen::MatrixXd fim_covariance(const Eigen::MatrixXd& fim, const std::array<bool
       full_rank = std::isfinite(tr) && tr > 0 && 1.0 / tr > kCrbRankTol * r &&
                   (Cinv.diagonal().array() > 0.0).all();
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
-    if (!full_rank) es.compute(C);
-    const Eigen::VectorXd lam = full_rank ? Eigen::VectorXd::Ones(r) : es.eigenvalues();  // ascending
-    const double thresh = kCrbRankTol * lam(r - 1);
-    if (full_rank) {
-      // Cinv from the LDLT above (what the eigenvalue test would select too)
-    } else if (lam(0) > thresh) {
-      Cinv = ldlt.solve(Eigen::MatrixXd::Identity(r, r));
-    } else {
-      const Eigen::MatrixXd& V = es.eigenvectors();
-      Eigen::VectorXd inv_lam(r);
-      for (int a = 0; a < r; ++a) inv_lam(a) = lam(a) > thresh ? 1.0 / lam(a) : 0.0;
-      Cinv = V * inv_lam.asDiagonal() * V.transpose();
-      for (int a = 0; a < r; ++a) {
-        double null_part = 0.0;
-        for (int e = 0; e < r; ++e)
-          if (!(lam(e) > thresh)) null_part += V(a, e) * V(a, e);
-        bad[a] = null_part > kCrbNullTol;
+    if (!full_rank) {  // else Cinv is the LDLT inverse above (what the eigenvalue test would select too)
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
+      const Eigen::VectorXd& lam = es.eigenvalues();  // ascending
+      const double thresh = kCrbRankTol * lam(r - 1);
+      if (lam(0) > thresh) {
+        Cinv = ldlt.solve(Eigen::MatrixXd::Identity(r, r));
+      } else {
+        const Eigen::MatrixXd& V = es.eigenvectors();
+        Eigen::VectorXd inv_lam(r);
+        for (int a = 0; a < r; ++a) inv_lam(a) = lam(a) > thresh ? 1.0 / lam(a) : 0.0;
+        Cinv = V * inv_lam.asDiagonal() * V.transpose();
+        for (int a = 0; a < r; ++a) {
+          double null_part = 0.0;
+          for (int e = 0; e < r; ++e)
+            if (!(lam(e) > thresh)) null_part += V(a, e) * V(a, e);
+          bad[a] = null_part > kCrbNullTol;
+        }
       }
     }
     for (int a = 0; a < r; ++a) {
@@ -263,7 +263,7 @@ CrbResult crb(const Ula& ula, const Sampling& sampling, const std::vector<Target
   res.targets.resize(P);
   for (int p = 0; p < P; ++p) {
     const auto sd = [&](int c) { return std::sqrt(res.covariance(kParams * p + c, kParams * p + c)); };
-    res.targets[p].theta0_deg = sd(0) * (180.0 / M_PI);
+    res.targets[p].theta0_deg = sd(0) * detail::kRadToDeg;
     res.targets[p].omega_e = sd(1);
     res.targets[p].v_r = sd(2);
     res.targets[p].a_r = sd(3);

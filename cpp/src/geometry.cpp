@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 
 namespace dsrsic {
 
@@ -15,7 +16,7 @@ Ula::Ula(int n_sensors_, double spacing_, double wavelength_)
                "wavelength: expected a finite value > 0 [m], got ", wavelength);
 }
 
-double Ula::wavenumber() const { return 2.0 * M_PI / wavelength; }
+double Ula::wavenumber() const { return 2.0 * detail::kPi / wavelength; }
 
 Sampling::Sampling(double fs_, int n_snapshots_) : fs(fs_), n_snapshots(n_snapshots_) {
   DSRSIC_CHECK(std::isfinite(fs) && fs > 0, "fs: expected a finite sampling rate > 0 [Hz], got ", fs);

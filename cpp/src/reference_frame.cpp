@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 
 namespace dsrsic {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = detail::kDegToRad;
 
 // phi = m_ref d (s0 + omega_e t_ref) + v_r t_ref + a_r t_ref^2 / 2 (paper-convention parameters).
 double constant_phase(const Ula& ula, double s0, const Target& t, double t_ref, double m_ref) {

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
@@ -40,7 +41,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
     cdouble* row = x.row(m).data();
     const double md = m * ula.spacing;
     for (const Target& t : targets) {
-      const double s0 = std::sin(t.theta0_deg * M_PI / 180.0);
+      const double s0 = std::sin(t.theta0_deg * detail::kPi / 180.0);
       const detail::QuadPhase p{k0 * md * s0, k0 * dt * (md * t.omega_e + t.v_r), 0.5 * k0 * t.a_r * dt * dt};
       detail::add_conj_phasor(row, K, p, t.amplitude);
     }
@@ -48,7 +49,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
       std::mt19937_64 gen(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(m) + 1)));
       for (int k = 0; k < K; ++k) {
         const double rad = sigma * std::sqrt(-std::log(uniform01(gen)));
-        const double ang = 2.0 * M_PI * uniform01(gen);
+        const double ang = 2.0 * detail::kPi * uniform01(gen);
         row[k] += cdouble(rad * std::cos(ang), rad * std::sin(ang));
       }
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/reference_frame.hpp"
 
@@ -22,7 +23,7 @@ FimMoments cross_moments_working(const Plan& plan, const Target& tp,
   const Ula& ula = plan.ula;
   const int M = plan.n_sensors, Kp = plan.n_work, D = plan.decimation;
   const double k0 = plan.k0, d = ula.spacing, tc = plan.t_centre;
-  const double ds = std::sin(tp.theta0_deg * M_PI / 180.0) - std::sin(tq.theta0_deg * M_PI / 180.0);
+  const double ds = std::sin(tp.theta0_deg * kPi / 180.0) - std::sin(tq.theta0_deg * kPi / 180.0);
   const double dw = tp.omega_e - tq.omega_e, dv = tp.v_r - tq.v_r, da = tp.a_r - tq.a_r;
   const double f_pq = (dv + da * tc + 0.5 * (M - 1) * d * dw) / ula.wavelength;
   const double gain = D * dirichlet_gain(f_pq, D, plan.sampling.fs);
@@ -138,7 +139,7 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
       sd[c] = std::isfinite(v) ? std::sqrt(std::max(0.0, v)) * sigma
                                : std::numeric_limits<double>::infinity();
     }
-    sd[0] *= 180.0 / M_PI;
+    sd[0] *= kRadToDeg;
     TargetEstimate& est = out.targets[p];
     est.crb = TargetBound{sd[0], sd[1], sd[2], sd[3]};
     for (int c = 0; c < 4; ++c) est.unobservable[c] = width[c] > 0.0 && !(sd[c] < width[c]);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/constants.hpp"
 
 #include "support.hpp"
 
@@ -33,7 +34,7 @@ TEST(Geometry, UlaValidation) {
   EXPECT_INVALID(Ula(4, 0.1, kNaN), "wavelength");
   const Ula ula(1, 0.1, 0.2);  // M = 1 is valid
   EXPECT_EQ(ula.n_sensors, 1);
-  EXPECT_DOUBLE_EQ(Ula(16, 0.1, 0.2).wavenumber(), 2.0 * M_PI / 0.2);
+  EXPECT_DOUBLE_EQ(Ula(16, 0.1, 0.2).wavenumber(), 2.0 * dsrsic::detail::kPi / 0.2);
 }
 
 TEST(Geometry, SamplingValidation) {

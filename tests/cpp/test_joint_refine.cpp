@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/joint_refine.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
@@ -23,7 +24,7 @@ namespace {
 using namespace dsrsic;
 using detail::Params;
 using cd = std::complex<double>;
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = dsrsic::detail::kDegToRad;
 
 // Small scenario (M = 8, T = 1 ms: array cell lambda/(M d) = 0.25 in sin(theta), Doppler cell 200 m/s) with
 // a grid fine enough for a pair one Doppler cell apart.

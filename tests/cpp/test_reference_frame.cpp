@@ -13,6 +13,7 @@
 
 #include "dsrsic/atoms.hpp"
 #include "dsrsic/crb.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/reference_frame.hpp"
 #include "dsrsic/simulate.hpp"
@@ -22,7 +23,7 @@ namespace {
 
 using namespace dsrsic;
 using cd = std::complex<double>;
-constexpr double kDegR = M_PI / 180.0;
+constexpr double kDegR = dsrsic::detail::kDegToRad;
 
 Target random_target(std::mt19937_64& gen) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);

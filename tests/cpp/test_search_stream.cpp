@@ -9,6 +9,7 @@
 #include "support.hpp"
 
 #include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/search_stream.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "dsrsic/simulate.hpp"
@@ -65,7 +66,7 @@ TEST(SearchStream, TapsAreASymmetricUnitGainLowPassCentredOnTheStreamTimes) {
   const detail::SearchStreamSpec spec = reference_spec();
   auto H = [&](double f) {
     double acc = 0.0;
-    for (int i = 0; i < N; ++i) acc += s.taps[i] * std::cos(2 * M_PI * f * spec.dt * (i - 0.5 * (N - 1)));
+    for (int i = 0; i < N; ++i) acc += s.taps[i] * std::cos(2 * dsrsic::detail::kPi * f * spec.dt * (i - 0.5 * (N - 1)));
     return acc;
   };
   for (double f = 0; f <= spec.f_band; f += spec.f_band / 50) EXPECT_NEAR(H(f), 1.0, 2e-3) << f;
