@@ -58,7 +58,7 @@ struct SensorSums {
 };
 
 template <int NQ>
-inline __attribute__((always_inline)) void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
+DSRSIC_ALWAYS_INLINE void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
   static_assert(NQ >= 1 && NQ <= 3, "sensor_sums: 1 to 3 sensor moments");
   alignas(64) double wr[kChunk], wi[kChunk];
   const int len = c.len;

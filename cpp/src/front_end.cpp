@@ -16,7 +16,8 @@ namespace {
 // Partial sums over r mod 4 (and two blocks at a time) break the add latency chain so that the loop runs
 // at memory speed; the summation order is fixed (and the same for both element types).
 template <class T>
-inline __attribute__((always_inline)) void block_sum(const T* p, int D, double* out) {
+DSRSIC_ALWAYS_INLINE void block_sum(const T* p, int D, double* out) {
+#ifdef DSRSIC_HAVE_VECTOR_EXT
   typedef double v4d __attribute__((vector_size(32)));  // GCC/Clang vector extension: ymm or 2 x xmm
   v4d a0 = {0, 0, 0, 0}, a1 = {0, 0, 0, 0};  // (re, im) of r = 0, 1 and of r = 2, 3 (mod 4)
   int r = 0;
@@ -32,6 +33,15 @@ inline __attribute__((always_inline)) void block_sum(const T* p, int D, double* 
     a0 += x0;
     a1 += x1;
   }
+#else  // portable fallback: the same four-lane partial sums, element by element (same order, same result)
+  double a0[4] = {0, 0, 0, 0}, a1[4] = {0, 0, 0, 0};
+  int r = 0;
+  for (; r + 4 <= D; r += 4)
+    for (int q = 0; q < 4; ++q) {
+      a0[q] += static_cast<double>(p[2 * r + q]);
+      a1[q] += static_cast<double>(p[2 * r + 4 + q]);
+    }
+#endif
   double re = (a0[0] + a0[2]) + (a1[0] + a1[2]);
   double im = (a0[1] + a0[3]) + (a1[1] + a1[3]);
   for (; r < D; ++r) {
@@ -43,7 +53,7 @@ inline __attribute__((always_inline)) void block_sum(const T* p, int D, double* 
 }
 
 template <class T>
-inline __attribute__((always_inline)) void block_sums(const T* in, int Kw, int D, double* out) {
+DSRSIC_ALWAYS_INLINE void block_sums(const T* in, int Kw, int D, double* out) {
   int j = 0;
   for (; j + 2 <= Kw; j += 2) {  // two independent blocks in flight hide the add latency
     block_sum(in + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + 2 * j);
