@@ -187,7 +187,6 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
   }
   best.v_interp = plan.v_grid[best.i_v] + off * plan.grid.v_r.step();
   best.i_a = plan.a_search[kbest];
-  best.n_cells = static_cast<long long>(cells.size());
   auto mid = cells.begin() + static_cast<std::ptrdiff_t>(cells.size() / 2);
   std::nth_element(cells.begin(), mid, cells.end());
   best.noise_work = plan.n_sensors * *mid / std::log(2.0);

@@ -1,9 +1,8 @@
-"""Shared fixtures and tolerances of the Python test suite."""
+"""Shared helpers (small setups, random targets) and tolerances of the Python test suite."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 import dsrsic_cpp as ds
 
@@ -49,8 +48,3 @@ def random_targets(rng: np.random.Generator, n: int, grid: ds.SearchGrid, snr_db
                           float(rng.uniform(ar[0], ar[-1])), complex(amp))
         out.append(t)
     return out
-
-
-@pytest.fixture
-def rng(request):
-    return np.random.default_rng(abs(hash(request.node.name)) % 2**32)

@@ -22,9 +22,8 @@ struct RadialPeak {
   double value = 0.0;     // P1 = |d_TA^H y_b|^2 / K' (Eq. 26); on the search stream |.|^2 / ||g_v||^2
   double v_interp = 0.0;  // v_r of the peak refined by parabolic interpolation of |.| over the v_r grid
   // Noise variance of one working sample, M * median(P1) / ln 2 over all map cells (P1 ~ sigma_w^2/M Exp(1)
-  // for noise alone; the median ignores the few cells of the remaining targets), and the number of cells.
+  // for noise alone; the median ignores the few cells of the remaining targets).
   double noise_work = 0.0;
-  long long n_cells = 0;
 };
 /// Step 1 (Eqs. 20, 23, 25, 26) over every beam, a_r and v_r of the grid.
 RadialPeak radial_search(const Plan& plan, const CMatrix& r);
