@@ -38,9 +38,10 @@ class LmProblem {
   virtual void accept_unevaluated(const Eigen::VectorXd& x) { (void)x; }
 };
 
+/// Set by the caller from its Options (no defaults of their own: Options is the single source).
 struct LmSettings {
-  int max_iterations = 30;  ///< iteration limit, >= 0 (Options::max_refine_iterations / max_joint_iterations)
-  double step_tol = 1e-3;   ///< stop when an accepted step is below this many curvature widths, > 0
+  int max_iterations = 0;  ///< iteration limit, >= 0 (Options::max_refine_iterations / max_joint_iterations)
+  double step_tol = 0.0;   ///< stop when an accepted step is below this many curvature widths, >= 0
   /// N is a Gauss-Newton matrix (positive semidefinite in exact arithmetic): a coordinate with N_xx <= 0 is
   /// unobservable and frozen. Otherwise N is an exact negative Hessian, indefinite away from the maximum,
   /// and only N_xx == 0 (J does not depend on x) freezes.
