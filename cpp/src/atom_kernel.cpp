@@ -57,9 +57,13 @@ struct SensorSums {
   alignas(64) double r[3][kChunk], i[3][kChunk];
 };
 
+// The sensor sums of chunk ic of the atom at u; returns the chunk.
 template <int NQ>
-DSRSIC_ALWAYS_INLINE void sensor_sums(const Plan& plan, const CMatrix& r, Chunk c, const Phasors& ph, SensorSums& s) {
+DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const Plan& plan, const CMatrix& r, const Params& u, int ic, SensorSums& s) {
   static_assert(NQ >= 1 && NQ <= 3, "sensor_sums: 1 to 3 sensor moments");
+  const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+  Phasors ph;
+  make_phasors(plan, u, c, ph);
   alignas(64) double wr[kChunk], wi[kChunk];
   const int len = c.len;
   for (int n = 0; n < len; ++n) {
@@ -94,6 +98,7 @@ DSRSIC_ALWAYS_INLINE void sensor_sums(const Plan& plan, const CMatrix& r, Chunk 
       }
     }
   }
+  return c;
 }
 
 }  // namespace
@@ -104,11 +109,8 @@ void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::comp
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    Phasors ph;
     SensorSums s;
-    make_phasors(plan, u, c, ph);
-    sensor_sums<3>(plan, r, c, ph, s);
+    const Chunk c = sensor_sums<3>(plan, r, u, ic, s);
     for (int q = 0; q < 3; ++q)
       for (int l = 0; l <= 4 - q; ++l) {  // the 12 moments the gradient and Hessian use
         const double* tp = plan.t_pow.row(l).data() + c.j0;
@@ -141,11 +143,8 @@ std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Pa
   std::vector<std::complex<double>> part(nc);
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    Phasors ph;
     SensorSums s;
-    make_phasors(plan, u, c, ph);
-    sensor_sums<1>(plan, r, c, ph, s);
+    const Chunk c = sensor_sums<1>(plan, r, u, ic, s);
     double ar = 0, ai = 0;
     for (int n = 0; n < c.len; ++n) {
       ar += s.r[0][n];

@@ -1,10 +1,10 @@
 // Local refinement (paper Sec. 3.2 "Refinement", Algorithm 1 line 8), docs/algorithm.md section 4.
 // Maximises the exact single-target cost with the amplitude concentrated out,
 //   J(u) = |c(u)|^2 / (M K'),  c(u) = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u)),
-// over the search box by a bound-constrained Levenberg-Marquardt iteration. The phase is linear in
-// u = (s0, omega_e, v_r, a_r) with basis g = k0 (m d, m d t, t, t^2/2), so
+// over the search box by the bounded Levenberg-Marquardt driver (dsrsic/detail/lm_driver.hpp) on N = -Hessian.
+// The phase is linear in u = (s0, omega_e, v_r, a_r) with basis g = k0 (m d, m d t, t, t^2/2), so
 //   dc/du_p = i sum g_p z,   d2c/du_p du_q = - sum g_p g_q z,   z = R exp(i psi),
-// and everything follows from the 15 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4).
+// and everything follows from the 12 moments mu(i, l) = sum m^i t^l z (i <= 2, l <= 4 - i), one data pass.
 #include <cmath>
 
 #include "dsrsic/detail/atom_kernel.hpp"

@@ -1,4 +1,5 @@
-// The damped, box-constrained Newton step shared by the single-target and the joint refinement
+// The damped, box-constrained Newton step of the Levenberg-Marquardt driver (lm_driver.hpp) that the
+// single-target and the joint refinement share
 // (docs/algorithm.md section 4).
 #pragma once
 

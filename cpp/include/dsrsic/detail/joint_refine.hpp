@@ -5,8 +5,9 @@
 // a_p = vec A(u_p) (unit modulus, ||a_p||^2 = M K') and the n x n Gram matrix G = A^H A, the amplitudes
 // are concentrated out,
 //   alpha(U) = G^{-1} c,  c_p = <A(u_p), Y>_F,   ||Y - A alpha(U)||^2 = ||Y||^2 - J(U),  J(U) = Re(c^H G^{-1} c),
-// and J is maximised over U = (u_1 .. u_n), every u_p in the refinement box, by Levenberg-Marquardt on the
-// Gauss-Newton normal matrix of the projected residual (Kaufman's variable projection):
+// and J is maximised over U = (u_1 .. u_n), every u_p in the refinement box, by the bounded Levenberg-Marquardt
+// driver of the single-target refinement (dsrsic/detail/lm_driver.hpp) on the Gauss-Newton normal matrix of
+// the projected residual (Kaufman's variable projection):
 //   J_U = d(A alpha)/dU,  column (p, k) = -i alpha_p g_k a_p   (g of kPhaseBasis),
 //   N = 2 Re(J_U^H J_U - (A^H J_U)^H G^{-1} (A^H J_U)),   grad J = 2 Re(J_U^H r),  r = Y - A alpha.
 // Every inner product is a moment of the atom kernel: with nu_pq[f] = sum f exp(+i psi(u_p - u_q))
