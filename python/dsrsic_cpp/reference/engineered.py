@@ -462,9 +462,9 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
     ``d2c/du_p du_q = -c_pq`` with ``c_p = sum g_p R e^{j psi}`` and ``c_pq = sum g_p g_q R e^{j psi}``.
     Then ``dJ/du_p = 2 Re(conj(c) * 1j c_p)/(M K')`` and
     ``d2J/du_p du_q = 2 Re(c_p conj(c_q) - conj(c) c_pq)/(M K')``. All of them are combinations of the
-    15 moments ``mu[i, l] = sum_{m,j} m**i t_j**l R e^{j psi}`` (i <= 2, l <= 4) of algorithm.md; only 12 are
-    used (``mu[1, 4]``, ``mu[2, 3]`` and ``mu[2, 4]`` never enter, since ``i_p + i_q <= 2`` and
-    ``l_p + l_q <= 4`` with ``i_p = 1`` only for ``l_p <= 1``).
+    moments ``mu[i, l] = sum_{m,j} m**i t_j**l R e^{j psi}``, formed here for i <= 2, l <= 4; only the 12 of
+    algorithm.md (l <= 4 - i) are used (``mu[1, 4]``, ``mu[2, 3]`` and ``mu[2, 4]`` never enter, since
+    ``i_p + i_q <= 2`` and ``l_p + l_q <= 4`` with ``i_p = 1`` only for ``l_p <= 1``).
     """
     M, Kp = R.shape
     _, d, lam = _check_ula(ula)
