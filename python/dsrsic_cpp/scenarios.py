@@ -11,7 +11,7 @@ import numpy as np
 
 from ._core import Sampling, Target, ULA
 
-__all__ = ["reference_array", "table1", "exp2", "amplitude_for_snr", "TABLE1"]
+__all__ = ["reference_array", "table1", "exp2", "exp6", "exp7", "amplitude_for_snr", "TABLE1"]
 
 #: Table 1 of the paper: (theta0 [deg], omega_e [1/s], v_r [m/s], a_r [m/s^2], SNR [dB]).
 TABLE1 = (
@@ -63,3 +63,23 @@ def exp2(snr_db: float, noise_power: float = 1.0, rng: np.random.Generator | Non
         out.append(Target(th, w0 * math.cos(math.radians(th)), v, 0.0,
                           amplitude_for_snr(snr_db, noise_power, phase)))
     return out
+
+
+def exp6(gap_db: float = 30.0, strong_snr_db: float = 10.0, noise_power: float = 1.0,
+         rng: np.random.Generator | None = None) -> list[Target]:
+    """Experiment 6 (SPEC section 3): a strong target (10 deg, 0, 3000 m/s, 0, ``strong_snr_db``) and an
+    off-grid weak one (5.7 deg, 0, 1750 m/s, 0, ``strong_snr_db - gap_db``); the paper uses gaps of 20, 30
+    and 40 dB. ``rng`` draws the amplitude phases (else phase 0)."""
+    out = []
+    for th, v, snr in ((10.0, 3000.0, strong_snr_db), (5.7, 1750.0, strong_snr_db - gap_db)):
+        phase = 0.0 if rng is None else float(rng.uniform(0, 2 * np.pi))
+        out.append(Target(th, 0.0, v, 0.0, amplitude_for_snr(snr, noise_power, phase)))
+    return out
+
+
+def exp7(theta0_deg: float, snr_db: float = -30.0, noise_power: float = 1.0,
+         rng: np.random.Generator | None = None) -> list[Target]:
+    """Experiment 7 (SPEC section 3, wide field of view): one target (``theta0_deg``, 0, 3000 m/s, 0,
+    ``snr_db``); the paper sweeps theta0 over [-60, 60] deg. ``rng`` draws the amplitude phase."""
+    phase = 0.0 if rng is None else float(rng.uniform(0, 2 * np.pi))
+    return [Target(float(theta0_deg), 0.0, 3000.0, 0.0, amplitude_for_snr(snr_db, noise_power, phase))]

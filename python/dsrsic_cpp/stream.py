@@ -1,0 +1,135 @@
+"""Per-CPI estimates over a recording longer than memory: :func:`stream`.
+
+The recording is cut into CPIs of the estimator's ``K = sampling.n_snapshots`` samples, CPI ``i`` starting at
+sample ``i * hop`` (``t_start = i * hop / fs`` [s] from the start of the file); CPIs that would run past the end
+are dropped. ``batch`` CPIs at a time are read from disk into one reused (batch, M, K) buffer and passed to
+``Estimator.estimate_batch`` (OpenMP over CPIs, GIL released), so the memory in use is that buffer plus the
+estimator's working set, whatever the length of the file. Each CPI is checked for NaN/Inf before it is
+estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+
+from .io import Recording
+
+__all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible"]
+
+
+def estimator_geometry(estimator):
+    """``(ula, sampling)`` of an estimator (public ``ula``/``sampling`` attributes or its compiled plan)."""
+    for obj in (estimator, getattr(estimator, "_impl", None)):
+        if obj is not None and hasattr(obj, "ula") and hasattr(obj, "sampling"):
+            return obj.ula, obj.sampling
+    raise TypeError(f"estimator: expected a dsrsic_cpp.Estimator, got {type(estimator).__name__}")
+
+
+def _int(v, name: str, lo: int) -> int:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(v).__name__}")
+    if int(v) < lo:
+        raise ValueError(f"{name}: expected an integer >= {lo}, got {int(v)}")
+    return int(v)
+
+
+def cpi_starts(n_snapshots: int, cpi: int, hop: int) -> range:
+    """Start samples of the CPIs: ``0, hop, 2 hop, ...`` while a whole CPI of ``cpi`` samples fits."""
+    n_snapshots, cpi, hop = _int(n_snapshots, "n_snapshots", 0), _int(cpi, "cpi", 1), _int(hop, "hop", 1)
+    return range(0, n_snapshots - cpi + 1, hop)
+
+
+def check_compatible(recording: Recording, ula, sampling, rtol: float = 1e-9) -> None:
+    """Raise ValueError unless the recording matches the estimator's array and sampling rate, and holds a CPI."""
+    if recording.n_sensors != ula.n_sensors:
+        raise ValueError(f"recording: {recording.n_sensors} channel(s), the estimator's array has "
+                         f"{ula.n_sensors} sensors (wrong channel count)")
+    for name, a, b in (("fs", recording.fs, sampling.fs), ("spacing", recording.spacing, ula.spacing),
+                       ("wavelength", recording.wavelength, ula.wavelength)):
+        if abs(a - b) > rtol * abs(b):
+            raise ValueError(f"recording: {name} = {a:.12g}, the estimator was built for {b:.12g}")
+    if recording.n_snapshots < sampling.n_snapshots:
+        raise ValueError(f"recording: {recording.n_snapshots} samples per channel, shorter than one CPI of "
+                         f"{sampling.n_snapshots} (truncated file or too long a CPI)")
+
+
+def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, count=None,
+           progress=False) -> Iterator[tuple[float, object]]:
+    """Yield ``(t_start, Result)`` for each CPI of ``recording``, in time order.
+
+    Parameters
+    ----------
+    recording : Recording
+        From :func:`dsrsic_cpp.io.read`; must match the estimator's array (``n_sensors``, ``spacing``,
+        ``wavelength``) and ``fs`` (relative 1e-9).
+    estimator : Estimator
+        Built for CPIs of ``K = sampling.n_snapshots`` samples (the CPI length).
+    n_targets : int or None
+        Targets per CPI (>= 0), or ``None`` for the estimator's automatic count.
+    hop : int or None
+        Samples between CPI starts, >= 1 (default K: back-to-back CPIs; < K overlaps them).
+    batch : int
+        CPIs read and estimated per ``estimate_batch`` call, >= 1. Memory grows linearly with it
+        (``batch * M * K`` complex samples), throughput saturates around 2 x the thread count.
+    first : int
+        Index of the first CPI to yield, >= 0 (CPI ``i`` starts at sample ``i * hop``).
+    count : int or None
+        Number of CPIs to yield from ``first`` (default: all that remain); parallel runners give each task a
+        contiguous ``(first, count)`` chunk.
+    progress : bool
+        Show a tqdm progress bar (on stderr) counting CPIs.
+
+    Yields
+    ------
+    (float, Result)
+        ``t_start = start / fs`` [s] of the CPI in the recording, and its estimate (parameters at the
+        estimator's reference epoch/element, relative to the CPI start).
+
+    Raises
+    ------
+    TypeError, ValueError
+        Bad arguments, a recording that does not match the estimator or is shorter than one CPI, or a CPI
+        holding NaN/Inf (the message gives its index and start time).
+    """
+    if not isinstance(recording, Recording):
+        raise TypeError(f"recording: expected a dsrsic_cpp.io.Recording, got {type(recording).__name__}")
+    ula, sampling = estimator_geometry(estimator)
+    K = sampling.n_snapshots
+    hop = K if hop is None else _int(hop, "hop", 1)
+    batch = _int(batch, "batch", 1)
+    first = _int(first, "first", 0)
+    if n_targets is not None:
+        n_targets = _int(n_targets, "n_targets", 0)
+    check_compatible(recording, ula, sampling)
+    starts = cpi_starts(recording.n_snapshots, K, hop)
+    stop = len(starts) if count is None else first + _int(count, "count", 0)
+    if stop > len(starts) or first > len(starts):
+        raise ValueError(f"count: CPIs [{first}, {stop}) requested, the recording holds {len(starts)}")
+    return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress)
+
+
+def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress):
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
+    buf = np.empty((min(batch, max(stop - first, 1)), recording.n_sensors, K), recording.dtype)
+    try:
+        for b0 in range(first, stop, batch):
+            idx = range(b0, min(b0 + batch, stop))
+            for j, i in enumerate(idx):
+                recording.block(starts[i], starts[i] + K, out=buf[j])
+                if not np.isfinite(buf[j]).all():
+                    raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains NaN "
+                                     "or Inf samples")
+            results = estimator.estimate_batch(buf[:len(idx)], n_targets)
+            for i, r in zip(idx, results):
+                yield starts[i] / recording.fs, r
+            if bar is not None:
+                bar.update(len(idx))
+    finally:
+        if bar is not None:
+            bar.close()
