@@ -65,16 +65,19 @@ class _Source:
         return np.dtype(np.complex128) if self.unit == np.dtype("<c16") else np.dtype(np.complex64)
 
     def memmap(self) -> np.ndarray:
-        """The raw data in file layout (memory map where the source is a file)."""
+        """The raw data in file layout (memory map where the source is a file; made once, on first use)."""
         if self.array is not None:
             return self.array
+        if getattr(self, "_map", None) is not None:
+            return self._map
         shape = ((self.n_snapshots, self.n_channels) if self.layout == "time"
                  else (self.n_channels, self.n_snapshots))
         if self.is_int:
             shape = (*shape, 2)
         if self.n_snapshots == 0:
             return np.zeros(shape, self.unit)
-        return np.memmap(self.path, dtype=self.unit, mode="r", offset=self.offset, shape=shape)
+        self._map = np.memmap(self.path, dtype=self.unit, mode="r", offset=self.offset, shape=shape)
+        return self._map
 
     def _convert(self, raw: np.ndarray, out: np.ndarray) -> None:
         """raw: (n, M_sel[, 2]) in time layout or (M_sel, n[, 2]) in channel layout -> out (M_sel, n)."""
@@ -277,18 +280,19 @@ def _read_npy(path: Path):
 
 
 def _read_npz(path: Path):
-    try:
-        z = np.load(path, allow_pickle=False)
-    except Exception as e:  # zipfile / format errors
-        raise ValueError(f"recording: {path} is not a valid .npz file ({e})") from None
-    with z:
-        if "X" not in z.files:
-            raise ValueError(f"recording: {path}: no array 'X' (keys: {', '.join(z.files) or 'none'})")
+    with open(path, "rb") as fh:
         try:
-            X = z["X"]
-            meta = {k: z[k].tolist() for k in z.files if k != "X"}
-        except Exception as e:
-            raise ValueError(f"recording: {path} is truncated or corrupt ({e})") from None
+            z = np.load(fh, allow_pickle=False)
+        except Exception as e:  # zipfile / format errors
+            raise ValueError(f"recording: {path} is not a valid .npz file ({e})") from None
+        with z:
+            if "X" not in z.files:
+                raise ValueError(f"recording: {path}: no array 'X' (keys: {', '.join(z.files) or 'none'})")
+            try:
+                X = z["X"]
+                meta = {k: z[k].tolist() for k in z.files if k != "X"}
+            except Exception as e:
+                raise ValueError(f"recording: {path}: .npz truncated or corrupt ({e})") from None
     _complex_dtype(X.dtype, f"recording {path}: X")
     if X.ndim != 2:
         raise ValueError(f"recording: {path}: X: expected a 2-D array (sensors, snapshots), got shape {X.shape}")
@@ -303,14 +307,25 @@ def _read_sigmf(path: Path):
 
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # sigmf warns about trailing bytes; checked below
-            f = sigmf.fromfile(str(path), skip_checksum=True, autoscale=False)
-    except SigMFError as e:
-        raise ValueError(f"recording: {path}: not a readable SigMF recording ({e})") from None
+            warnings.simplefilter("ignore")  # sigmf warns about sizes and keys; checked below
+            if path.name.lower().endswith(".sigmf-meta"):
+                with open(path, "rb") as fh:
+                    doc = json.loads(fh.read().decode("utf-8"))
+                if not isinstance(doc, dict) or not isinstance(doc.get("global"), dict):
+                    raise ValueError("no 'global' object")
+                f = sigmf.SigMFFile(metadata=doc)  # metadata only: the data are checked and mapped here
+                data_fn = sigmf.sigmffile.get_dataset_filename_from_metadata(str(path), doc)
+                if data_fn is not None:
+                    f.data_file = Path(data_fn)
+            else:
+                f = sigmf.fromfile(str(path), skip_checksum=True, autoscale=False)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ValueError(f"recording: {path}: the SigMF metadata is not valid JSON ({e})") from None
-    except (OSError, KeyError, TypeError, ValueError) as e:
-        raise ValueError(f"recording: {path}: not a readable SigMF recording ({type(e).__name__}: {e})") from None
+    except SigMFError as e:
+        raise ValueError(f"recording: {path}: not a readable SigMF recording ({e})") from None
+    except Exception as e:  # whatever the sigmf package raises on a malformed file: one clear error
+        raise ValueError(f"recording: {path}: not a readable SigMF recording ({type(e).__name__}: {e}; "
+                         "truncated file or wrong channel count?)") from None
     if not hasattr(f, "get_global_info"):
         raise ValueError(f"recording: {path}: a SigMF collection, expected one recording")
     meta = {"global": dict(f.get_global_info()), "captures": list(f.get_captures()),
@@ -324,9 +339,11 @@ def _read_sigmf(path: Path):
     n_ch = g.get("core:num_channels", 1)
     if isinstance(n_ch, bool) or not isinstance(n_ch, int) or n_ch < 1:
         raise ValueError(f"recording: {path}: core:num_channels: expected an integer >= 1, got {n_ch!r}")
-    if f.data_file is None and f.data_buffer is None:
+    if f.data_file is None and getattr(f, "data_buffer", None) is None:
         raise ValueError(f"recording: {path}: no sample data (missing .sigmf-data file)")
     offset = int(getattr(f, "data_offset", 0) or 0)
+    if path.name.lower().endswith(".sigmf-meta") and g.get("core:dataset") and meta["captures"]:
+        offset = int(meta["captures"][0].get("core:header_bytes", 0))  # non-conforming dataset header
     if any(c.get("core:header_bytes", 0) for c in meta["captures"][1:]):
         raise ValueError(f"recording: {path}: core:header_bytes in captures after the first is not supported")
     size_bytes = getattr(f, "data_size_bytes", None)
