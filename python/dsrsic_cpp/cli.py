@@ -385,6 +385,9 @@ def _estimate(args) -> int:
     if rec.n_sensors < 2:
         raise CliError(f"{args.file}: {rec.n_sensors} channel: DOA estimation needs an array of >= 2 channels "
                        "(check core:num_channels / --channels)")
+    if args.n_sensors is not None and rec.n_sensors != args.n_sensors:
+        raise CliError(f"{args.file}: {rec.n_sensors} channel(s), --n-sensors {args.n_sensors} expected "
+                       "(wrong channel count; check core:num_channels / --channels)")
     recipe, est = _build_recipe(args, rec)
     stream.check_compatible(rec, recipe["ula"], recipe["sampling"])
     hop = recipe["sampling"].n_snapshots if args.hop is None else args.hop
@@ -527,6 +530,8 @@ def _parser() -> argparse.ArgumentParser:
     est.add_argument("--fs", type=_positive_float, default=None, help="sampling rate [Hz] (overrides the file)")
     est.add_argument("--spacing", type=_positive_float, default=None, help="element spacing [m]")
     est.add_argument("--wavelength", type=_positive_float, default=None, help="carrier wavelength [m]")
+    est.add_argument("--n-sensors", type=_int_ge(2), default=None, metavar="M",
+                     help="expected array size: an error unless the recording (after --channels) has M channels")
     est.add_argument("--channels", type=_channels, default=None, metavar="LIST",
                      help="file channels forming the array, in sensor order (default all)")
     est.add_argument("--cpi", type=_int_ge(1), default=None, metavar="K",

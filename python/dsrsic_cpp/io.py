@@ -553,8 +553,12 @@ class SigMFWriter:
         X = _check_write(X, self.fs, self.spacing, self.wavelength)
         if X.shape[0] != self.n_sensors:
             raise ValueError(f"X: expected {self.n_sensors} rows (sensors), got shape {X.shape}")
-        data = _integer_samples(X, self.unit, self.datatype) if self.unit.kind == "i" else X.astype(self.unit)
-        np.ascontiguousarray(np.swapaxes(data, 0, 1)).tofile(self._f)  # (n, M[, 2]): interleaved per sample
+        if self.unit.kind == "i":
+            data = np.ascontiguousarray(np.swapaxes(_integer_samples(X, self.unit, self.datatype), 0, 1))
+        else:
+            data = np.empty((X.shape[1], X.shape[0]), self.unit)
+            data[...] = X.T  # one pass: cast and interleave
+        data.tofile(self._f)  # (n, M[, 2]): the channels of each sample follow each other
         self.n_snapshots += X.shape[1]
 
     def close(self) -> str:

@@ -96,7 +96,7 @@ def _run_dask(fn, tasks, jobs, scheduler, bar) -> list:
                           "distributed.worker.daemon": False}):
         if scheduler is not None:
             try:
-                client = Client(scheduler, timeout="10s")
+                client = Client(scheduler, timeout="3s")
             except (OSError, TimeoutError, ValueError) as e:
                 raise ValueError(f"scheduler: cannot connect to {scheduler} ({e})") from None
             cluster = None

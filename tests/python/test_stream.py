@@ -1,0 +1,173 @@
+"""dsrsic_cpp.stream: per-CPI results identical to estimate() on each CPI, CPI timing and hops, chunks
+(first/count), bad recordings and arguments, and peak RSS independent of the recording's length."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from conftest import small_grid, small_setup
+from numpy.testing import assert_array_equal
+
+import dsrsic_cpp as ds
+from dsrsic_cpp import io, stream
+
+pytest.importorskip("sigmf")
+
+
+def _recording(tmp_path, rng, n_cpis, ula, sampling, fmt="npz", extra=0, dtype=np.complex128):
+    """n_cpis CPIs of one moving target plus noise, back to back, + ``extra`` trailing samples."""
+    M, K = ula.n_sensors, sampling.n_snapshots
+    blocks = []
+    for _ in range(n_cpis):
+        tg = ds.Target(float(rng.uniform(-40, 40)), 0.0, float(rng.uniform(-4000, 4000)), 0.0,
+                       complex(3.0 * np.exp(2j * np.pi * rng.uniform())))
+        blocks.append(ds.simulate(ula, sampling, [tg], noise_power=1.0, seed=int(rng.integers(2**32))))
+    blocks.append(rng.standard_normal((M, extra)) + 0j)
+    X = np.concatenate(blocks, axis=1).astype(dtype)
+    if fmt == "npz":
+        p = tmp_path / "s.npz"
+        io.write_npz(p, X, sampling.fs, ula.spacing, ula.wavelength)
+    else:
+        p = tmp_path / "s.sigmf-meta"
+        io.write_sigmf(p, X, sampling.fs, ula.spacing, ula.wavelength,
+                       datatype="cf64_le" if dtype == np.complex128 else "cf32_le")
+    return io.read(p), X
+
+
+def _same(a, b):
+    assert len(a.targets) == len(b.targets)
+    for x, y in zip(a.targets, b.targets):
+        assert (x.theta0_deg, x.omega_e, x.v_r, x.a_r, x.amplitude) == (y.theta0_deg, y.omega_e, y.v_r, y.a_r,
+                                                                         y.amplitude)
+        assert x.grid_index == y.grid_index
+
+
+@pytest.mark.parametrize("fmt", ["npz", "sigmf"])
+@pytest.mark.parametrize(("hop_frac", "batch"), [(None, 1), (None, 3), (0.5, 4), (1.5, 8)])
+def test_stream_equals_estimate_per_cpi(tmp_path, rng, fmt, hop_frac, batch):
+    ula, sampling = small_setup(K=1000)
+    K = sampling.n_snapshots
+    rec, X = _recording(tmp_path, rng, 5, ula, sampling, fmt, extra=K // 3)
+    est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
+    hop = None if hop_frac is None else int(hop_frac * K)
+    out = list(stream.stream(rec, est, n_targets=1, hop=hop, batch=batch))
+    h = K if hop is None else hop
+    starts = list(range(0, X.shape[1] - K + 1, h))
+    assert len(out) == len(starts)  # the trailing partial CPI is dropped
+    for (t, r), s in zip(out, starts):
+        assert t == s / sampling.fs
+        _same(r, est.estimate(X[:, s:s + K], n_targets=1))
+
+
+def test_stream_chunks_concatenate_to_the_whole(tmp_path, rng):
+    ula, sampling = small_setup(K=800)
+    rec, _ = _recording(tmp_path, rng, 7, ula, sampling)
+    est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
+    whole = list(stream.stream(rec, est, None, batch=2))
+    parts = list(stream.stream(rec, est, None, batch=3, first=0, count=3))
+    parts += list(stream.stream(rec, est, None, batch=3, first=3, count=4))
+    assert [t for t, _ in whole] == [t for t, _ in parts]
+    for (_, a), (_, b) in zip(whole, parts):
+        _same(a, b)
+    assert list(stream.stream(rec, est, 1, first=7, count=0)) == []
+
+
+def test_stream_complex64_recording_uses_complex64(tmp_path, rng):
+    ula, sampling = small_setup(K=600)
+    rec, X = _recording(tmp_path, rng, 2, ula, sampling, "sigmf", dtype=np.complex64)
+    assert rec.dtype == np.complex64
+    est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
+    (t0, r0), (t1, r1) = stream.stream(rec, est, 1)
+    _same(r1, est.estimate(X[:, 600:1200], 1))
+
+
+def test_stream_rejects_nan_cpi_with_its_index(tmp_path, rng):
+    ula, sampling = small_setup(K=500)
+    _, X = _recording(tmp_path, rng, 4, ula, sampling)
+    X[3, 2 * 500 + 17] = np.nan
+    p = tmp_path / "nan.npz"
+    np.savez(p, X=X, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength)
+    rec = io.read(p)
+    est = ds.Estimator(ula, sampling, small_grid())
+    it = stream.stream(rec, est, 1, batch=1)
+    next(it), next(it)  # CPIs 0 and 1 are fine
+    with pytest.raises(ValueError, match=r"CPI 2 \(t = 0.0005 s\) contains NaN or Inf"):
+        next(it)
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    ({"M": 6}, "6 channel.*8 sensors.*wrong channel count"),
+    ({"fs": 1e6}, "fs = 1000000, the estimator was built for 2000000"),
+    ({"spacing": 0.05}, "spacing"),
+    ({"K": 100}, "shorter than one CPI"),
+])
+def test_stream_rejects_a_recording_that_does_not_fit(tmp_path, rng, change, match):
+    ula, sampling = small_setup(K=400)
+    M, fs, K = change.get("M", 8), change.get("fs", sampling.fs), change.get("K", 1200)
+    p = tmp_path / "r.npz"
+    io.write_npz(p, rng.standard_normal((M, K)) + 0j, fs, change.get("spacing", ula.spacing), ula.wavelength)
+    est = ds.Estimator(ula, sampling, small_grid())
+    with pytest.raises(ValueError, match=match):
+        stream.stream(io.read(p), est)
+
+
+@pytest.mark.parametrize(("kw", "err", "match"), [
+    ({"hop": 0}, ValueError, "hop"), ({"hop": 1.5}, TypeError, "hop"), ({"batch": 0}, ValueError, "batch"),
+    ({"n_targets": -1}, ValueError, "n_targets"), ({"first": -1}, ValueError, "first"),
+    ({"count": 99}, ValueError, "count"), ({"batch": True}, TypeError, "batch")])
+def test_stream_argument_errors(tmp_path, rng, kw, err, match):
+    ula, sampling = small_setup(K=400)
+    rec, _ = _recording(tmp_path, rng, 2, ula, sampling)
+    est = ds.Estimator(ula, sampling, small_grid())
+    with pytest.raises(err, match=match):
+        stream.stream(rec, est, **kw)
+    with pytest.raises(TypeError, match="recording"):
+        stream.stream(np.zeros((8, 400)), est)
+    with pytest.raises(TypeError, match="estimator"):
+        stream.stream(rec, object())
+
+
+def test_cpi_starts():
+    assert list(stream.cpi_starts(10, 4, 3)) == [0, 3, 6]
+    assert list(stream.cpi_starts(3, 4, 1)) == []
+    with pytest.raises(ValueError, match="hop"):
+        stream.cpi_starts(10, 4, 0)
+
+
+_RSS_SCRIPT = textwrap.dedent("""
+    import resource, sys
+    import dsrsic_cpp as ds
+    from dsrsic_cpp import io, stream
+    rec = io.read(sys.argv[1])
+    ula, sampling = ds.ULA(4, 0.1, 0.2), ds.Sampling(20e6, 20000)
+    grid = ds.SearchGrid(ds.Grid(-60, 60, 61), ds.Grid(-0.5, 0.5, 3), ds.Grid(-8000, 8000, 41),
+                         ds.Grid(-100, 100, 3))
+    est = ds.Estimator(ula, sampling, grid, beam_spacing_deg=10.0, n_threads=1)
+    n = sum(1 for _ in stream.stream(rec, est, n_targets=1, batch=4))
+    print(n, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+""")
+
+
+def test_stream_peak_rss_does_not_grow_with_the_file(tmp_path, rng):
+    """A 200-CPI recording (128 MB of cf32 data) streams within 50 MB of the peak RSS of a 20-CPI one; reading
+    the whole file (or touching all of a memory map) would add ~115 MB."""
+    M, K = 4, 20000
+    peaks = {}
+    noise = (rng.standard_normal((M, 20 * K), np.float32)
+             + 1j * rng.standard_normal((M, 20 * K), np.float32)).astype(np.complex64)
+    for n_cpis in (20, 200):
+        p = tmp_path / f"r{n_cpis}.sigmf-meta"
+        with io.SigMFWriter(p, M, 20e6, 0.1, 0.2) as w:
+            for i in range(n_cpis // 20):
+                w.write(noise * np.float32(1 + i))  # 20 CPIs of noise per block
+        out = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, str(p)], capture_output=True, text=True,
+                             check=True, timeout=300)
+        n, kib = (int(v) for v in out.stdout.split())
+        assert n == n_cpis
+        peaks[n_cpis] = kib / 1024.0
+        assert_array_equal(io.read(p).n_snapshots, n_cpis * K)
+    assert peaks[200] - peaks[20] < 50.0, peaks
