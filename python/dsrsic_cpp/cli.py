@@ -575,9 +575,12 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as e:  # one line, no traceback (CliError, ValueError, OSError, ...)
         if debug:
             raise
-        msg = str(e) if isinstance(e, (CliError, ValueError, TypeError)) else f"{type(e).__name__}: {e}"
-        if isinstance(e, FileNotFoundError) and not str(e).startswith("recording"):
-            msg = f"no such file: {e.filename}" if e.filename else str(e)
+        if isinstance(e, (CliError, ValueError, TypeError)):
+            msg = str(e)
+        elif isinstance(e, OSError):  # ours carry the message; the system's have strerror + filename
+            msg = str(e) if e.filename is None else f"{e.strerror}: {e.filename}"
+        else:
+            msg = f"{type(e).__name__}: {e}"
         msg = " ".join(msg.split())  # one line
         print(f"dsrsic: error: {msg}", file=sys.stderr)
         return EXIT_USAGE

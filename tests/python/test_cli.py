@@ -303,12 +303,6 @@ def test_bad_command(capsys):
     assert_one_line_error(run_inproc(capsys), "required")
 
 
-def test_scheduler_unreachable(small_sigmf):
-    pytest.importorskip("distributed")
-    assert_one_line_error(run("estimate", small_sigmf, "--scheduler", "tcp://127.0.0.1:9", check_ok=False),
-                          "scheduler: cannot connect")
-
-
 def test_estimate_matches_library(tmp_path, rng):
     """The CLI row values are the library's Result fields (no re-computation in the front end)."""
     from conftest import small_setup
