@@ -111,7 +111,7 @@ def stream_tracks(rows, *, truth=None, path=None, dpi=110, title=None):
 
     ``rows``: dicts with ``t_start_s``, ``theta0_deg``, ``v_r`` (the rows of ``dsrsic estimate``), or
     ``(t_start, Result)`` pairs from :func:`dsrsic_cpp.stream.stream`. ``truth``: optional list of
-    ``(t_start, [Target, ...])`` drawn as crosses."""
+    ``(t_start, [Target, ...])`` drawn as black plus signs (estimates: red circles)."""
     plt = _pyplot()
     rows = list(rows)
     if rows and isinstance(rows[0], tuple):
@@ -119,12 +119,12 @@ def stream_tracks(rows, *, truth=None, path=None, dpi=110, title=None):
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.0, 4.8), sharex=True)
     if rows:
         t = _column(rows, "t_start_s") * 1e3
-        a1.plot(t, _column(rows, "theta0_deg"), "o", ms=3, color="C0", label="estimate")
-        a2.plot(t, _column(rows, "v_r"), "o", ms=3, color="C0", label="estimate")
+        a1.plot(t, _column(rows, "theta0_deg"), "o", ms=6, mfc="none", color="C3", label="estimate")
+        a2.plot(t, _column(rows, "v_r"), "o", ms=6, mfc="none", color="C3", label="estimate")
     if truth:
         tt = np.array([ts for ts, tg in truth for _ in tg]) * 1e3
-        a1.plot(tt, [x.theta0_deg for _, tg in truth for x in tg], "x", ms=6, color="k", label="truth")
-        a2.plot(tt, [x.v_r for _, tg in truth for x in tg], "x", ms=6, color="k", label="truth")
+        a1.plot(tt, [x.theta0_deg for _, tg in truth for x in tg], "+", ms=5, color="k", label="truth")
+        a2.plot(tt, [x.v_r for _, tg in truth for x in tg], "+", ms=5, color="k", label="truth")
     a1.set_ylabel("theta0 [deg]")
     a2.set_ylabel("v_r [m/s]")
     a2.set_xlabel("CPI start [ms]")
