@@ -93,6 +93,15 @@ def _channels(s):
     return out
 
 
+#: Flag limits that keep a mistyped value from allocating the machine away (docs/recordings.md).
+MAX_GRID_POINTS = 100_001  # per axis
+MAX_MAP_CELLS = 50_000_000  # Step-1 map beams x N_a x N_v and Step-2 map N_theta x N_omega (8 bytes a cell)
+
+
+def _max_threads() -> int:
+    return 4 * (os.cpu_count() or 1)
+
+
 _GRID_KEYS = {"theta": "theta0_deg", "theta0": "theta0_deg", "theta0_deg": "theta0_deg",
               "omega": "omega_e", "omega_e": "omega_e", "v": "v_r", "v_r": "v_r", "a": "a_r", "a_r": "a_r"}
 
@@ -112,6 +121,8 @@ def _grid(s):
                 raise ValueError
         except (ValueError, IndexError):
             raise argparse.ArgumentTypeError(f"{key}: expected lo:hi:n (numbers, integer n), got {rng!r}") from None
+        if n > MAX_GRID_POINTS:
+            raise argparse.ArgumentTypeError(f"{key}: n = {n} points, at most {MAX_GRID_POINTS}")
         if not (math.isfinite(lo) and math.isfinite(hi)) or n < 1 or hi < lo or (n == 1 and lo != hi):
             raise argparse.ArgumentTypeError(f"{key}: expected finite lo <= hi and n >= 1 (n = 1 needs lo == hi), "
                                              f"got {rng!r}")
@@ -336,13 +347,25 @@ def _build_recipe(args, rec):
     if cpi > rec.n_snapshots:
         raise CliError(f"--cpi: a CPI of {cpi} samples is longer than the recording ({rec.n_snapshots} samples "
                        f"per channel; truncated file?); pass a shorter --cpi")
+    from dsrsic_cpp import stream
+
+    n_cpis = len(stream.cpi_starts(rec.n_snapshots, cpi, args.hop or cpi))
+    stream.check_buffer(max(1, min(args.batch, n_cpis)), rec.n_sensors, cpi, rec.dtype.itemsize)
     sampling = ds.Sampling(rec.fs, cpi)
     base = ds.SearchGrid()
     g = {name: getattr(base, name) for name in _PARAMS}
     for name, (lo, hi, n) in (args.grid or {}).items():
         g[name] = ds.Grid(lo, hi, n)
     grid = ds.SearchGrid(g["theta0_deg"], g["omega_e"], g["v_r"], g["a_r"])
-    options = {"beam_spacing_deg": _beam_spacing_deg(args.beam_spacing, ula),
+    spacing = _beam_spacing_deg(args.beam_spacing, ula)
+    th = grid.theta0_deg
+    n_beams = 1 if spacing is None or th.hi == th.lo else math.ceil((th.hi - th.lo) / spacing) + 1
+    for what, cells in ((f"{n_beams} beam(s) x a_r x v_r", n_beams * grid.a_r.n * grid.v_r.n),
+                        ("theta x omega_e", grid.theta0_deg.n * grid.omega_e.n)):
+        if cells > MAX_MAP_CELLS:
+            raise CliError(f"--grid/--beam-spacing: the {what} map has {cells:.3g} cells, at most "
+                           f"{MAX_MAP_CELLS:.3g}; use fewer grid points or wider beams")
+    options = {"beam_spacing_deg": spacing,
                "n_threads": 1 if (args.jobs or args.scheduler) else args.threads}
     if args.reference == "centre":
         options.update(reference_epoch="centre", reference_element="centre")
@@ -376,6 +399,9 @@ def _estimate(args) -> int:
 
     if args.jobs is not None and args.scheduler is not None:
         raise CliError("--jobs and --scheduler: give one of them, not both")
+    for flag, v in (("--threads", args.threads), ("--jobs", args.jobs)):
+        if v is not None and v > _max_threads():
+            raise CliError(f"{flag}: {v} is more than 4 x the {os.cpu_count()} CPU(s) of this machine")
     if args.out is not None and not Path(args.out).resolve().parent.is_dir():
         raise CliError(f"--out: directory {str(Path(args.out).parent)!r} does not exist")
     if args.plot is not None and not args.plot.lower().endswith(".png"):

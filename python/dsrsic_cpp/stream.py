@@ -16,7 +16,11 @@ import numpy as np
 
 from .io import Recording
 
-__all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible"]
+__all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer", "MAX_BUFFER_BYTES"]
+
+#: Largest read buffer (batch x M x K samples) :func:`stream` allocates [bytes]; beyond it the batch (or the
+#: CPI) is too large for a bounded-memory stream and :func:`check_buffer` refuses it.
+MAX_BUFFER_BYTES = 1 << 30
 
 
 def estimator_geometry(estimator):
@@ -55,6 +59,15 @@ def check_compatible(recording: Recording, ula, sampling, rtol: float = 1e-9) ->
                          f"{sampling.n_snapshots} (truncated file or too long a CPI)")
 
 
+def check_buffer(batch: int, n_sensors: int, n_snapshots: int, itemsize: int) -> None:
+    """Raise ValueError if a (batch, n_sensors, n_snapshots) buffer would exceed :data:`MAX_BUFFER_BYTES`."""
+    need = batch * n_sensors * n_snapshots * itemsize
+    if need > MAX_BUFFER_BYTES:
+        raise ValueError(f"batch: {batch} CPI(s) of {n_sensors} x {n_snapshots} samples need a "
+                         f"{need / 2**30:.2f} GiB buffer (limit {MAX_BUFFER_BYTES / 2**30:.0f} GiB); use a smaller "
+                         "batch or CPI")
+
+
 def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, count=None,
            progress=False) -> Iterator[tuple[float, object]]:
     """Yield ``(t_start, Result)`` for each CPI of ``recording``, in time order.
@@ -72,7 +85,8 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
         Samples between CPI starts, >= 1 (default K: back-to-back CPIs; < K overlaps them).
     batch : int
         CPIs read and estimated per ``estimate_batch`` call, >= 1. Memory grows linearly with it
-        (``batch * M * K`` complex samples), throughput saturates around 2 x the thread count.
+        (``batch * M * K`` complex samples, at most :data:`MAX_BUFFER_BYTES`), throughput saturates around
+        2 x the thread count.
     first : int
         Index of the first CPI to yield, >= 0 (CPI ``i`` starts at sample ``i * hop``).
     count : int or None
@@ -107,6 +121,7 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     stop = len(starts) if count is None else first + _int(count, "count", 0)
     if stop > len(starts) or first > len(starts):
         raise ValueError(f"count: CPIs [{first}, {stop}) requested, the recording holds {len(starts)}")
+    check_buffer(min(batch, max(stop - first, 1)), recording.n_sensors, K, recording.dtype.itemsize)
     return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress)
 
 

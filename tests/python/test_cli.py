@@ -183,6 +183,19 @@ def test_bad_file_shorter_than_one_cpi(small_sigmf):
                           "longer than the recording")
 
 
+def test_huge_cpi_is_refused_before_allocating(tmp_path, capsys):
+    """A 2 GiB recording (a sparse file: no disk used) read as one CPI would need a 2 GiB buffer."""
+    data = tmp_path / "big.sigmf-data"
+    with open(data, "wb") as f:
+        f.truncate(2 * 2**30)
+    (tmp_path / "big.sigmf-meta").write_text(json.dumps({
+        "global": {"core:datatype": "cf32_le", "core:sample_rate": 25e6, "core:num_channels": 16,
+                   "core:version": "1.2.0", "dsrsic:spacing": 0.1},
+        "captures": [{"core:sample_start": 0, "core:frequency": 1.5e9}], "annotations": []}))
+    n = 2 * 2**30 // (16 * 8)
+    assert_one_line_error(run_inproc(capsys, "estimate", tmp_path / "big.sigmf-meta", "--cpi", n), "GiB buffer")
+
+
 def test_bad_file_wrong_dtype(tmp_path, rng):
     f = tmp_path / "real.npy"
     np.save(f, rng.standard_normal((4, 4000)))
@@ -267,6 +280,11 @@ def test_bad_file_not_a_recording(tmp_path):
     (["--channels", "a,b"], "--channels"),
     (["--channels", "0,0,1,2"], "distinct"),
     (["--plot", "x.jpg"], "--plot: expected a file name ending in .png"),
+    (["--grid", "v=-8000:8000:1000000"], "at most 100001"),
+    (["--grid", "v=-8000:8000:100001,a=-100:100:101"], "map has .* cells"),
+    (["--beam-spacing", "1e-6"], "map has .* cells"),
+    (["--threads", "100000"], "more than 4 x"),
+    (["--jobs", "100000"], "more than 4 x"),
     (["--out", "/nonexistent/dir/x.csv"], "--out: directory"),
     (["--grid", "theta=10:20:11", "--n-targets", "1", "--cpi", "3000", "--hop", "3000", "--bogus"],
      "unrecognized arguments: --bogus"),

@@ -131,6 +131,16 @@ def test_stream_argument_errors(tmp_path, rng, kw, err, match):
         stream.stream(rec, object())
 
 
+def test_stream_refuses_an_oversized_buffer(tmp_path, rng, monkeypatch):
+    ula, sampling = small_setup(K=400)
+    rec, _ = _recording(tmp_path, rng, 4, ula, sampling)
+    est = ds.Estimator(ula, sampling, small_grid())
+    monkeypatch.setattr(stream, "MAX_BUFFER_BYTES", 3 * 8 * 400 * 16)  # 3 CPIs of complex128
+    assert len(list(stream.stream(rec, est, 1, batch=3))) == 4
+    with pytest.raises(ValueError, match="batch: 4 CPI.*GiB buffer"):
+        stream.stream(rec, est, 1, batch=4)
+
+
 def test_cpi_starts():
     assert list(stream.cpi_starts(10, 4, 3)) == [0, 3, 6]
     assert list(stream.cpi_starts(3, 4, 1)) == []
