@@ -227,7 +227,7 @@ def _pick(name: str, given, stored, hint: str) -> float:
     if given is not None:
         return _positive(given, name, "argument")
     if stored is None:
-        raise ValueError(f"{name}: not in the recording ({hint}); pass {name}=...")
+        raise ValueError(f"{name}: not in the recording ({hint}); pass {name}=... (dsrsic estimate --{name})")
     return _positive(stored, name, "recording metadata")
 
 
@@ -544,7 +544,9 @@ class SigMFWriter:
         self.archive = low.endswith(".sigmf")
         base = p.with_name(p.name[: -len(".sigmf")] if self.archive else p.name[: -len(".sigmf-meta")])
         self.meta_path = base.with_name(base.name + ".sigmf-meta")
-        self.data_path = base.with_name(base.name + ".sigmf-data")
+        # an archive is assembled from a hidden temporary data file (never a NAME.sigmf-data of the user's)
+        self.data_path = (base.with_name(f".{base.name}.{os.getpid()}.partial.sigmf-data") if self.archive
+                          else base.with_name(base.name + ".sigmf-data"))
         self.n_snapshots = 0
         self._f = open(self.data_path, "wb")
 

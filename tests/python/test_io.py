@@ -43,7 +43,13 @@ def test_npz_round_trip_exact(tmp_path, rng, dtype):
 def test_sigmf_float_round_trip_exact(tmp_path, rng, datatype, dtype, archive):
     X = _data(rng, 5, 311, dtype)
     p = tmp_path / ("r.sigmf" if archive else "r.sigmf-meta")
+    if archive:  # a user's r.sigmf-data beside the archive is neither used nor removed
+        (tmp_path / "r.sigmf-data").write_bytes(b"keep")
     io.write_sigmf(p, X, FS, D, LAM, datatype=datatype)
+    if archive:
+        assert (tmp_path / "r.sigmf-data").read_bytes() == b"keep"
+        assert sorted(f.name for f in tmp_path.iterdir()) == ["r.sigmf", "r.sigmf-data"]
+        (tmp_path / "r.sigmf-data").unlink()
     rec = io.read(p)
     assert (rec.format, rec.datatype, rec.fs, rec.spacing, rec.wavelength) == ("sigmf", datatype, FS, D, LAM)
     assert (rec.n_sensors, rec.n_snapshots) == (5, 311)
