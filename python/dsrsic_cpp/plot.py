@@ -49,9 +49,11 @@ def radial_map(diag, *, path=None, dpi=110, title=None):
     im = ax.imshow(_db(P, diag.noise_level), origin="lower", aspect="auto", cmap="viridis",
                    extent=(v[0] - dv, v[-1] + dv, b[0] - db, b[-1] + db), vmin=0.0)
     fig.colorbar(im, ax=ax, label="P1 / noise level [dB]")
+    span = b[-1] - b[0] + 2 * db
     for i, t in enumerate(diag.targets):
         ax.axvline(t.v_r, color="w", lw=0.6, ls=":")
-        ax.annotate(f"#{i + 1}", (t.v_r, b[-1] + db), color="w", fontsize=8, ha="center", va="top")
+        ax.annotate(f"#{i + 1}", (t.v_r, b[-1] + db - (0.02 + 0.06 * (i % 4)) * span), color="w", fontsize=8,
+                    ha="center", va="top")  # staggered: targets close in v_r do not overprint
     ax.set_xlabel("v_r [m/s]")
     ax.set_ylabel("beam angle [deg]")
     ax.set_title(title or f"Step-1 radial map (max over a_r, D = {diag.decimation})")

@@ -334,3 +334,30 @@ def test_estimate_matches_library(tmp_path, rng):
     assert len(rows) == 1
     assert rows[0]["theta0_deg"] == r.theta0_deg and rows[0]["v_r"] == r.v_r
     assert rows[0]["detection_statistic"] == r.detection_statistic
+
+
+def test_sigmf_from_the_sigmf_package_through_the_cli(tmp_path):
+    """A ci16 recording written with sigmf's own API (no dsrsic fields): the spacing comes from --spacing, the
+    wavelength from core:frequency, and the planted target is found."""
+    import sigmf
+
+    from conftest import small_setup
+
+    ula, sampling = small_setup(M=8, K=2000)
+    truth = ds.Target(-17.0, 0.0, 2400.0, 0.0, 8.0)
+    X = np.round(30 * np.concatenate([ds.simulate(ula, sampling, [truth], seed=s) for s in (1, 2)], axis=1))
+    iq = np.stack([X.real, X.imag], axis=-1).astype("<i2").transpose(1, 0, 2)  # (K, M, 2)
+    data = tmp_path / "kraken.sigmf-data"
+    np.ascontiguousarray(iq).tofile(data)
+    meta = sigmf.SigMFFile(data_file=str(data), global_info={
+        "core:datatype": "ci16_le", "core:sample_rate": sampling.fs, "core:num_channels": 8,
+        "core:version": sigmf.__specification__})
+    meta.add_capture(0, metadata={"core:frequency": io.SPEED_OF_LIGHT / ula.wavelength})
+    meta.tofile(str(tmp_path / "kraken.sigmf-meta"))
+    p = run("estimate", tmp_path / "kraken.sigmf-meta", "--spacing", ula.spacing, "--n-targets", 1,
+            "--beam-spacing", 10, "--format", "json", "--progress", "on")
+    rows = json.loads(p.stdout)
+    assert len(rows) == 2
+    for r in rows:
+        assert abs(r["theta0_deg"] - truth.theta0_deg) < 0.5 and abs(r["v_r"] - truth.v_r) < 20
+    assert "CPI" in p.stderr  # the tqdm bar (forced on), on stderr only
