@@ -7,6 +7,7 @@
 #include <string>
 
 #include "array_policy.hpp"
+#include "dsrsic/beams.hpp"
 #include "dsrsic/estimator.hpp"
 
 namespace py = pybind11;
@@ -42,6 +43,16 @@ std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& 
 }  // namespace
 
 void bind_estimator(py::module_& m) {
+  // Beam sets of Eqs. 20-22 (dsrsic/beams.hpp); the facade validates the arguments.
+  m.def("worst_beam_gain", &worst_beam_gain, py::arg("ula"), py::arg("theta"), py::arg("beams_deg"),
+        py::call_guard<py::gil_scoped_release>());
+  m.def(
+      "auto_beams",
+      [](const Ula& ula, const Grid& theta, double min_beam_gain) {
+        BeamSet set = auto_beams(ula, theta, min_beam_gain);
+        return py::make_tuple(set.angles_deg, set.worst_gain);
+      },
+      py::arg("ula"), py::arg("theta"), py::arg("min_beam_gain"));
   py::class_<TargetEstimate>(m, "TargetEstimate")
       .def_readonly("theta0_deg", &TargetEstimate::theta0_deg)
       .def_readonly("omega_e", &TargetEstimate::omega_e)
@@ -59,7 +70,12 @@ void bind_estimator(py::module_& m) {
       .def_readonly("unobservable", &TargetEstimate::unobservable);
   py::class_<Result>(m, "Result")
       .def_readonly("targets", &Result::targets)
+      .def_readonly("profile", &Result::profile)
       .def_readonly("decimation", &Result::decimation)
+      .def_readonly("search_decimation", &Result::search_decimation)
+      .def_readonly("searched_grid", &Result::searched_grid)
+      .def_readonly("map_updates", &Result::map_updates)
+      .def_readonly("backfit_cycles", &Result::backfit_cycles)
       .def_readonly("input_energy", &Result::input_energy)
       .def_readonly("residual_energy", &Result::residual_energy)
       .def_readonly("noise_power", &Result::noise_power)
@@ -68,6 +84,7 @@ void bind_estimator(py::module_& m) {
       .def_readonly("joint_status", &Result::joint_status)
       .def_readonly("joint_iterations", &Result::joint_iterations)
       .def_readonly("joint_targets", &Result::joint_targets)
+      .def_readonly("joint_clusters", &Result::joint_clusters)
       .def_readonly("status", &Result::status)
       .def_readonly("reference_epoch", &Result::reference_epoch)
       .def_readonly("reference_element", &Result::reference_element);
@@ -94,6 +111,7 @@ void bind_estimator(py::module_& m) {
       .def_property_readonly("search_decimation", &Estimator::search_decimation)
       .def_property_readonly("search_loss_db", &Estimator::search_loss_db)
       .def_property_readonly("beam_angles_deg", &Estimator::beam_angles_deg)
+      .def_property_readonly("beam_gain", &Estimator::beam_gain)
       .def_property_readonly("ula", &Estimator::ula)
       .def_property_readonly("sampling", &Estimator::sampling)
       .def_property_readonly("grid", &Estimator::grid)

@@ -12,6 +12,9 @@ void bind_options(py::module_& m) {
   py::enum_<Search>(m, "Search")
       .value("decomposed", Search::Decomposed)
       .value("direct4d", Search::Direct4D);
+  py::enum_<Profile>(m, "Profile")
+      .value("engineered", Profile::Engineered)
+      .value("paper", Profile::Paper);
   py::enum_<JointRefine>(m, "JointRefine")
       .value("off", JointRefine::Off)
       .value("auto", JointRefine::Auto)
@@ -22,7 +25,10 @@ void bind_options(py::module_& m) {
       .value("max_iterations", RefineStatus::MaxIterationsReached);
   py::class_<Options>(m, "Options", "Estimator options; defaults are those of the C++ struct.")
       .def(py::init<>())
+      .def_readwrite("profile", &Options::profile)
       .def_readwrite("beam_spacing_deg", &Options::beam_spacing_deg)
+      .def_readwrite("auto_beam_spacing", &Options::auto_beam_spacing)
+      .def_readwrite("min_beam_gain", &Options::min_beam_gain)
       .def_readwrite("refine", &Options::refine)
       .def_readwrite("backfit_cycles", &Options::backfit_cycles)
       .def_readwrite("joint_refine", &Options::joint_refine)
@@ -32,6 +38,7 @@ void bind_options(py::module_& m) {
       .def_readwrite("decimation", &Options::decimation)
       .def_readwrite("max_decimation_loss_db", &Options::max_decimation_loss_db)
       .def_readwrite("max_thinning_loss_db", &Options::max_thinning_loss_db)
+      .def_readwrite("map_series", &Options::map_series)
       .def_readwrite("use_fft", &Options::use_fft)
       .def_readwrite("search_decimation", &Options::search_decimation)
       .def_readwrite("max_search_loss_db", &Options::max_search_loss_db)
@@ -45,4 +52,6 @@ void bind_options(py::module_& m) {
       .def_readwrite("reference_element", &Options::reference_element)
       .def_readwrite("uncertainty", &Options::uncertainty)
       .def("validate", &Options::validate);
+  m.def("paper_options", &paper_options, py::arg("base"),
+        "base with the Paper profile's stage fields (Algorithm 1 exactly); the other fields are kept.");
 }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/joint_refine.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -46,7 +47,7 @@ void check_finite(const CMatrix& y, const Eigen::Ref<const RowMatrix<std::comple
 // The paper-convention target of the working estimate u (full-rate amplitude).
 Target paper_target(const detail::Plan& plan, const detail::Params& u, std::complex<double> alpha_work) {
   Target t;
-  t.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, u[0]))) * 180.0 / M_PI;
+  t.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, u[0]))) * 180.0 / detail::kPi;
   t.omega_e = u[1];
   t.v_r = u[2];
   t.a_r = u[3];
@@ -68,7 +69,7 @@ void finish_target(const detail::Plan& plan, const detail::Params& u, std::compl
   if (t_ref == 0.0 && m_ref == 0.0) return;
   const detail::ReferenceShift sh =
       detail::reference_shift(plan.ula, std::min(1.0, std::max(-1.0, u[0])), u[1], u[2], u[3], t_ref, m_ref);
-  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, sh.sin_theta))) * 180.0 / M_PI;
+  est.theta0_deg = std::asin(std::min(1.0, std::max(-1.0, sh.sin_theta))) * 180.0 / detail::kPi;
   est.v_r = sh.v_r;
   est.amplitude = t.amplitude * sh.phase;
 }
@@ -80,6 +81,7 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
   const int n = static_cast<int>(params.size());
   const int cycles = plan.options.refine && n > 1 ? plan.options.backfit_cycles : 0;
   const double norm = static_cast<double>(plan.n_sensors) * plan.n_work, D = plan.decimation;
+  out.backfit_cycles += cycles;
   for (int cycle = 0; cycle < cycles; ++cycle) {
     for (int p = 0; p < n; ++p) {
       detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
@@ -102,11 +104,13 @@ void joint(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& pa
   if (!plan.options.refine) return;
   const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
   out.joint_targets = 0;  // counts the clusters of this (the last) joint pass
+  out.joint_clusters = 0;
   for (const std::vector<int>& members : detail::joint_clusters(plan, params)) {
     const detail::JointRefinement jr = detail::joint_refine(plan, r, params, alphas, members);
     out.joint_iterations += jr.iterations;
     if (jr.status == RefineStatus::NotRefined) continue;
     out.joint_targets += static_cast<int>(members.size());
+    ++out.joint_clusters;
     if (out.joint_status != RefineStatus::MaxIterationsReached) out.joint_status = jr.status;
     out.residual_energy = jr.residual / plan.decimation;
     for (int p : members) {
@@ -126,98 +130,162 @@ void refit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& pa
 // Refinement tolerance of the SIC pass when backfitting refines every target again afterwards.
 constexpr double kSicStepTol = 1e-2;
 
-Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) {
-  const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
-  const bool automatic = !n_requested;
-  const int cap = automatic ? static_cast<int>(std::min<long long>(plan.options.max_targets, capacity))
-                            : *n_requested;
+// The estimates of one CPI while the SIC runs: the Result under construction and the working-domain
+// parameters and amplitudes of the targets found so far.
+struct Sic {
   Result out;
-  out.decimation = plan.decimation;
-  const double D = plan.decimation;
-  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
-  const bool refine = plan.options.refine;
-  out.input_energy = detail::energy(r, plan.n_threads) / D;
-  out.residual_energy = out.input_energy;
   std::vector<detail::Params> params;
   std::vector<std::complex<double>> alphas;
-  // Step-1 map kept across SIC iterations (updated per cancelled atom) when the FFT path allows it.
+};
+
+// Stopping-rule statistic of a Step-1 peak (docs/algorithm.md section 5): the peak over the map's noise.
+double detection_statistic(const detail::Plan& plan, const detail::RadialPeak& rp) {
+  return rp.noise_work > 0 ? rp.value * plan.n_sensors / rp.noise_work : (rp.value > 0 ? HUGE_VAL : 0.0);
+}
+
+// Step 1 of the current residual: the kept map (updated by series) or a new map by Eq. 26.
+detail::RadialPeak step1(const detail::Plan& plan, const CMatrix& r, const std::optional<detail::RadialMap>& map,
+                         Result& out) {
+  out.search_decimation = plan.stream.factor;
+  return map ? map->peak() : detail::radial_search(plan, r);
+}
+
+// One SIC iteration after Step 1 (rp; nullptr for the Direct-4D search, which needs none): the coarse peak
+// (Step 2 from rp, or the 4-D search), the refinement with stopping tolerance `tol` (0: the option's),
+// the LS amplitude and the cancellation of Eqs. 30-31. Appends the target to `sic`.
+void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp, double tol,
+             TargetEstimate est, Sic& sic) {
+  Result& out = sic.out;
+  std::array<int, 4> index{};
+  detail::Params start{};
+  if (plan.options.search == Search::Direct4D) {
+    index = detail::search_4d(plan, r);
+    start = plan.grid_params(index);
+    out.searched_grid = {static_cast<int>(plan.s_grid.size()), static_cast<int>(plan.w_grid.size()),
+                         static_cast<int>(plan.v_grid.size()), static_cast<int>(plan.a_grid.size())};
+  } else {
+    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]);
+    index = {sp.i_theta, sp.i_omega, rp->i_v, rp->i_a};
+    est.beam_theta_deg = plan.beam_deg[rp->beam];
+    start = plan.grid_params(index);
+    start[0] = sp.s_interp;  // refinement starts from the interpolated peak
+    start[2] = rp->v_interp;
+    out.searched_grid = {static_cast<int>(plan.s_grid.size()), static_cast<int>(plan.w_search.size()),
+                         static_cast<int>(plan.v_grid.size()), static_cast<int>(plan.a_search.size())};
+  }
+  est.grid_index = index;
+  detail::Params u = plan.grid_params(index);
+  std::complex<double> c;
+  if (plan.options.refine) {
+    const detail::Refinement rf = detail::refine(plan, r, start, tol);
+    u = rf.u;
+    c = rf.c;
+    est.refine_status = rf.status;
+    est.refine_iterations = rf.iterations;
+  } else {
+    c = detail::correlate(plan, r, u);
+  }
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
+  const std::complex<double> alpha_work = c / norm;
+  est.peak = std::norm(c) / norm;
+  est.residual_energy = detail::cancel(plan, r, u, alpha_work) / plan.decimation;
+  out.residual_energy = est.residual_energy;
+  finish_target(plan, u, alpha_work, est);
+  out.targets.push_back(est);
+  sic.params.push_back(u);
+  sic.alphas.push_back(alpha_work);
+}
+
+// SIC tolerance: when backfitting follows, every target is refined again with all the others cancelled,
+// so the SIC pass only needs a cancellation good enough for the next detection (a 1e-2 curvature-width
+// error leaves ~1e-4 of the target) and stops at a looser tolerance.
+double sic_tolerance(const detail::Plan& plan, bool refit_later) {
+  return refit_later && plan.options.backfit_cycles > 0 ? std::max(plan.options.refine_step_tol, kSicStepTol)
+                                                        : 0.0;
+}
+
+// Fixed count: n SIC iterations, then the backfitting and the joint refinement. The Direct-4D search needs
+// no Step-1 map (no detection statistic is reported).
+void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
+  Result& out = sic.out;
+  const bool direct = plan.options.search == Search::Direct4D;
+  std::optional<detail::RadialMap> map;  // kept across iterations (series update) when the plan allows it
+  if (!direct && plan.map_terms > 0 && n > 0) map.emplace(plan, r);
+  const double tol = sic_tolerance(plan, n > 1);
+  for (int p = 0; p < n; ++p) {
+    TargetEstimate est;
+    if (direct) {
+      extract(plan, r, nullptr, tol, est, sic);
+      continue;
+    }
+    const detail::RadialPeak rp = step1(plan, r, map, out);
+    est.detection_statistic = detection_statistic(plan, rp);
+    extract(plan, r, &rp, tol, est, sic);
+    if (map && p + 1 < n) {
+      map->add_atom(sic.params.back(), -sic.alphas.back());
+      ++out.map_updates;
+    }
+  }
+  refit(plan, r, sic.params, sic.alphas, out);
+}
+
+// Automatic count (docs/algorithm.md section 5): extract while the Step-1 peak of the residual exceeds the
+// threshold, at most `cap` targets; from the second target on, every target found so far is re-fitted
+// (RELAX) before the residual is tested for the next one, so that the imperfect cancellation of a biased
+// estimate is not mistaken for a new target.
+void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
+  Result& out = sic.out;
   std::optional<detail::RadialMap> map;
   if (plan.map_terms > 0 && cap > 0) map.emplace(plan, r);
+  const bool refits = plan.options.refine &&
+                      (plan.options.backfit_cycles > 0 || plan.options.joint_refine != JointRefine::Off);
+  const double tol = sic_tolerance(plan, true);
+  for (int p = 0; p < cap; ++p) {
+    TargetEstimate est;
+    const detail::RadialPeak rp = step1(plan, r, map, out);
+    est.detection_statistic = detection_statistic(plan, rp);
+    if (!(est.detection_statistic >= out.threshold)) break;
+    extract(plan, r, &rp, tol, est, sic);
+    const bool more = p + 1 < cap;
+    if (refits && sic.params.size() > 1) {
+      refit(plan, r, sic.params, sic.alphas, out);
+      if (map && more) map.emplace(plan, r);  // several atoms changed: the map is rebuilt from the residual
+    } else if (map && more) {
+      map->add_atom(sic.params.back(), -sic.alphas.back());
+      ++out.map_updates;
+    }
+  }
+}
+
+Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) {
+  const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
+  Sic sic;
+  Result& out = sic.out;
+  out.profile = plan.options.profile;
+  out.decimation = plan.decimation;
+  out.input_energy = detail::energy(r, plan.n_threads) / plan.decimation;
+  out.residual_energy = out.input_energy;
   const long long n_cells = static_cast<long long>(plan.beam_conj.rows()) *
                             static_cast<long long>(plan.a_search.size()) * static_cast<long long>(plan.v_grid.size());
   out.threshold = std::log(static_cast<double>(n_cells) / plan.options.false_alarm);
-  out.automatic_count = automatic;
-  int n_targets = 0;
-  for (int p = 0; p < cap; ++p) {
-    TargetEstimate est;
-    std::array<int, 4> index{};
-    detail::Params start{};
-    // Step 1 (also the detection statistic of the stopping rule, docs/algorithm.md section 5)
-    const detail::RadialPeak rp = map ? map->peak() : detail::radial_search(plan, r);
-    est.detection_statistic = rp.noise_work > 0 ? rp.value * plan.n_sensors / rp.noise_work
-                                                : (rp.value > 0 ? HUGE_VAL : 0.0);
-    if (automatic && !(est.detection_statistic >= out.threshold)) break;
-    ++n_targets;
-    if (plan.options.search == Search::Direct4D) {
-      index = detail::search_4d(plan, r);
-      start = plan.grid_params(index);
-    } else {
-      const detail::SteeringPeak sp =
-          detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
-      index = {sp.i_theta, sp.i_omega, rp.i_v, rp.i_a};
-      est.beam_theta_deg = plan.beam_deg[rp.beam];
-      start = plan.grid_params(index);
-      start[0] = sp.s_interp;  // refinement starts from the interpolated peak
-      start[2] = rp.v_interp;
-    }
-    est.grid_index = index;
-    detail::Params u = plan.grid_params(index);
-    std::complex<double> c;
-    if (refine) {
-      // When backfitting follows, every target is refined again with all the others cancelled: the SIC
-      // pass only needs a cancellation good enough for the next detection (a 1e-2 curvature-width error
-      // leaves ~1e-4 of the target), so it stops at a looser tolerance.
-      const bool refit_later = plan.options.backfit_cycles > 0 && (automatic || cap > 1);
-      const double tol = refit_later ? std::max(plan.options.refine_step_tol, kSicStepTol) : 0.0;
-      const detail::Refinement rf = detail::refine(plan, r, start, tol);
-      u = rf.u;
-      c = rf.c;
-      est.refine_status = rf.status;
-      est.refine_iterations = rf.iterations;
-    } else {
-      c = detail::correlate(plan, r, u);
-    }
-    const std::complex<double> alpha_work = c / norm;
-    est.peak = std::norm(c) / norm;
-    est.residual_energy = detail::cancel(plan, r, u, alpha_work) / D;
-    out.residual_energy = est.residual_energy;
-    finish_target(plan, u, alpha_work, est);
-    out.targets.push_back(est);
-    params.push_back(u);
-    alphas.push_back(alpha_work);
-    const bool refits = plan.options.backfit_cycles > 0 || plan.options.joint_refine != JointRefine::Off;
-    if (automatic && n_targets > 1 && refine && refits) {
-      // RELAX: re-fit every target found so far before testing the residual for the next one, so that
-      // the imperfect cancellation of a biased estimate is not mistaken for a new target; the map is then
-      // rebuilt from the residual (several atoms changed).
-      refit(plan, r, params, alphas, out);
-      if (map) map.emplace(plan, r);
-    } else if (map && (automatic || p + 1 < cap)) {
-      map->add_atom(u, -alpha_work);
-    }
-  }
-  if (!automatic) refit(plan, r, params, alphas, out);
+  out.automatic_count = !n_requested;
+  if (n_requested)
+    run_fixed(plan, r, *n_requested, sic);
+  else
+    run_automatic(plan, r, static_cast<int>(std::min<long long>(plan.options.max_targets, capacity)), sic);
+  const int n_targets = static_cast<int>(sic.params.size());
   const double dof = static_cast<double>(capacity) - 6.0 * n_targets;
   out.noise_power = dof > 0 ? out.residual_energy / dof : 0.0;  // ||R||^2 / (D (M K' - 6 P))
   out.reference_epoch = plan.options.reference_epoch;
   out.reference_element = plan.options.reference_element;
   if (plan.options.uncertainty && n_targets > 0) {
     std::vector<Target> paper;
-    paper.reserve(params.size());
-    for (std::size_t p = 0; p < params.size(); ++p) paper.push_back(paper_target(plan, params[p], alphas[p]));
+    paper.reserve(sic.params.size());
+    for (std::size_t p = 0; p < sic.params.size(); ++p)
+      paper.push_back(paper_target(plan, sic.params[p], sic.alphas[p]));
     detail::attach_uncertainty(plan, paper, out);
   }
-  out.status = refine ? RefineStatus::Converged : RefineStatus::NotRefined;
+  out.status = plan.options.refine ? RefineStatus::Converged : RefineStatus::NotRefined;
   for (const TargetEstimate& est : out.targets)
     if (est.refine_status == RefineStatus::MaxIterationsReached) out.status = est.refine_status;
   return out;
@@ -296,5 +364,6 @@ int Estimator::decimation() const { return plan_->decimation; }
 int Estimator::search_decimation() const { return plan_->stream.factor; }
 double Estimator::search_loss_db() const { return plan_->stream.loss_db; }
 std::vector<double> Estimator::beam_angles_deg() const { return plan_->beam_deg; }
+double Estimator::beam_gain() const { return plan_->beam_gain; }
 
 }  // namespace dsrsic

@@ -6,7 +6,38 @@
 
 namespace dsrsic {
 
+Options paper_options(Options base) {
+  base.profile = Profile::Paper;
+  base.decimation = 1;
+  base.max_thinning_loss_db = 0.0;
+  base.search_decimation = 1;
+  base.map_series = false;
+  base.backfit_cycles = 0;
+  base.joint_refine = JointRefine::Off;
+  return base;
+}
+
 void Options::validate() const {
+  DSRSIC_CHECK(profile == Profile::Engineered || profile == Profile::Paper,
+               "profile: expected Engineered or Paper, got ", static_cast<int>(profile));
+  if (profile == Profile::Paper) {
+    DSRSIC_CHECK(decimation == 1, "decimation: the Paper profile runs at full rate (decimation = 1), got ",
+                 decimation);
+    DSRSIC_CHECK(max_thinning_loss_db == 0.0,
+                 "max_thinning_loss_db: the Paper profile searches the full grids (0), got ", max_thinning_loss_db);
+    DSRSIC_CHECK(search_decimation == 1,
+                 "search_decimation: the Paper profile runs Step 1 on the data (1), got ", search_decimation);
+    DSRSIC_CHECK(!map_series, "map_series: the Paper profile recomputes Eq. 26 on every residual (false)");
+    DSRSIC_CHECK(backfit_cycles == 0, "backfit_cycles: the Paper profile has no backfitting (0), got ",
+                 backfit_cycles);
+    DSRSIC_CHECK(joint_refine == JointRefine::Off,
+                 "joint_refine: the Paper profile has no joint refinement (Off), got ", static_cast<int>(joint_refine));
+  }
+  DSRSIC_CHECK(!(auto_beam_spacing && beam_spacing_deg),
+               "beam_spacing_deg: expected no spacing when auto_beam_spacing is set, got ",
+               beam_spacing_deg.value_or(0.0));
+  DSRSIC_CHECK(std::isfinite(min_beam_gain) && min_beam_gain > 0 && min_beam_gain < 1,
+               "min_beam_gain: expected a worst-case normalised beam gain in (0, 1), got ", min_beam_gain);
   if (beam_spacing_deg) {
     DSRSIC_CHECK(std::isfinite(*beam_spacing_deg) && *beam_spacing_deg > 0,
                  "beam_spacing_deg: expected None (broadside sum) or a finite spacing > 0 [deg], got ",

@@ -6,14 +6,16 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/openmp.hpp"
+#include "dsrsic/beams.hpp"
 #include "dsrsic/estimator.hpp"
 
 namespace dsrsic {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = detail::kDegToRad;
 // Doppler table budget: above this many entries of (K' x N_v) the phasors are generated on the fly.
 constexpr long long kDopplerTableMax = 4LL << 20;
 // The automatic decimation keeps at least this many working samples (a time axis that can carry v_r and
@@ -113,7 +115,7 @@ namespace detail {
 
 double dirichlet_gain(double f, int D, double fs) {
   if (D == 1) return 1.0;
-  const double x = M_PI * f / fs;
+  const double x = detail::kPi * f / fs;
   if (std::abs(std::sin(x)) < 1e-300) return 1.0;
   return std::sin(D * x) / (D * std::sin(x));
 }
@@ -145,14 +147,16 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
   lower = {std::sin(grid.theta0_deg.lo * kDeg), grid.omega_e.lo, grid.v_r.lo, grid.a_r.lo};
   upper = {std::sin(grid.theta0_deg.hi * kDeg), grid.omega_e.hi, grid.v_r.hi, grid.a_r.hi};
 
-  // Beam set (Eq. 20): the broadside sum of Eq. 23 is the single beam at 0 deg.
-  if (options.beam_spacing_deg) {
-    const double lo = grid.theta0_deg.lo, hi = grid.theta0_deg.hi;
-    const int nb = hi > lo ? static_cast<int>(std::ceil((hi - lo) / *options.beam_spacing_deg - 1e-9)) + 1
-                           : 1;
-    for (int b = 0; b < nb; ++b) beam_deg.push_back(nb == 1 ? lo : lo + b * (hi - lo) / (nb - 1));
+  // Beam set (Eq. 20): the broadside sum of Eq. 23 is the single beam at 0 deg; the automatic spacing is
+  // the rule of Eqs. 21-22 (dsrsic/beams.hpp).
+  if (options.auto_beam_spacing) {
+    BeamSet set = auto_beams(ula, grid.theta0_deg, options.min_beam_gain);
+    beam_deg = std::move(set.angles_deg);
+    beam_gain = set.worst_gain;
   } else {
-    beam_deg.push_back(0.0);
+    beam_deg = options.beam_spacing_deg ? spaced_beams(grid.theta0_deg, *options.beam_spacing_deg)
+                                        : std::vector<double>{0.0};
+    beam_gain = worst_beam_gain(ula, grid.theta0_deg, beam_deg);
   }
   const int M = n_sensors;
   const double kd = k0 * ula.spacing;
@@ -216,7 +220,7 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
     for (int q = 0; q < kCentredPowers; ++q, p *= time(j) - t_centre) tau_pow(q, j) = p;
   }
   // Series order of the Step-1 map update: x = k0 (M-1) d max|w| max|t - t_c| bounds the phase expanded.
-  if (fft_len > 0) {
+  if (fft_len > 0 && options.map_series) {
     const double x = k0 * (M - 1) * ula.spacing * max_abs(grid.omega_e) * 0.5 * (time(Kw - 1) - time(0));
     double term = 1.0;
     int n = 1;

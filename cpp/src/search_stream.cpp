@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
@@ -19,7 +20,7 @@ constexpr int kMinStreamSamples = 4;
 // (cycles per input sample), rounded up to the parity of D2 so that the taps centre on tau_n.
 int kaiser_length(double transition_cycles, int factor) {
   const double A = kSearchStopbandDb;
-  int n = static_cast<int>(std::ceil((A - 7.95) / (2.285 * 2.0 * M_PI * transition_cycles))) + 1;
+  int n = static_cast<int>(std::ceil((A - 7.95) / (2.285 * 2.0 * kPi * transition_cycles))) + 1;
   if ((n - factor) % 2 != 0) ++n;
   return n;
 }
@@ -32,7 +33,7 @@ std::vector<double> kaiser_sinc(int n, int factor) {
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const double x = (i - c) / factor;
-    const double sinc = x == 0.0 ? 1.0 : std::sin(M_PI * x) / (M_PI * x);
+    const double sinc = x == 0.0 ? 1.0 : std::sin(kPi * x) / (kPi * x);
     const double r = c > 0 ? (i - c) / c : 0.0;
     const double w = std::cyl_bessel_i(0.0, beta * std::sqrt(std::max(0.0, 1.0 - r * r))) / i0b;
     h[i] = sinc * w;

@@ -5,6 +5,7 @@
 // O(N_omega M K' + N_theta N_omega M) instead of O(N_theta N_omega M K').
 #include <cmath>
 
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/stages.hpp"
 
@@ -51,7 +52,7 @@ SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, dou
   if (ith > 0 && ith + 1 < p2.rows())
     off = parabolic_offset(std::sqrt(p2(ith - 1, kbest)), std::sqrt(best.value), std::sqrt(p2(ith + 1, kbest)));
   const Grid& g = plan.grid.theta0_deg;
-  best.s_interp = std::sin((g.point(ith) + off * g.step()) * M_PI / 180.0);
+  best.s_interp = std::sin((g.point(ith) + off * g.step()) * kPi / 180.0);
   return best;
 }
 

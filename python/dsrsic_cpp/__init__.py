@@ -20,7 +20,7 @@ from . import _core
 from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
 from ._crb import TargetCrb, crb
 from ._reference_frame import resolve_reference
-from ._validate import as_bool, as_int, as_real, check_instance
+from ._validate import as_int, as_real, check_instance, estimator_options
 from .results import Result, TargetEstimate
 
 __all__ = [
@@ -38,6 +38,8 @@ __all__ = [
     "steering_atom",
     "full_atom",
     "decimation_factor",
+    "worst_beam_gain",
+    "auto_beams",
     "crb",
     "TargetCrb",
     "to_reference",
@@ -50,40 +52,26 @@ __all__ = [
 ]
 
 _DEFAULTS = _core.Options()
-_SEARCHES = {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.direct4d}
-_JOINT = {"off": _core.JointRefine.off, "auto": _core.JointRefine.auto, "on": _core.JointRefine.on}
+_ENUMS = {
+    "search": {"decomposed": _core.Search.decomposed, "direct4d": _core.Search.direct4d},
+    "joint_refine": {"off": _core.JointRefine.off, "auto": _core.JointRefine.auto, "on": _core.JointRefine.on},
+    "profile": {"engineered": _core.Profile.engineered, "paper": _core.Profile.paper},
+}
 
 
-def _options(beam_spacing_deg, refine, backfit_cycles, joint_refine, joint_cluster_cells, max_joint_iterations,
-             joint_step_tol, decimation, max_decimation_loss_db, max_thinning_loss_db, use_fft,
-             search_decimation, max_search_loss_db, max_refine_iterations, refine_step_tol, search,
-             false_alarm, max_targets, n_threads, reference, uncertainty) -> _core.Options:
+def _core_options(values: dict, reference: tuple[float, float]) -> _core.Options:
+    """``_core.Options`` from the checked values of ``_validate.estimator_options`` (every field set)."""
     o = _core.Options()
-    o.beam_spacing_deg = None if beam_spacing_deg is None else as_real(beam_spacing_deg, "beam_spacing_deg")
-    o.refine = as_bool(refine, "refine")
-    o.backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
-    if not isinstance(joint_refine, str) or joint_refine not in _JOINT:
-        raise ValueError(f"joint_refine: expected one of {sorted(_JOINT)}, got {joint_refine!r}")
-    o.joint_refine = _JOINT[joint_refine]
-    o.joint_cluster_cells = as_real(joint_cluster_cells, "joint_cluster_cells")
-    o.max_joint_iterations = as_int(max_joint_iterations, "max_joint_iterations", lo=1)
-    o.joint_step_tol = as_real(joint_step_tol, "joint_step_tol")
-    o.decimation = as_int(decimation, "decimation", lo=0)
-    o.max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
-    o.max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
-    o.use_fft = as_bool(use_fft, "use_fft")
-    o.search_decimation = as_int(search_decimation, "search_decimation", lo=0)
-    o.max_search_loss_db = as_real(max_search_loss_db, "max_search_loss_db")
-    o.max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
-    o.refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
-    if search not in _SEARCHES:
-        raise ValueError(f"search: expected one of {sorted(_SEARCHES)}, got {search!r}")
-    o.search = _SEARCHES[search]
-    o.false_alarm = as_real(false_alarm, "false_alarm")
-    o.max_targets = as_int(max_targets, "max_targets", lo=1)
-    o.n_threads = as_int(n_threads, "n_threads", lo=0)
+    for name, value in values.items():
+        if name in _ENUMS:
+            value = _ENUMS[name][value]
+        elif name == "beam_spacing_deg":
+            o.auto_beam_spacing = value == "auto"
+            value = None if value == "auto" else value
+        elif name in ("reference_epoch", "reference_element"):
+            continue
+        setattr(o, name, value)
     o.reference_epoch, o.reference_element = reference
-    o.uncertainty = as_bool(uncertainty, "uncertainty")
     o.validate()
     return o
 
@@ -109,7 +97,10 @@ def _convert(r: _core.Result) -> Result:
         )
         for t in r.targets
     ]
-    return Result(targets=targets, decimation=r.decimation, input_energy=r.input_energy,
+    return Result(targets=targets, profile=r.profile.name, decimation=r.decimation,
+                  search_decimation=r.search_decimation, searched_grid=tuple(int(n) for n in r.searched_grid),
+                  map_updates=r.map_updates, backfit_cycles=r.backfit_cycles, joint_clusters=r.joint_clusters,
+                  input_energy=r.input_energy,
                   residual_energy=r.residual_energy, noise_power=r.noise_power, threshold=r.threshold,
                   automatic_count=r.automatic_count, status=r.status.name, joint_status=r.joint_status.name,
                   joint_iterations=r.joint_iterations, joint_targets=r.joint_targets,
@@ -128,9 +119,21 @@ class Estimator:
         ``(ula.n_sensors, sampling.n_snapshots)``.
     grid : SearchGrid, optional
         Search grids; ``None`` uses ``SearchGrid()`` (docs/algorithm.md section 3).
-    beam_spacing_deg : float or None
+    profile : {"engineered", "paper"}
+        ``"engineered"`` (default): the engineered method (lossless decimation, grid thinning, search stream,
+        map series, backfitting, joint refinement, each set by its option below). ``"paper"``: Algorithm 1
+        exactly -- ``decimation=1``, ``max_thinning_loss_db=0``, ``search_decimation=1``, ``map_series=False``,
+        ``backfit_cycles=0``, ``joint_refine="off"``; passing one of these with another value is a ValueError.
+        ``refine`` (the paper's optional local refinement), the beams and every other option stay free
+        (docs/algorithm.md, "Profiles"). Every option not passed takes its default (``Options()``).
+    beam_spacing_deg : float, "auto" or None
         ``None``: Step 1 on the broadside sensor sum (Eq. 23). A spacing > 0 [deg]: multi-beam pre-screening
-        (Eq. 20) with beams at most that far apart over the grid's theta range.
+        (Eq. 20) with beams at most that far apart over the grid's theta range. ``"auto"``: the fewest
+        equally spaced beams whose worst-case normalised gain (Eq. 22) is >= ``min_beam_gain`` (Eq. 21);
+        see :attr:`beam_angles_deg` and :attr:`beam_gain`.
+    min_beam_gain : float
+        eta_0 of ``beam_spacing_deg="auto"``, in (0, 1) (default 0.5: at most 6 dB of Step-1 SNR lost at the
+        worst direction; docs/algorithm.md, "Beams"). Ignored otherwise.
     refine : bool
         Bound-constrained Levenberg-Marquardt refinement of all four parameters on the exact single-target
         cost (default True).
@@ -158,6 +161,10 @@ class Estimator:
     max_thinning_loss_db : float
         Coherent loss [dB] allowed when the coarse searches thin a grid dimension the CPI cannot resolve
         (a_r in Step 1, omega_e in Step 2), in [0, 3]; 0 evaluates every grid point (paper-literal).
+    map_series : bool
+        Step 1 of each SIC iteration after the first updates the previous map by the truncated series of the
+        cancelled atom (default True, FFT path only, truncation <= 1e-4 of the atom) instead of recomputing
+        Eq. 26 on the residual (False, as Algorithm 1).
     use_fft : bool
         Step 1 by one FFT per sensor when the v_r grid maps onto FFT bins (exact); False forces the direct
         correlation.
@@ -199,42 +206,18 @@ class Estimator:
     Raises
     ------
     TypeError, ValueError
-        For arguments of the wrong type or outside their range; the message names the argument.
+        For arguments of the wrong type or outside their range, an unknown option, or an option that
+        contradicts ``profile``; the message names the argument.
     """
 
-    def __init__(self, ula, sampling, grid=None, *,
-                 beam_spacing_deg=_DEFAULTS.beam_spacing_deg,
-                 refine=_DEFAULTS.refine,
-                 backfit_cycles=_DEFAULTS.backfit_cycles,
-                 joint_refine=_DEFAULTS.joint_refine.name,
-                 joint_cluster_cells=_DEFAULTS.joint_cluster_cells,
-                 max_joint_iterations=_DEFAULTS.max_joint_iterations,
-                 joint_step_tol=_DEFAULTS.joint_step_tol,
-                 decimation=_DEFAULTS.decimation,
-                 max_decimation_loss_db=_DEFAULTS.max_decimation_loss_db,
-                 max_thinning_loss_db=_DEFAULTS.max_thinning_loss_db,
-                 use_fft=_DEFAULTS.use_fft,
-                 search_decimation=_DEFAULTS.search_decimation,
-                 max_search_loss_db=_DEFAULTS.max_search_loss_db,
-                 max_refine_iterations=_DEFAULTS.max_refine_iterations,
-                 refine_step_tol=_DEFAULTS.refine_step_tol,
-                 search="decomposed",
-                 false_alarm=_DEFAULTS.false_alarm,
-                 max_targets=_DEFAULTS.max_targets,
-                 n_threads=_DEFAULTS.n_threads,
-                 reference_epoch=_DEFAULTS.reference_epoch,
-                 reference_element=_DEFAULTS.reference_element,
-                 uncertainty=_DEFAULTS.uncertainty):
+    def __init__(self, ula, sampling, grid=None, *, profile="engineered", **options):
         check_instance(ula, ULA, "ula")
         check_instance(sampling, Sampling, "sampling")
         grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
-        opts = _options(beam_spacing_deg, refine, backfit_cycles, joint_refine, joint_cluster_cells,
-                        max_joint_iterations, joint_step_tol, decimation, max_decimation_loss_db,
-                        max_thinning_loss_db, use_fft, search_decimation, max_search_loss_db,
-                        max_refine_iterations, refine_step_tol, search, false_alarm, max_targets, n_threads,
-                        resolve_reference(reference_epoch, reference_element, ula.n_sensors, sampling.fs,
-                                          sampling.n_snapshots),
-                        uncertainty)
+        values = estimator_options(profile, options)
+        reference = resolve_reference(values["reference_epoch"], values["reference_element"], ula.n_sensors,
+                                      sampling.fs, sampling.n_snapshots)
+        opts = _core_options(values, reference)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
 
     @property
@@ -254,8 +237,20 @@ class Estimator:
 
     @property
     def beam_angles_deg(self) -> np.ndarray:
-        """Steering angles [deg] of the Step-1 beams (one beam at 0 for the broadside sum)."""
+        """Steering angles [deg] of the Step-1 beams (one beam at 0 for the broadside sum; with
+        ``beam_spacing_deg="auto"`` the beams the rule of Eqs. 21-22 chose)."""
         return np.asarray(self._impl.beam_angles_deg)
+
+    @property
+    def beam_gain(self) -> float:
+        """Worst-case normalised gain eta_min of the Step-1 beams over the grid's theta range (Eq. 22), in
+        [0, 1]: ``min over theta of max_b |w_b^H a(theta)|`` on a 0.01-deg grid (:func:`worst_beam_gain`)."""
+        return self._impl.beam_gain
+
+    @property
+    def profile(self) -> str:
+        """``"engineered"`` or ``"paper"`` (docs/algorithm.md, "Profiles")."""
+        return self._impl.options.profile.name
 
     @property
     def options(self) -> Options:
@@ -367,6 +362,56 @@ def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decima
     """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid."""
     grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
     return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))
+
+
+def _theta_range(theta):
+    if theta is None:
+        return SearchGrid().theta0_deg
+    if isinstance(theta, SearchGrid):
+        return theta.theta0_deg
+    return check_instance(theta, Grid, "theta")
+
+
+def worst_beam_gain(ula, beams_deg, theta=None) -> float:
+    """Worst-case normalised beam gain of Eq. 22, ``min over theta of max_b |w_b^H a(theta)|``.
+
+    Parameters
+    ----------
+    ula : ULA
+    beams_deg : array_like, shape (N_b,)
+        Beam steering angles [deg], finite, in [-90, 90], at least one (``[0.0]``: the broadside sum).
+    theta : Grid, SearchGrid or None
+        The direction range ``[lo, hi]`` (of a Grid, or of a SearchGrid's ``theta0_deg``; None: the default
+        grid's), sampled every 0.01 deg with both ends included.
+
+    Returns
+    -------
+    float
+        eta_min in [0, 1] (weights ``w_b = a(theta_b) / M``).
+    """
+    check_instance(ula, ULA, "ula")
+    theta = _theta_range(theta)
+    b = np.asarray(beams_deg)
+    if b.dtype.kind not in "iuf":
+        raise TypeError(f"beams_deg: expected real angles [deg], got dtype {b.dtype}")
+    b = b.astype(np.float64).ravel() if b.ndim <= 1 else None
+    if b is None or b.size == 0 or not np.all(np.isfinite(b)) or np.any(np.abs(b) > 90.0):
+        raise ValueError("beams_deg: expected a non-empty 1-D array of finite angles in [-90, 90] deg")
+    return _core.worst_beam_gain(ula, theta, b.tolist())
+
+
+def auto_beams(ula, theta=None, min_beam_gain=_DEFAULTS.min_beam_gain) -> tuple[np.ndarray, float]:
+    """The beams of ``beam_spacing_deg="auto"`` (Eq. 21): the smallest ``N_b >= 2`` of equally spaced beams
+    over ``[lo, hi]`` whose :func:`worst_beam_gain` is >= ``min_beam_gain``, and that gain.
+
+    ``theta`` as for :func:`worst_beam_gain`; ``min_beam_gain`` in (0, 1). One beam at ``lo`` (gain 1) when
+    ``lo == hi``. ValueError (with the numbers) if more than 4096 beams would be needed.
+    """
+    check_instance(ula, ULA, "ula")
+    theta = _theta_range(theta)
+    eta0 = estimator_options("engineered", {"min_beam_gain": min_beam_gain})["min_beam_gain"]
+    angles, gain = _core.auto_beams(ula, theta, eta0)
+    return np.asarray(angles), float(gain)
 
 
 def cpi_centre(sampling) -> float:

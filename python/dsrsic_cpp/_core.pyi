@@ -50,6 +50,10 @@ class Search(Enum):
     decomposed = ...
     direct4d = ...
 
+class Profile(Enum):
+    engineered = ...
+    paper = ...
+
 class JointRefine(Enum):
     off = ...
     auto = ...
@@ -61,7 +65,10 @@ class RefineStatus(Enum):
     max_iterations = ...
 
 class Options:
+    profile: Profile
     beam_spacing_deg: float | None
+    auto_beam_spacing: bool
+    min_beam_gain: float
     refine: bool
     backfit_cycles: int
     joint_refine: JointRefine
@@ -71,6 +78,7 @@ class Options:
     decimation: int
     max_decimation_loss_db: float
     max_thinning_loss_db: float
+    map_series: bool
     use_fft: bool
     search_decimation: int
     max_search_loss_db: float
@@ -85,6 +93,8 @@ class Options:
     uncertainty: bool
     def __init__(self) -> None: ...
     def validate(self) -> None: ...
+
+def paper_options(base: Options) -> Options: ...
 
 class TargetEstimate:
     theta0_deg: float
@@ -104,7 +114,12 @@ class TargetEstimate:
 
 class Result:
     targets: list[TargetEstimate]
+    profile: Profile
     decimation: int
+    search_decimation: int
+    searched_grid: tuple[int, int, int, int]
+    map_updates: int
+    backfit_cycles: int
     input_energy: float
     residual_energy: float
     noise_power: float
@@ -113,6 +128,7 @@ class Result:
     joint_status: RefineStatus
     joint_iterations: int
     joint_targets: int
+    joint_clusters: int
     status: RefineStatus
     reference_epoch: float
     reference_element: float
@@ -122,6 +138,7 @@ class Estimator:
     search_decimation: int
     search_loss_db: float
     beam_angles_deg: list[float]
+    beam_gain: float
     ula: ULA
     sampling: Sampling
     grid: SearchGrid
@@ -137,6 +154,8 @@ def full_atom(ula: ULA, sampling: Sampling, theta0_deg: float, omega_e: float, v
               a_r: float) -> npt.NDArray[np.complex128]: ...
 def simulate(ula: ULA, sampling: Sampling, targets: list[Target], noise_power: float, seed: int,
              n_threads: int = 0) -> npt.NDArray[np.complex128]: ...
+def worst_beam_gain(ula: ULA, theta: Grid, beams_deg: list[float]) -> float: ...
+def auto_beams(ula: ULA, theta: Grid, min_beam_gain: float) -> tuple[list[float], float]: ...
 def decimation_factor(ula: ULA, sampling: Sampling, grid: SearchGrid, max_loss_db: float) -> int: ...
 
 class Param(Enum):

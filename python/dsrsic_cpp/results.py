@@ -84,8 +84,31 @@ class Result:
     ----------
     targets : list of TargetEstimate
         Extracted targets, strongest first.
+
+    The stage record (which stages ran; docs/algorithm.md, "Profiles"):
+
+    profile : str
+        ``"engineered"`` or ``"paper"``: the estimator's profile.
     decimation : int
         Block-sum factor D actually used by the front end (1 = exact full rate).
+    search_decimation : int
+        Search-stream factor D2 of the Step-1 maps (1: Step 1 on the working data); 0 if no Step-1 map was
+        computed (the Direct-4D search with a fixed count, or ``n_targets=0``).
+    searched_grid : tuple of int
+        Grid sizes (theta0, omega_e, v_r, a_r) the coarse search evaluated: Steps 1-2 search all theta0 and
+        v_r points and the omega_e and a_r points left by the thinning; the Direct-4D search the full grid.
+        All 0 if no target was searched.
+    map_updates : int
+        Step-1 maps obtained by the series update of the previous map (``map_series``) instead of being
+        recomputed from the residual (Eq. 26).
+    backfit_cycles : int
+        RELAX backfitting cycles run, summed over the refit passes (the automatic count refits after every
+        extraction from the second on); 0 without refinement or with fewer than two targets.
+    joint_clusters : int
+        Clusters whose final estimates come from the (last) joint refinement.
+
+    The estimates:
+
     input_energy : float
         ||Y||_F^2 / D of the working data before any cancellation (same units as residual_energy).
     residual_energy : float
@@ -114,7 +137,13 @@ class Result:
     """
 
     targets: list[TargetEstimate] = field(default_factory=list)
+    profile: str = "engineered"
     decimation: int = 1
+    search_decimation: int = 0
+    searched_grid: tuple[int, int, int, int] = (0, 0, 0, 0)
+    map_updates: int = 0
+    backfit_cycles: int = 0
+    joint_clusters: int = 0
     input_energy: float = 0.0
     residual_energy: float = 0.0
     noise_power: float = 0.0

@@ -138,6 +138,13 @@ void expect_identical(const Result& a, const Result& b) {
   EXPECT_EQ(a.input_energy, b.input_energy);
   EXPECT_EQ(a.residual_energy, b.residual_energy);
   EXPECT_EQ(a.status, b.status);
+  // the stage record
+  EXPECT_EQ(a.profile, b.profile);
+  EXPECT_EQ(a.search_decimation, b.search_decimation);
+  EXPECT_EQ(a.searched_grid, b.searched_grid);
+  EXPECT_EQ(a.map_updates, b.map_updates);
+  EXPECT_EQ(a.backfit_cycles, b.backfit_cycles);
+  EXPECT_EQ(a.joint_clusters, b.joint_clusters);
   for (std::size_t p = 0; p < a.targets.size(); ++p) {
     const TargetEstimate &x = a.targets[p], &y = b.targets[p];
     EXPECT_EQ(x.theta0_deg, y.theta0_deg) << "target " << p;

@@ -11,29 +11,50 @@ from conftest import small_grid, small_setup
 
 import dsrsic_cpp as ds
 from dsrsic_cpp import scenarios
+from dsrsic_cpp._validate import OPTION_DEFAULTS
 
 
-def test_facade_defaults_equal_cpp_options():
+def _cpp_option_fields():
+    return [n for n in dir(ds.Options()) if not n.startswith("_") and n != "validate"]
+
+
+def test_option_table_covers_every_cpp_field_with_its_default():
+    """The one option table (_validate.OPTION_DEFAULTS) has one entry per C++ Options field (auto_beam_spacing
+    and profile are spelled beam_spacing_deg="auto" and the profile argument), with the C++ default."""
     o = ds.Options()
-    sig = inspect.signature(ds.Estimator.__init__).parameters
-    for name in ("beam_spacing_deg", "refine", "backfit_cycles", "joint_cluster_cells", "max_joint_iterations",
-                 "joint_step_tol", "decimation", "max_decimation_loss_db",
-                 "max_thinning_loss_db", "use_fft", "search_decimation", "max_search_loss_db",
-                 "max_refine_iterations", "refine_step_tol",
-                 "false_alarm", "max_targets", "n_threads", "reference_epoch", "reference_element",
-                 "uncertainty"):
-        assert sig[name].default == getattr(o, name), name
-        assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY
-    assert sig["search"].default == o.search.name
-    assert sig["joint_refine"].default == o.joint_refine.name == "auto"
+    fields = set(_cpp_option_fields()) - {"auto_beam_spacing", "profile"}
+    assert fields == set(OPTION_DEFAULTS)
+    for name, default in OPTION_DEFAULTS.items():
+        cpp = getattr(o, name)
+        assert (cpp.name if hasattr(cpp, "name") else cpp) == default, name
+    assert o.auto_beam_spacing is False and o.profile.name == "engineered"
 
 
-def test_reference_defaults_equal_cpp_options():
-    ref = inspect.signature(ds.reference.Estimator.__init__).parameters
-    cpp = inspect.signature(ds.Estimator.__init__).parameters
-    assert list(ref) == list(cpp)
-    for name, p in cpp.items():
-        assert ref[name].default == p.default, name
+@pytest.mark.parametrize("cls", [ds.Estimator, ds.reference.Estimator])
+def test_estimator_signature_is_profile_plus_options(cls):
+    sig = inspect.signature(cls.__init__).parameters
+    assert list(sig) == ["self", "ula", "sampling", "grid", "profile", "options"]
+    assert sig["profile"].default == "engineered"
+    assert sig["profile"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert sig["options"].kind is inspect.Parameter.VAR_KEYWORD
+
+
+def test_facade_passes_every_option_to_cpp(small):
+    """Each non-default value reaches the C++ Options (the facade iterates the table)."""
+    ula, sampling, grid, _ = small
+    changed = {"min_beam_gain": 0.6, "refine": False, "backfit_cycles": 3, "joint_refine": "on",
+               "joint_cluster_cells": 1.5, "max_joint_iterations": 7, "joint_step_tol": 2e-3, "decimation": 2,
+               "max_decimation_loss_db": 0.1, "max_thinning_loss_db": 0.02, "map_series": False, "use_fft": False,
+               "search_decimation": 1, "max_search_loss_db": 0.02, "max_refine_iterations": 9,
+               "refine_step_tol": 2e-3, "search": "direct4d", "false_alarm": 1e-2, "max_targets": 3,
+               "n_threads": 1, "reference_epoch": 1e-4, "reference_element": 1.0, "uncertainty": False,
+               "beam_spacing_deg": 7.5}
+    assert set(changed) == set(OPTION_DEFAULTS)
+    o = ds.Estimator(ula, sampling, grid, **changed).options
+    for name, value in changed.items():
+        got = getattr(o, name)
+        assert (got.name if hasattr(got, "name") else got) == value, name
+    assert ds.Estimator(ula, sampling, grid, beam_spacing_deg="auto").options.auto_beam_spacing is True
 
 
 def test_default_search_grid_covers_spec_bounds():
@@ -90,6 +111,15 @@ def small():
     ({"beam_spacing_deg": 0.0}, ValueError, "beam_spacing_deg"),
     ({"beam_spacing_deg": float("nan")}, ValueError, "beam_spacing_deg"),
     ({"beam_spacing_deg": "10"}, TypeError, "beam_spacing_deg"),
+    ({"beam_spacing_deg": 1e-6}, ValueError, "beam_spacing_deg.*4096"),
+    ({"min_beam_gain": 0.0}, ValueError, "min_beam_gain"),
+    ({"min_beam_gain": 1.0}, ValueError, "min_beam_gain"),
+    ({"min_beam_gain": float("nan")}, ValueError, "min_beam_gain"),
+    ({"min_beam_gain": "0.5"}, TypeError, "min_beam_gain"),
+    ({"map_series": 0}, TypeError, "map_series"),
+    ({"profile": "literal"}, ValueError, "profile"),
+    ({"profile": None}, ValueError, "profile"),
+    ({"beam_spacng_deg": 10.0}, TypeError, "beam_spacng_deg"),
     ({"refine": 1}, TypeError, "refine"),
     ({"decimation": -1}, ValueError, "decimation"),
     ({"decimation": 3}, ValueError, "divisor"),

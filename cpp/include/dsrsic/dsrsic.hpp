@@ -2,6 +2,7 @@
 #pragma once
 
 #include "dsrsic/atoms.hpp"
+#include "dsrsic/beams.hpp"
 #include "dsrsic/crb.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/geometry.hpp"

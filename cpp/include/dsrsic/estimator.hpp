@@ -46,6 +46,9 @@ class Estimator {
   int search_decimation() const;               ///< Step-1 search-stream factor D2 in use (1 = off)
   double search_loss_db() const;               ///< worst-case matched-filter loss of the search stream [dB]
   std::vector<double> beam_angles_deg() const;  ///< Step-1 beams (one at 0 for the broadside sum)
+  /// Worst-case normalised gain eta_min of those beams over the grid's theta range (Eq. 22,
+  /// dsrsic/beams.hpp), in [0, 1].
+  double beam_gain() const;
 
  private:
   std::shared_ptr<const detail::Plan> plan_;

@@ -11,6 +11,13 @@ enum class Search {
   Direct4D,    ///< exhaustive 4-D matched filter over the full grid (paper Sec. 3.3, timing baseline)
 };
 
+/// Which method an Options set describes (docs/algorithm.md, "Profiles").
+enum class Profile {
+  Engineered,  ///< the default: lossless decimation, grid thinning, search stream, map series, RELAX, joint LM
+  Paper,       ///< Algorithm 1 as written: full-rate data, full grids, Eq. 26 recomputed on every residual,
+               ///< no backfitting, no joint refinement (paper_options())
+};
+
 /// Which targets the joint (variable-projection) refinement refits together after backfitting
 /// (docs/algorithm.md section 4, "Joint refinement").
 enum class JointRefine {
@@ -20,9 +27,18 @@ enum class JointRefine {
 };
 
 struct Options {
+  /// Which method these options describe. Paper requires the stage fields that paper_options() sets
+  /// (validate() refuses a contradiction); every other field stays free.
+  Profile profile = Profile::Engineered;
   /// Multi-beam pre-screening (Eq. 20): beams spaced at most this far apart [deg] over the grid's theta
-  /// range, > 0. Empty: the broadside sensor sum of Eq. 23.
+  /// range, > 0. Empty: the broadside sensor sum of Eq. 23 (or the automatic spacing, auto_beam_spacing).
   std::optional<double> beam_spacing_deg{};
+  /// Automatic beam spacing (Eqs. 21-22, dsrsic/beams.hpp): the fewest equally spaced beams over the grid's
+  /// theta range whose worst-case normalised gain eta_min is >= min_beam_gain. Needs beam_spacing_deg empty.
+  bool auto_beam_spacing = false;
+  /// eta_0 of the automatic spacing, in (0, 1): the worst-case amplitude gain of the best beam for any
+  /// direction of the theta range (0.5: at most 6 dB of Step-1 SNR lost; docs/algorithm.md, "Beams").
+  double min_beam_gain = 0.5;
   /// Continuous bound-constrained refinement of all four parameters on the exact single-target cost.
   bool refine = true;
   /// Block-sum decimation factor D: 0 = automatic (largest divisor of K within max_decimation_loss_db),
@@ -51,6 +67,10 @@ struct Options {
   /// resolve (a_r in Step 1, omega_e in Step 2; docs/algorithm.md section 3), >= 0. 0 evaluates every grid
   /// point as the paper does. The refinement always works over the full box.
   double max_thinning_loss_db = 0.01;
+  /// Step 1 of SIC iteration p >= 2 updates the previous iteration's map by the truncated series of the
+  /// cancelled atom (true; only on the FFT path, docs/algorithm.md section 4) instead of recomputing Eq. 26
+  /// on the residual (false, as Algorithm 1 does).
+  bool map_series = true;
   /// Step 1 evaluates the v_r grid with one FFT per sensor when the grid maps onto FFT bins of the working
   /// sampling (exact up to rounding); false forces the direct correlation (matrix product).
   bool use_fft = true;
@@ -91,5 +111,11 @@ struct Options {
 
   void validate() const;  ///< throws std::invalid_argument naming the bad field
 };
+
+/// `base` with the Paper profile (Algorithm 1 exactly): profile = Paper, decimation = 1 (full rate),
+/// max_thinning_loss_db = 0 (full grids), search_decimation = 1 (Step 1 on the data), map_series = false
+/// (Eq. 26 recomputed on every residual), backfit_cycles = 0, joint_refine = Off. All other fields
+/// (refine, the beams, the tolerances, the count, the reference, ...) are kept.
+Options paper_options(Options base = Options{});
 
 }  // namespace dsrsic

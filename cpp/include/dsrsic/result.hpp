@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dsrsic/crb.hpp"
+#include "dsrsic/options.hpp"
 
 namespace dsrsic {
 
@@ -26,7 +27,8 @@ struct TargetEstimate {
   double residual_energy = 0.0;          ///< ||residual||_F^2 / D after this target's SIC cancellation
   double peak = 0.0;                     ///< J(u) = |<A(u), R>|^2 / (M K') at the final parameters
   /// Step-1 peak of the residual when this target was detected, normalised by the map's noise estimate
-  /// (unit mean for noise alone); compared with Result::threshold by the automatic target count.
+  /// (unit mean for noise alone); compared with Result::threshold by the automatic target count. 0 for the
+  /// Direct-4D search with a fixed count, which computes no Step-1 map.
   double detection_statistic = 0.0;
   double beam_theta_deg = 0.0;           ///< steering angle of the Step-1 beam that won
   std::array<int, 4> grid_index{};       ///< coarse indices (theta0, omega_e, v_r, a_r)
@@ -43,7 +45,22 @@ struct TargetEstimate {
 
 struct Result {
   std::vector<TargetEstimate> targets;  ///< extraction order, strongest first
+  // --- Stage record: which stages ran (docs/algorithm.md, "Profiles") ---
+  Profile profile = Profile::Engineered;  ///< Options::profile of the estimator
   int decimation = 1;                   ///< block-sum factor D used
+  /// Search-stream factor D2 of the Step-1 maps (1: Step 1 on the working data); 0 if no Step-1 map was
+  /// computed (the Direct-4D search with a fixed count, or n_targets = 0).
+  int search_decimation = 0;
+  /// Grid sizes (theta0, omega_e, v_r, a_r) the coarse search evaluated: Steps 1-2 search N_theta, the
+  /// omega_e points left by the thinning, N_v and the a_r points left by the thinning; the Direct-4D search
+  /// the full grid. All 0 if no target was searched.
+  std::array<int, 4> searched_grid{};
+  /// Step-1 maps obtained by the series update of the previous map (Options::map_series) instead of
+  /// being recomputed from the residual by Eq. 26.
+  int map_updates = 0;
+  /// RELAX backfitting cycles run, summed over the refit passes (the automatic count refits after every
+  /// extraction from the second on); 0 without refinement or with fewer than two targets.
+  int backfit_cycles = 0;
   double input_energy = 0.0;            ///< ||Y||_F^2 / D of the working data before cancellation
   double residual_energy = 0.0;         ///< ||R||_F^2 / D after all cancellations and backfitting
   /// Noise power per full-rate sample estimated from the final residual, ||R||^2 / (D (M K' - 6 P)).
@@ -57,6 +74,7 @@ struct Result {
   RefineStatus joint_status = RefineStatus::NotRefined;
   int joint_iterations = 0;             ///< joint Levenberg-Marquardt iterations, summed over clusters
   int joint_targets = 0;                ///< targets whose final estimates come from a joint refinement
+  int joint_clusters = 0;               ///< clusters of those targets (see the stage record above)
   /// NotRefined if refinement was off, MaxIterationsReached if any target hit the limit, else Converged.
   RefineStatus status = RefineStatus::NotRefined;
   double reference_epoch = 0.0;    ///< t_ref [s] of the reported estimates (Options::reference_epoch)

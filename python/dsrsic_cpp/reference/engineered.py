@@ -37,13 +37,15 @@ import numpy as np
 
 from .. import _reference_frame
 from .._reference_frame import from_reference, to_reference
-from .._validate import as_bool, as_int, as_real, check_sampling, check_ula, finite_float, is_int
+from .._validate import as_int, check_sampling, check_ula, estimator_options, finite_float, is_int
 from ..results import Result, TargetEstimate
 from . import bounds
 from .bounds import crb  # the NumPy Cramer-Rao bound (explicit Jacobian), same API as dsrsic_cpp.crb
 
 __all__ = [
     "Estimator",
+    "auto_beams",
+    "worst_beam_gain",
     "crb",
     "decimate",
     "decimation_factor",
@@ -67,8 +69,9 @@ _ROUNDOFF = 1e-12
 _SIC_STEP_TOL = 1e-2
 _LM_MAX_TRIES = 12
 
-_SEARCHES = ("decomposed", "direct4d")
-_JOINT = ("auto", "off", "on")
+#: Step of the direction grid of the worst-case beam gain [deg] and the beam cap (C++ dsrsic/beams.hpp).
+BEAM_GAIN_STEP_DEG = 0.01
+MAX_AUTO_BEAMS = 4096
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -499,6 +502,85 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
 
 
 # ----------------------------------------------------------------------------------------------------------
+# Beams (Eqs. 20-22)
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _uniform_beams(lo: float, hi: float, n_b: int) -> np.ndarray:
+    """``n_b`` beams ``lo + b (hi - lo) / (n_b - 1)`` (one at ``lo`` for ``n_b = 1``)."""
+    if n_b == 1:
+        return np.array([lo])
+    b = np.arange(n_b, dtype=np.float64)
+    return lo + b * (hi - lo) / (n_b - 1)
+
+
+def _gain(M: int, kd: float, x: np.ndarray) -> np.ndarray:
+    """``|sum_m exp(1j*kd*m*x)| / M`` for every element of ``x = sin theta - sin theta_b`` (direct sum)."""
+    m = np.arange(M, dtype=np.float64)
+    return np.abs(np.exp(1j * kd * m[:, None] * x[None, :]).sum(axis=0)) / M
+
+
+def _beam_gains(M: int, kd: float, s_dir: np.ndarray, s_beam: np.ndarray) -> np.ndarray:
+    """``|w_b^H a(theta)|`` for every beam (rows) and direction (columns)."""
+    out = np.empty((s_beam.size, s_dir.size))
+    for i, sb in enumerate(s_beam):
+        out[i] = _gain(M, kd, s_dir - sb)
+    return out
+
+
+def _reaches(M: int, kd: float, s_dir: np.ndarray, s_beam: np.ndarray, eta0: float) -> bool:
+    """``max_b gain >= eta0`` at every direction (same predicate as ``worst gain >= eta0``): the two beams
+    adjacent in sine first, every beam where both fall short; directions in blocks, stopping at a failure."""
+    nb = s_beam.size
+    for start in range(0, s_dir.size, 512):
+        s = s_dir[start:start + 512]
+        hi = np.searchsorted(s_beam, s)
+        g = np.maximum(_gain(M, kd, s - s_beam[np.minimum(hi, nb - 1)]), _gain(M, kd, s - s_beam[np.maximum(hi - 1, 0)]))
+        for i in np.flatnonzero(g < eta0):  # in order: the first short direction is usually a failure
+            if _gain(M, kd, s[i] - s_beam).max() < eta0:
+                return False
+    return True
+
+
+def _gain_directions(lo: float, hi: float) -> np.ndarray:
+    """sin(theta) on the 0.01-deg grid F over [lo, hi], both ends included (``ceil(span/0.01) + 1`` points)."""
+    span = hi - lo
+    n = math.ceil(span / BEAM_GAIN_STEP_DEG) + 1 if span > 0 else 1
+    th = lo + np.arange(n, dtype=np.float64) * (span / (n - 1)) if n > 1 else np.array([lo])
+    th[-1] = hi
+    return np.sin(np.radians(th))
+
+
+def worst_beam_gain(ula, lo: float, hi: float, beams_deg) -> float:
+    """eta_min of Eq. 22: ``min over theta in F of max_b |w_b^H a(theta)|`` with ``w_b = a(theta_b)/M``."""
+    M, d, lam = _check_ula(ula)
+    s_dir = _gain_directions(float(lo), float(hi))
+    s_beam = np.sin(np.radians(np.asarray(beams_deg, dtype=np.float64)))
+    best = np.zeros(s_dir.size)
+    for start in range(0, s_beam.size, 64):  # bounded memory: 64 beams at a time
+        best = np.maximum(best, _beam_gains(M, 2 * np.pi / lam * d, s_dir, s_beam[start:start + 64]).max(axis=0))
+    return float(best.min())
+
+
+def auto_beams(ula, lo: float, hi: float, min_beam_gain: float) -> tuple[np.ndarray, float]:
+    """Eq. 21: the smallest ``N_b = 2, 3, ...`` (spacing ``(hi - lo)/(N_b - 1)``) whose ``worst_beam_gain``
+    is >= ``min_beam_gain``, and that gain; one beam at ``lo`` (gain 1) when ``lo == hi``. ValueError if no
+    ``N_b <= MAX_AUTO_BEAMS`` reaches it."""
+    lo, hi = float(lo), float(hi)
+    if not hi > lo:
+        return np.array([lo]), 1.0
+    M, d, lam = _check_ula(ula)
+    kd = 2 * np.pi / lam * d
+    s_dir = _gain_directions(lo, hi)
+    for n_b in range(2, MAX_AUTO_BEAMS + 1):
+        beams = _uniform_beams(lo, hi, n_b)
+        if _reaches(M, kd, s_dir, np.sin(np.radians(beams)), min_beam_gain):
+            return beams, worst_beam_gain(ula, lo, hi, beams)
+    raise ValueError(f"min_beam_gain: no set of at most {MAX_AUTO_BEAMS} beams over theta in [{lo}, {hi}] deg "
+                     f"reaches a worst-case gain of {min_beam_gain}")
+
+
+# ----------------------------------------------------------------------------------------------------------
 # Estimator
 # ----------------------------------------------------------------------------------------------------------
 
@@ -555,36 +637,9 @@ class Estimator:
         0.1 s for the Table-1 CPI).
     """
 
-    def __init__(
-        self,
-        ula,
-        sampling,
-        grid=None,
-        *,
-        beam_spacing_deg=None,
-        refine=True,
-        backfit_cycles=1,
-        joint_refine="auto",
-        joint_cluster_cells=2.0,
-        max_joint_iterations=30,
-        joint_step_tol=1e-3,
-        decimation=0,
-        max_decimation_loss_db=0.05,
-        max_thinning_loss_db=0.01,
-        use_fft=True,
-        search_decimation=0,
-        max_search_loss_db=0.01,
-        max_refine_iterations=30,
-        refine_step_tol=1e-3,
-        search="decomposed",
-        false_alarm=1e-3,
-        max_targets=8,
-        n_threads=0,
-        reference_epoch=0.0,
-        reference_element=0.0,
-        uncertainty=True,
-    ):
-        # Same checks and messages as the compiled facade (dsrsic_cpp._validate, C++ Options::validate).
+    def __init__(self, ula, sampling, grid=None, *, profile="engineered", **options):
+        # The one validation path of the compiled facade (dsrsic_cpp._validate.estimator_options): same
+        # options, defaults, profile rules and messages; the divisibility checks need K and follow.
         self._M, self._d, self._lam = _check_ula(ula)
         self._fs, self._K = _check_sampling(sampling)
         if grid is None:
@@ -592,53 +647,27 @@ class Estimator:
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in ("theta0_deg", "omega_e", "v_r", "a_r")):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         _check_grid(grid)
-        if beam_spacing_deg is not None:
-            beam_spacing_deg = as_real(beam_spacing_deg, "beam_spacing_deg")
-            if not (math.isfinite(beam_spacing_deg) and beam_spacing_deg > 0):
-                raise ValueError("beam_spacing_deg: expected None (broadside sum) or a finite spacing > 0 "
-                                 f"[deg], got {beam_spacing_deg!r}")
-        refine = as_bool(refine, "refine")
-        backfit_cycles = as_int(backfit_cycles, "backfit_cycles", lo=0)
-        if not isinstance(joint_refine, str) or joint_refine not in _JOINT:
-            raise ValueError(f"joint_refine: expected one of {sorted(_JOINT)}, got {joint_refine!r}")
-        joint_cluster_cells = as_real(joint_cluster_cells, "joint_cluster_cells")
-        if not (math.isfinite(joint_cluster_cells) and joint_cluster_cells > 0):
-            raise ValueError("joint_cluster_cells: expected a finite number of resolution cells > 0, "
-                             f"got {joint_cluster_cells!r}")
-        max_joint_iterations = as_int(max_joint_iterations, "max_joint_iterations", lo=1)
-        joint_step_tol = as_real(joint_step_tol, "joint_step_tol")
-        if not (math.isfinite(joint_step_tol) and joint_step_tol > 0):
-            raise ValueError(f"joint_step_tol: expected a finite value > 0, got {joint_step_tol!r}")
-        decimation = as_int(decimation, "decimation", lo=0)
+        o = estimator_options(profile, options, owner="reference.Estimator")
+        self.profile = o["profile"]
+        beam_spacing_deg, min_beam_gain = o["beam_spacing_deg"], o["min_beam_gain"]
+        refine, backfit_cycles, joint_refine = o["refine"], o["backfit_cycles"], o["joint_refine"]
+        joint_cluster_cells, max_joint_iterations = o["joint_cluster_cells"], o["max_joint_iterations"]
+        joint_step_tol, decimation = o["joint_step_tol"], o["decimation"]
         if decimation > 0 and (decimation > self._K or self._K % decimation != 0):
             raise ValueError("decimation: expected 0 (automatic), 1 (full rate) or a divisor of "
                              f"n_snapshots = {self._K}, got {decimation}")
-        max_decimation_loss_db = as_real(max_decimation_loss_db, "max_decimation_loss_db")
-        if not (0 < max_decimation_loss_db <= 3):
-            raise ValueError(f"max_decimation_loss_db: expected a value in (0, 3] dB, got {max_decimation_loss_db!r}")
-        max_thinning_loss_db = as_real(max_thinning_loss_db, "max_thinning_loss_db")
-        if not (0 <= max_thinning_loss_db <= 3):
-            raise ValueError("max_thinning_loss_db: expected a value in [0, 3] dB (0 = no thinning), "
-                             f"got {max_thinning_loss_db!r}")
-        use_fft = as_bool(use_fft, "use_fft")  # only enters the search-stream choice (direct correlation here)
-        search_decimation = as_int(search_decimation, "search_decimation", lo=0)
-        max_search_loss_db = as_real(max_search_loss_db, "max_search_loss_db")
-        if not (0 < max_search_loss_db <= 3):
-            raise ValueError(f"max_search_loss_db: expected a value in (0, 3] dB, got {max_search_loss_db!r}")
-        max_refine_iterations = as_int(max_refine_iterations, "max_refine_iterations", lo=1)
-        refine_step_tol = as_real(refine_step_tol, "refine_step_tol")
-        if not (math.isfinite(refine_step_tol) and refine_step_tol > 0):
-            raise ValueError(f"refine_step_tol: expected a finite value > 0, got {refine_step_tol!r}")
-        if search not in _SEARCHES:
-            raise ValueError(f"search: expected one of {list(_SEARCHES)}, got {search!r}")
-        false_alarm = as_real(false_alarm, "false_alarm")
-        if not (0 < false_alarm <= 0.5):
-            raise ValueError(f"false_alarm: expected a probability in (0, 0.5], got {false_alarm!r}")
-        max_targets = as_int(max_targets, "max_targets", lo=1)
-        n_threads = as_int(n_threads, "n_threads", lo=0)
+        max_decimation_loss_db, max_thinning_loss_db = o["max_decimation_loss_db"], o["max_thinning_loss_db"]
+        use_fft = o["use_fft"]  # only enters the search-stream choice (direct correlation here)
+        # map_series: the reference always recomputes Eq. 26 on the residual (the compiled series update is
+        # exact up to its 1e-4 truncation); recorded for the stage record only.
+        self.map_series = o["map_series"]
+        search_decimation, max_search_loss_db = o["search_decimation"], o["max_search_loss_db"]
+        max_refine_iterations, refine_step_tol, search = o["max_refine_iterations"], o["refine_step_tol"], o["search"]
+        false_alarm, max_targets, n_threads = o["false_alarm"], o["max_targets"], o["n_threads"]
         self.reference_epoch, self.reference_element = _reference_frame.resolve_reference(
-            reference_epoch, reference_element, self._M, self._fs, self._K)
-        self.uncertainty = as_bool(uncertainty, "uncertainty")
+            o["reference_epoch"], o["reference_element"], self._M, self._fs, self._K)
+        self.uncertainty = o["uncertainty"]
+        self.min_beam_gain = min_beam_gain
 
         self.ula = ula
         self.sampling = sampling
@@ -674,16 +703,21 @@ class Estimator:
         self._box_hi = np.array([np.sin(np.radians(float(grid.theta0_deg.hi))), float(grid.omega_e.hi),
                                  float(grid.v_r.hi), float(grid.a_r.hi)])
 
-        # Beam layout (Eq. 20).
+        # Beam layout (Eq. 20; "auto": the rule of Eqs. 21-22, auto_beams).
         th_lo, th_hi = float(grid.theta0_deg.lo), float(grid.theta0_deg.hi)
         if beam_spacing_deg is None:
             self.beam_angles_deg = np.array([0.0])
+        elif beam_spacing_deg == "auto":
+            self.beam_angles_deg, _ = auto_beams(ula, th_lo, th_hi, min_beam_gain)
         elif th_hi == th_lo:
             self.beam_angles_deg = np.array([th_lo])
         else:
             n_b = math.ceil((th_hi - th_lo) / beam_spacing_deg) + 1
-            b = np.arange(n_b, dtype=np.float64)
-            self.beam_angles_deg = th_lo + b * (th_hi - th_lo) / (n_b - 1)
+            if n_b > MAX_AUTO_BEAMS:
+                raise ValueError(f"beam_spacing_deg: {beam_spacing_deg} deg over [{th_lo}, {th_hi}] needs {n_b} "
+                                 f"beams, more than {MAX_AUTO_BEAMS}")
+            self.beam_angles_deg = _uniform_beams(th_lo, th_hi, n_b)
+        self.beam_gain = worst_beam_gain(ula, th_lo, th_hi, self.beam_angles_deg)
 
         if decimation == 0:
             decimation = decimation_factor(ula, sampling, grid, max_decimation_loss_db)
@@ -733,17 +767,24 @@ class Estimator:
         input_energy = float(np.vdot(Y, Y).real) / D
         R = Y.copy()
         targets, params, alphas = [], [], []
-        joint = {"status": "not_refined", "iterations": 0, "targets": 0}
+        joint = {"status": "not_refined", "iterations": 0, "targets": 0, "clusters": 0, "backfit_cycles": 0}
+        search_decimation, searched_grid = 0, (0, 0, 0, 0)
         n_cells = self.beam_angles_deg.size * self.a_search.size * self._v.size
         threshold = float(np.log(n_cells / self.false_alarm))
         for _ in range(int(cap)):
-            P1 = self._step1_map(R, t)  # Step 1, also the stopping-rule statistic
-            stat = self._detection(P1)
+            if automatic or self.search == "decomposed":
+                P1 = self._step1_map(R, t)  # Step 1, also the stopping-rule statistic
+                search_decimation = self._stream.factor
+                stat = self._detection(P1)
+            else:
+                stat = 0.0  # the Direct-4D search with a fixed count needs no Step-1 map
             if automatic and not stat >= threshold:
                 break
             if self.search == "decomposed":
                 (ith, iw, iv, ia), beam_deg, start = self._decomposed_search(R, t, P1)
+                searched_grid = (self._s.size, self.w_search.size, self._v.size, self.a_search.size)
             else:
+                searched_grid = (self._s.size, self._omega.size, self._v.size, self._a.size)
                 ith, iw, iv, ia = self._direct4d_search(R, t)
                 beam_deg = 0.0  # no Step-1 beam in the 4-D search; reported as 0.0 like the compiled estimator
                 start = None
@@ -769,11 +810,11 @@ class Estimator:
             if automatic:
                 # RELAX (and the joint refinement): re-fit all targets found so far before testing the
                 # residual for the next one
-                R = self._backfit(R, t, targets, params, alphas)
+                R = self._backfit(R, t, targets, params, alphas, joint)
                 R = self._joint(R, t, targets, params, alphas, joint)
 
         if not automatic:
-            R = self._backfit(R, t, targets, params, alphas)
+            R = self._backfit(R, t, targets, params, alphas, joint)
             R = self._joint(R, t, targets, params, alphas, joint)
 
         if not self.refine:
@@ -787,7 +828,11 @@ class Estimator:
         noise_power = residual_energy / dof if dof > 0 else 0.0
         if self.uncertainty and targets:
             targets = self._uncertainty(params, alphas, targets, noise_power)
-        return Result(targets=targets, decimation=D, input_energy=input_energy, residual_energy=residual_energy,
+        # Stage record; the reference recomputes every Step-1 map (map_updates = 0).
+        return Result(targets=targets, profile=self.profile, decimation=D, search_decimation=search_decimation,
+                      searched_grid=tuple(int(n) for n in searched_grid), map_updates=0,
+                      backfit_cycles=joint["backfit_cycles"], joint_clusters=joint["clusters"],
+                      input_energy=input_energy, residual_energy=residual_energy,
                       noise_power=noise_power, threshold=threshold,
                       automatic_count=automatic, status=status, joint_status=joint["status"],
                       joint_iterations=joint["iterations"], joint_targets=joint["targets"],
@@ -830,11 +875,13 @@ class Estimator:
 
     # ------------------------------------------------------------------------------------------------------
 
-    def _backfit(self, R, t, targets, params, alphas):
+    def _backfit(self, R, t, targets, params, alphas, record):
         """RELAX-style backfitting (algorithm.md Sec. 4): ``backfit_cycles`` cycles, each target re-refined
-        with all the others cancelled, in extraction order. Updates the lists in place, returns R."""
+        with all the others cancelled, in extraction order. Updates the lists and ``record["backfit_cycles"]``
+        in place, returns R."""
         n = len(targets)
         cycles = self.backfit_cycles if (self.refine and n > 1) else 0
+        record["backfit_cycles"] += cycles
         for _cycle in range(cycles):
             for p in range(n):
                 R = R + alphas[p] * self._atom(params[p], t)
@@ -881,6 +928,7 @@ class Estimator:
         if not self.refine:
             return R
         joint["targets"] = 0
+        joint["clusters"] = 0
         norm = R.size
         for members in self._joint_clusters(params):
             R, status, n_iter = self._joint_refine(R, t, params, alphas, members)
@@ -888,6 +936,7 @@ class Estimator:
             if status == "not_refined":
                 continue
             joint["targets"] += len(members)
+            joint["clusters"] += 1
             if joint["status"] != "max_iterations":
                 joint["status"] = status
             for p in members:

@@ -43,6 +43,7 @@ struct Plan {
 
   std::vector<double> s_grid, w_grid, v_grid, a_grid;  // sin(theta0), omega_e, v_r, a_r points
   std::vector<double> beam_deg;                         // Step-1 beam angles
+  double beam_gain = 0.0;                               // their eta_min over the theta range (Eq. 22)
   Params lower{}, upper{};                              // refinement box
 
   // Coarse-search subsets (docs/algorithm.md section 3): indices of the a_r and omega_e grid points that
@@ -65,7 +66,8 @@ struct Plan {
   double t_centre = 0.0;
   Eigen::MatrixXd tau_pow;  // (kCentredPowers, K')
   // Step-1 map update by series (RadialMap): number of terms n of exp(-i k0 m d w (t - t_c)) needed for a
-  // truncation error <= 1e-4 over the whole box (<= 8 < kCentredPowers); 0 = recompute instead.
+  // truncation error <= 1e-4 over the whole box (<= 8 < kCentredPowers); 0 = recompute instead (also when
+  // Options::map_series is false).
   int map_terms = 0;
   RowMatrix<double> t_pow;  // (5, K'): t_j^l, l = 0..4 (refinement moments)
 
