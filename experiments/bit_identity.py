@@ -6,8 +6,8 @@
 
 CPIs: the Table-1 scene (4 targets) and the Exp.-2 pair (-10 dB, off grid), 3 seeds each, estimated with the
 engineered default (multi-beam 10 deg and broadside), the explicit paper-exact options (decimation 1, no
-thinning, no search stream, no backfitting, no joint refinement), the Direct-4D search on a small grid and the
-automatic target count. Floats are stored by ``float.hex`` so the comparison is exact.
+thinning, no search stream, no backfitting, no joint refinement), the Direct-4D search on a small grid, the
+automatic target count, and profile="paper" (fixed and automatic count; skipped by builds without it). Floats are stored by ``float.hex`` so the comparison is exact.
 """
 
 from __future__ import annotations
@@ -35,6 +35,8 @@ def _configs():
         "exact_beams10": ({"beam_spacing_deg": 10.0, **EXACT}, None, 0),
         "exact_norefine": ({"beam_spacing_deg": 10.0, "refine": False, **EXACT}, None, 0),
         "direct4d_small": ({"search": "direct4d", "decimation": 25}, small, 0),
+        "paper_beams10": ({"profile": "paper", "beam_spacing_deg": 10.0}, None, 0),
+        "paper_auto_count": ({"profile": "paper", "beam_spacing_deg": 10.0}, None, None),
     }
 
 
@@ -57,7 +59,11 @@ def dump(path: str) -> None:
     ula, sampling, scenes = _scenes()
     record = {}
     for cname, (opts, grid, count) in _configs().items():
-        est = ds.Estimator(ula, sampling, grid, n_threads=1, **opts)
+        try:
+            est = ds.Estimator(ula, sampling, grid, n_threads=1, **opts)
+        except TypeError:  # a build before profile="paper"
+            print(f"skipped {cname}: not supported by this build")
+            continue
         for sname, seed, truth, n in scenes:
             if cname == "direct4d_small" and sname != "exp2":
                 continue
@@ -93,7 +99,9 @@ def compare(a: str, b: str) -> int:
         fields |= {f for f in ("residual", "noise") if ra[k][f] != rb[k][f]}
         if fields:
             bad[k] = fields
-    print(f"{len(ra)} estimates compared: {len(ra) - len(bad)} bit-identical, {len(bad)} differ")
+    new = [k for k in rb if k not in ra]
+    print(f"{len(ra)} estimates compared: {len(ra) - len(bad)} bit-identical, {len(bad)} differ"
+          f"{f'; {len(new)} only in {b}' if new else ''}")
     for k, fields in bad.items():
         print(f"  {k}: {', '.join(sorted(fields))}")
     return 1 if bad else 0

@@ -159,12 +159,12 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   std::array<int, 4> index{};
   detail::Params start{};
   if (plan.options.search == Search::Direct4D) {
-    index = detail::search_4d(plan, r);
+    index = detail::search_4d(plan, plan, plan, r);
     start = plan.grid_params(index);
     out.searched_grid = {static_cast<int>(plan.s_grid.size()), static_cast<int>(plan.w_grid.size()),
                          static_cast<int>(plan.v_grid.size()), static_cast<int>(plan.a_grid.size())};
   } else {
-    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]);
+    const detail::SteeringPeak sp = detail::steering_search(plan, plan, r, plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]);
     index = {sp.i_theta, sp.i_omega, rp->i_v, rp->i_a};
     est.beam_theta_deg = plan.beam_deg[rp->beam];
     start = plan.grid_params(index);

@@ -38,8 +38,8 @@ Eigen::FFT<double>& thread_fft() {
 
 // out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT.
 template <class Out>
-void transform(const Plan& plan, const std::complex<double>* z, Out&& out) {
-  const int Ks = plan.stream.n_out, L = plan.fft_len, Nv = static_cast<int>(plan.v_grid.size());
+void transform(const RadialView& plan, const std::complex<double>* z, Out&& out) {
+  const int Ks = plan.tables.stream.n_out, L = plan.tables.fft_len, Nv = static_cast<int>(plan.tables.v_grid.size());
   thread_local std::vector<std::complex<double>> in, res;
   thread_local int zero_from = 0;  // in[zero_from ..) is known to be zero
   if (static_cast<int>(in.size()) != L) {
@@ -47,48 +47,48 @@ void transform(const Plan& plan, const std::complex<double>* z, Out&& out) {
     res.resize(L);
     zero_from = 0;
   }
-  for (int n = 0; n < Ks; ++n) in[n] = z[n] * plan.fft_pre(n);
+  for (int n = 0; n < Ks; ++n) in[n] = z[n] * plan.tables.fft_pre(n);
   if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
   zero_from = Ks;
   thread_fft().inv(res, in);  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
-  for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.fft_post(i);
+  for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.tables.fft_post(i);
 }
 
 // The search stream of every row of `rows` (K' columns -> K'' columns).
-CMatrix to_stream(const Plan& plan, const CMatrix& rows) {
-  CMatrix out(rows.rows(), plan.stream.n_out);
-  for (Eigen::Index r = 0; r < rows.rows(); ++r) plan.stream.apply(rows.row(r).data(), out.row(r).data());
+CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
+  CMatrix out(rows.rows(), plan.tables.stream.n_out);
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
   return out;
 }
 
-void spectra_fft(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
+void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
   for (int task = 0; task < Na * M; ++task) {
     const int ka = task / M, m = task % M;
     transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
   }
 }
 
-void spectra_direct(const Plan& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
-  const int M = plan.n_sensors, Ks = plan.stream.n_out;
-  const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.v_grid.size());
+void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
+  const int M = plan.axis.n_sensors, Ks = plan.tables.stream.n_out;
+  const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
-  const bool table = plan.doppler.size() > 0;
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+  const bool table = plan.tables.doppler.size() > 0;
+#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
   for (int task = 0; task < Na * nvb; ++task) {
     const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
     if (table) {
-      z[ka].middleCols(v0, nv).noalias() = *dechirped[ka] * plan.doppler.middleCols(v0, nv);
+      z[ka].middleCols(v0, nv).noalias() = *dechirped[ka] * plan.tables.doppler.middleCols(v0, nv);
     } else {
       Eigen::MatrixXcd acc = Eigen::MatrixXcd::Zero(M, nv);
       Eigen::MatrixXcd e(kTimeChunk, nv);
       for (int j0 = 0; j0 < Ks; j0 += kTimeChunk) {
         const int len = std::min(kTimeChunk, Ks - j0);
         for (int c = 0; c < nv; ++c) {
-          const double w = plan.k0 * plan.v_grid[v0 + c];
-          quad_phasor(QuadPhase{w * (plan.stream.t0 + plan.stream.dt * j0), w * plan.stream.dt, 0.0}, len,
+          const double w = plan.axis.k0 * plan.tables.v_grid[v0 + c];
+          quad_phasor(QuadPhase{w * (plan.tables.stream.t0 + plan.tables.stream.dt * j0), w * plan.tables.stream.dt, 0.0}, len,
                       e.col(c).data());
         }
         acc.noalias() += dechirped[ka]->middleCols(j0, len) * e.topRows(len);
@@ -109,30 +109,30 @@ double parabolic_offset(double fm, double f0, double fp) {
 namespace {
 
 // B[ka] = beam_conj * Z[ka] of the residual r (all beams, kept a_r, v_r grid).
-std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
-  const int M = plan.n_sensors, Kw = plan.n_work;
-  const int Na = static_cast<int>(plan.a_search.size()), Nv = static_cast<int>(plan.v_grid.size());
-  const bool filtered = plan.stream.factor > 1;
+std::vector<Eigen::MatrixXcd> beam_map(const RadialView& plan, const CMatrix& r) {
+  const int M = plan.axis.n_sensors, Kw = plan.axis.n_work;
+  const int Na = static_cast<int>(plan.tables.a_search.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
+  const bool filtered = plan.tables.stream.factor > 1;
   std::vector<CMatrix> storage(Na);
   std::vector<const CMatrix*> dechirped(Na, &r);  // a_r = 0: the chirp is 1, use R itself
   for (int ka = 0; ka < Na; ++ka) {
-    if (plan.a_grid[plan.a_search[ka]] == 0.0) continue;
+    if (plan.tables.a_grid[plan.tables.a_search[ka]] == 0.0) continue;
     storage[ka].resize(M, Kw);
-    for (int m = 0; m < M; ++m) storage[ka].row(m) = r.row(m).cwiseProduct(plan.chirp.row(plan.a_search[ka]));
+    for (int m = 0; m < M; ++m) storage[ka].row(m) = r.row(m).cwiseProduct(plan.tables.chirp.row(plan.tables.a_search[ka]));
     dechirped[ka] = &storage[ka];
   }
-  const int Nb = static_cast<int>(plan.beam_conj.rows());
+  const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
   std::vector<Eigen::MatrixXcd> b(Na);
-  if (plan.fft_len > 0 && plan.beams_first) {
+  if (plan.tables.fft_len > 0 && plan.tables.beams_first) {
     // one FFT per beam of the (stream) time axis; the stream is taken where it has fewer rows: of the
     // beams when N_b < M, else of the sensors before beamforming (same sums: both steps are linear)
     std::vector<CMatrix> beams(Na);
     std::vector<const CMatrix*> src(Na);
     for (int ka = 0; ka < Na; ++ka) {
       if (filtered && Nb >= M) {
-        beams[ka].noalias() = plan.beam_conj * to_stream(plan, *dechirped[ka]);
+        beams[ka].noalias() = plan.beams.beam_conj * to_stream(plan, *dechirped[ka]);
       } else {
-        beams[ka].noalias() = plan.beam_conj * *dechirped[ka];
+        beams[ka].noalias() = plan.beams.beam_conj * *dechirped[ka];
         if (filtered) beams[ka] = to_stream(plan, beams[ka]);
       }
       src[ka] = &beams[ka];
@@ -148,19 +148,19 @@ std::vector<Eigen::MatrixXcd> beam_map(const Plan& plan, const CMatrix& r) {
     }
   }
   std::vector<Eigen::MatrixXcd> z(Na, Eigen::MatrixXcd(M, Nv));
-  if (plan.fft_len > 0)
+  if (plan.tables.fft_len > 0)
     spectra_fft(plan, dechirped, z);
   else
     spectra_direct(plan, dechirped, z);
-  for (int ka = 0; ka < Na; ++ka) b[ka].noalias() = plan.beam_conj * z[ka];
+  for (int ka = 0; ka < Na; ++ka) b[ka].noalias() = plan.beams.beam_conj * z[ka];
   return b;
 }
 
 // Global maximum of |B|^2 / ||g_v||^2 (ties: smallest b, then a_r, then v_r) and the parabolic v_r offset.
-RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
-  const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.v_grid.size());
-  const int Nb = static_cast<int>(plan.beam_conj.rows());
-  const Eigen::VectorXd& cell_norm = plan.stream.cell_norm;
+RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>& b) {
+  const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
+  const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
+  const Eigen::VectorXd& cell_norm = plan.tables.stream.cell_norm;
   RadialPeak best;
   best.value = -1.0;
   int kbest = 0;
@@ -185,29 +185,32 @@ RadialPeak map_peak(const Plan& plan, const std::vector<Eigen::MatrixXcd>& b) {
     auto amp = [&](int iv) { return std::sqrt(std::norm(b[kbest](best.beam, iv)) / cell_norm(iv)); };
     off = parabolic_offset(amp(best.i_v - 1), amp(best.i_v), amp(best.i_v + 1));
   }
-  best.v_interp = plan.v_grid[best.i_v] + off * plan.grid.v_r.step();
-  best.i_a = plan.a_search[kbest];
-  best.n_cells = static_cast<long long>(cells.size());
+  best.v_interp = plan.tables.v_grid[best.i_v] + off * plan.tables.v_step;
+  best.i_a = plan.tables.a_search[kbest];
   auto mid = cells.begin() + static_cast<std::ptrdiff_t>(cells.size() / 2);
   std::nth_element(cells.begin(), mid, cells.end());
-  best.noise_work = plan.n_sensors * *mid / std::log(2.0);
+  best.noise_work = plan.axis.n_sensors * *mid / std::log(2.0);
   return best;
 }
 
 }  // namespace
 
-RadialPeak radial_search(const Plan& plan, const CMatrix& r) { return map_peak(plan, beam_map(plan, r)); }
+RadialPeak radial_search(const RadialView& view, const CMatrix& r) { return map_peak(view, beam_map(view, r)); }
 
-RadialMap::RadialMap(const Plan& plan, const CMatrix& r) : plan_(plan), b_(beam_map(plan, r)) {}
+RadialPeak radial_search(const Plan& plan, const CMatrix& r) { return radial_search(RadialView{plan, plan, plan}, r); }
+
+RadialMap::RadialMap(const RadialView& view, const CMatrix& r) : plan_(view), b_(beam_map(view, r)) {}
+
+RadialMap::RadialMap(const Plan& plan, const CMatrix& r) : RadialMap(RadialView{plan, plan, plan}, r) {}
 
 RadialPeak RadialMap::peak() const { return map_peak(plan_, b_); }
 
 void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
-  const Plan& plan = plan_;
-  const int M = plan.n_sensors, Kw = plan.n_work, nt = plan.map_terms;
-  const int Na = static_cast<int>(plan.a_search.size()), Nv = static_cast<int>(plan.v_grid.size());
-  const int Nb = static_cast<int>(plan.beam_conj.rows());
-  const double kd = plan.k0 * plan.ula.spacing, s0 = u[0], w = u[1], v = u[2], a = u[3];
+  const RadialView& plan = plan_;
+  const int M = plan.axis.n_sensors, Kw = plan.axis.n_work, nt = plan.tables.map_terms;
+  const int Na = static_cast<int>(plan.tables.a_search.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
+  const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
+  const double kd = plan.axis.k0 * plan.axis.ula.spacing, s0 = u[0], w = u[1], v = u[2], a = u[3];
   // G_n(b) = sum_m conj(w_b[m]) e^{-i k0 m d (s0 + w t_c)} (-i k0 m d w)^n / n!
   Eigen::MatrixXcd g(Nb, nt);
   for (int n = 0; n < nt; ++n) {
@@ -215,25 +218,25 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     double fact = 1.0;
     for (int q = 2; q <= n; ++q) fact *= q;
     for (int m = 0; m < M; ++m)
-      coef(m) = std::polar(1.0, -kd * m * (s0 + w * plan.t_centre)) *
+      coef(m) = std::polar(1.0, -kd * m * (s0 + w * plan.axis.t_centre)) *
                 std::pow(std::complex<double>(0.0, -kd * m * w), n) / fact;
-    g.col(n) = plan.beam_conj * coef;
+    g.col(n) = plan.beams.beam_conj * coef;
   }
   // F_n(v) per kept a_r, one FFT each of the term's search stream; psi_0 = k0 (v t + a t^2/2)
   std::vector<Eigen::MatrixXcd> f(Na, Eigen::MatrixXcd(nt, Nv));
   CVector common(Kw);  // exp(-i psi_0(t_j)), a quadratic phase in j
-  quad_phasor(QuadPhase{-plan.k0 * (v * plan.t0 + 0.5 * a * plan.t0 * plan.t0), -plan.k0 * plan.dt * (v + a * plan.t0),
-                        -0.5 * plan.k0 * a * plan.dt * plan.dt},
+  quad_phasor(QuadPhase{-plan.axis.k0 * (v * plan.axis.t0 + 0.5 * a * plan.axis.t0 * plan.axis.t0), -plan.axis.k0 * plan.axis.dt * (v + a * plan.axis.t0),
+                        -0.5 * plan.axis.k0 * a * plan.axis.dt * plan.axis.dt},
               Kw, common.data());
   std::vector<CMatrix> terms(Na);
   for (int ka = 0; ka < Na; ++ka) {
-    const int ia = plan.a_search[ka];
+    const int ia = plan.tables.a_search[ka];
     CMatrix seq(nt, Kw);
     for (int n = 0; n < nt; ++n)
-      for (int j = 0; j < Kw; ++j) seq(n, j) = plan.tau_pow(n, j) * common(j) * plan.chirp(ia, j);
-    terms[ka] = plan.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
+      for (int j = 0; j < Kw; ++j) seq(n, j) = plan.axis.tau_pow(n, j) * common(j) * plan.tables.chirp(ia, j);
+    terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads)
+#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
   for (int task = 0; task < Na * nt; ++task) {
     const int ka = task / nt, n = task % nt;
     transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });

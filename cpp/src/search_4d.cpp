@@ -9,15 +9,16 @@
 
 namespace dsrsic::detail {
 
-std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r) {
-  const long long nth = static_cast<long long>(plan.s_grid.size());
-  const long long nw = static_cast<long long>(plan.w_grid.size());
-  const long long nv = static_cast<long long>(plan.v_grid.size());
-  const long long na = static_cast<long long>(plan.a_grid.size());
+std::array<int, 4> search_4d(const TimeAxis& axis, const SteeringTables& steering, const RadialTables& radial,
+                             const CMatrix& r) {
+  const long long nth = static_cast<long long>(steering.s_grid.size());
+  const long long nw = static_cast<long long>(steering.w_grid.size());
+  const long long nv = static_cast<long long>(radial.v_grid.size());
+  const long long na = static_cast<long long>(radial.a_grid.size());
   const long long total = nth * nw * nv * na;
-  std::vector<double> best_val(plan.n_threads, -1.0);
-  std::vector<long long> best_idx(plan.n_threads, 0);
-#pragma omp parallel num_threads(plan.n_threads)
+  std::vector<double> best_val(axis.n_threads, -1.0);
+  std::vector<long long> best_idx(axis.n_threads, 0);
+#pragma omp parallel num_threads(axis.n_threads)
   {
     int tid = 0;
 #ifdef _OPENMP
@@ -30,9 +31,9 @@ std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r) {
       const int iw = static_cast<int>((flat / (na * nv)) % nw);
       const int ith = static_cast<int>(flat / (na * nv * nw));
       // literal on-the-fly atom, one phasor recurrence per sensor row
-      const Params u = plan.grid_params({ith, iw, iv, ia});
+      const Params u = {steering.s_grid[ith], steering.w_grid[iw], radial.v_grid[iv], radial.a_grid[ia]};
       std::complex<double> c = 0.0;
-      for (int m = 0; m < plan.n_sensors; ++m) c += dot_phasor(r.row(m).data(), plan.n_work, plan.phase(u, m));
+      for (int m = 0; m < axis.n_sensors; ++m) c += dot_phasor(r.row(m).data(), axis.n_work, axis.phase(u, m));
       const double p = std::norm(c);
       if (p > best_val[tid]) {
         best_val[tid] = p;
@@ -42,7 +43,7 @@ std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r) {
   }
   double v = -1.0;
   long long flat = 0;
-  for (int t = 0; t < plan.n_threads; ++t)
+  for (int t = 0; t < axis.n_threads; ++t)
     if (best_val[t] > v || (best_val[t] == v && best_idx[t] < flat)) {
       v = best_val[t];
       flat = best_idx[t];

@@ -1,5 +1,5 @@
 // Step 2 (paper Eqs. 27-29): after compensating the common phase of (v_r, a_r), search (theta0, omega_e)
-// over the theta0 grid and the omega_e points of Plan::w_search:
+// over the theta0 grid and the omega_e points of SteeringTables::w_search:
 //   P2[ith, iw] = | sum_{m,j} exp(+i k0 m d (s_ith + w_iw t_j)) Xc[m, j] |^2 / (M K').
 // Factorised exactly as sum_m steer[ith, m] Q[m, iw] with Q[m, iw] = sum_j Xc[m, j] exp(+i k0 m d w t_j):
 // O(N_omega M K' + N_theta N_omega M) instead of O(N_theta N_omega M K').
@@ -11,31 +11,32 @@
 
 namespace dsrsic::detail {
 
-SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, double a_r) {
-  const int M = plan.n_sensors, Kw = plan.n_work;
-  // only the omega_e points of Plan::w_search (docs/algorithm.md section 3)
-  const int Nw = static_cast<int>(plan.w_search.size());
+SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables, const CMatrix& r, double v_r,
+                             double a_r) {
+  const int M = axis.n_sensors, Kw = axis.n_work;
+  // only the omega_e points of SteeringTables::w_search (docs/algorithm.md section 3)
+  const int Nw = static_cast<int>(tables.w_search.size());
   Eigen::MatrixXcd q(M, Nw);
   // Q[m, w] = sum_j R[m, j] E_j F_j^m,  E_j = exp(+i k0 (v t_j + a t_j^2/2)),  F_j = exp(+i k0 d w t_j)
   CVector e(Kw);
-  quad_phasor(QuadPhase{plan.k0 * (v_r * plan.t0 + 0.5 * a_r * plan.t0 * plan.t0),
-                        plan.k0 * plan.dt * (v_r + a_r * plan.t0), 0.5 * plan.k0 * a_r * plan.dt * plan.dt},
+  quad_phasor(QuadPhase{axis.k0 * (v_r * axis.t0 + 0.5 * a_r * axis.t0 * axis.t0),
+                        axis.k0 * axis.dt * (v_r + a_r * axis.t0), 0.5 * axis.k0 * a_r * axis.dt * axis.dt},
               Kw, e.data());
   for (int kw = 0; kw < Nw; ++kw) {
-    const double w = plan.w_grid[plan.w_search[kw]];
+    const double w = tables.w_grid[tables.w_search[kw]];
     if (w == 0.0) {
       q.col(kw).noalias() = r * e;  // no drift: one matrix-vector product
       continue;
     }
     CVector f(Kw), wm = e;
-    const double kdw = plan.k0 * plan.ula.spacing * w;
-    quad_phasor(QuadPhase{kdw * plan.t0, kdw * plan.dt, 0.0}, Kw, f.data());
+    const double kdw = axis.k0 * axis.ula.spacing * w;
+    quad_phasor(QuadPhase{kdw * axis.t0, kdw * axis.dt, 0.0}, Kw, f.data());
     for (int m = 0; m < M; ++m) {
       if (m > 0) wm.array() *= f.array();
       q(m, kw) = (r.row(m) * wm).value();  // sum_j R[m, j] wm[j] (not dot(): that conjugates)
     }
   }
-  const Eigen::MatrixXd p2 = (plan.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);
+  const Eigen::MatrixXd p2 = (tables.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);
   SteeringPeak best;
   best.value = -1.0;
   int kbest = 0;
@@ -43,7 +44,7 @@ SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, dou
     for (int kw = 0; kw < Nw; ++kw)
       if (p2(ith, kw) > best.value) {
         best.i_theta = ith;
-        best.i_omega = plan.w_search[kw];
+        best.i_omega = tables.w_search[kw];
         best.value = p2(ith, kw);
         kbest = kw;
       }
@@ -51,7 +52,7 @@ SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, dou
   const int ith = best.i_theta;
   if (ith > 0 && ith + 1 < p2.rows())
     off = parabolic_offset(std::sqrt(p2(ith - 1, kbest)), std::sqrt(best.value), std::sqrt(p2(ith + 1, kbest)));
-  const Grid& g = plan.grid.theta0_deg;
+  const Grid& g = tables.theta_grid;
   best.s_interp = std::sin((g.point(ith) + off * g.step()) * kPi / 180.0);
   return best;
 }

@@ -75,7 +75,9 @@ TEST(Beams, AutoPicksTheFewestBeamsReachingTheGain) {
       ASSERT_GE(nb, 2);
       EXPECT_GE(set.worst_gain, eta0);
       EXPECT_EQ(set.angles_deg, uniform_beams(theta, nb));
-      if (eta0 == 0.5) EXPECT_NEAR(set.worst_gain, direct_eta(kRef, theta.lo, theta.hi, set.angles_deg), 1e-12);
+      if (eta0 == 0.5) {
+        EXPECT_NEAR(set.worst_gain, direct_eta(kRef, theta.lo, theta.hi, set.angles_deg), 1e-12);
+      }
       // minimal: every smaller set (eta_min is not monotone in N_b) falls short
       for (int k = 2; k < nb; ++k) EXPECT_LT(worst_beam_gain(kRef, theta, uniform_beams(theta, k)), eta0) << k;
     }

@@ -111,7 +111,7 @@ TEST(Search, SteeringSearchFindsPlantedDirectionAndDrift) {
   const std::array<int, 4> cases[] = {{6, 2, 7, 2}, {0, 0, 2, 0}, {4, 1, 4, 1}, {8, 2, 0, 0}, {2, 0, 8, 2}};
   for (const auto& idx : cases) {
     const CMatrix r = planted(plan, idx, cd(-0.4, 0.9));
-    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[idx[2]], plan.a_grid[idx[3]]);
+    const detail::SteeringPeak sp = detail::steering_search(plan, plan, r, plan.v_grid[idx[2]], plan.a_grid[idx[3]]);
     EXPECT_EQ(sp.i_theta, idx[0]);
     EXPECT_EQ(sp.i_omega, idx[1]);
     const double ref = direct_p2(plan, r, plan.s_grid[sp.i_theta], plan.w_grid[sp.i_omega], plan.v_grid[idx[2]],
@@ -128,14 +128,14 @@ TEST(Search, Search4dFindsPlantedTargetAndAgreesWithDecomposed) {
   const std::array<int, 4> zero_drift[] = {{6, 1, 7, 2}, {3, 1, 2, 0}, {0, 1, 5, 1}};
   for (const auto& idx : zero_drift) {
     const CMatrix r = planted(plan, idx, cd(0.5, 0.5));
-    const std::array<int, 4> got = detail::search_4d(plan, r);
+    const std::array<int, 4> got = detail::search_4d(plan, plan, plan, r);
     const detail::RadialPeak rp = detail::radial_search(plan, r);
-    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+    const detail::SteeringPeak sp = detail::steering_search(plan, plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
     EXPECT_EQ(got, idx);
     EXPECT_EQ(got, (std::array<int, 4>{sp.i_theta, sp.i_omega, rp.i_v, rp.i_a}));
   }
   for (const auto& idx : {std::array<int, 4>{6, 2, 7, 2}, std::array<int, 4>{1, 0, 3, 0}})
-    EXPECT_EQ(detail::search_4d(plan, planted(plan, idx, cd(1.0, 0.0))), idx);
+    EXPECT_EQ(detail::search_4d(plan, plan, plan, planted(plan, idx, cd(1.0, 0.0))), idx);
 }
 
 TEST(Search, Search4dIsArgmaxOfDirectMatchedFilter) {
@@ -165,7 +165,7 @@ TEST(Search, Search4dIsArgmaxOfDirectMatchedFilter) {
             }
           }
     ASSERT_GT(best - second, 1e-9 * best) << "reference maximum not separated; choose another seed";
-    EXPECT_EQ(detail::search_4d(plan, r), best_idx) << "threads=" << threads;
+    EXPECT_EQ(detail::search_4d(plan, plan, plan, r), best_idx) << "threads=" << threads;
   }
 }
 
@@ -259,10 +259,10 @@ TEST(Search, TiesGoToSmallestIndices) {
       EXPECT_EQ(rp.i_a, plan.a_search.front());
       EXPECT_EQ(rp.i_v, 0);
       EXPECT_EQ(rp.value, 0.0);
-      const detail::SteeringPeak sp = detail::steering_search(plan, zero, 0.0, 0.0);
+      const detail::SteeringPeak sp = detail::steering_search(plan, plan, zero, 0.0, 0.0);
       EXPECT_EQ(sp.i_theta, 0);
       EXPECT_EQ(sp.i_omega, plan.w_search.front());
-      EXPECT_EQ(detail::search_4d(plan, zero), (std::array<int, 4>{0, 0, 0, 0}));
+      EXPECT_EQ(detail::search_4d(plan, plan, plan, zero), (std::array<int, 4>{0, 0, 0, 0}));
       if (thinning == 0.0) {
         EXPECT_EQ(plan.a_search, (std::vector<int>{0, 1, 2}));
         EXPECT_EQ(plan.w_search, (std::vector<int>{0, 1, 2}));
@@ -286,7 +286,7 @@ TEST(Search, ThinnedSearchStillFindsResolvableParameters) {
     const detail::RadialPeak rp = detail::radial_search(plan, r);
     EXPECT_EQ(rp.i_v, idx[2]);
     EXPECT_NE(std::find(plan.a_search.begin(), plan.a_search.end(), rp.i_a), plan.a_search.end());
-    const detail::SteeringPeak sp = detail::steering_search(plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+    const detail::SteeringPeak sp = detail::steering_search(plan, plan, r, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
     EXPECT_EQ(sp.i_theta, idx[0]);
     EXPECT_NE(std::find(plan.w_search.begin(), plan.w_search.end(), sp.i_omega), plan.w_search.end());
     EXPECT_GE(sp.value, keep * std::norm(alpha) * 8 * 1000 * (1.0 - 1e-3));  // 1e-3: Step-1 a_r mismatch
@@ -381,7 +381,7 @@ TEST(Search, InterpolatedPeakImprovesOnTheGridPoint) {
   EXPECT_EQ(plan.v_grid[rp.i_v], 3200.0);
   EXPECT_LE(std::abs(rp.v_interp - plan.v_grid[rp.i_v]), 25.0 + 1e-9);
   EXPECT_LT(std::abs(rp.v_interp - t.v_r), std::abs(plan.v_grid[rp.i_v] - t.v_r));
-  const detail::SteeringPeak sp = detail::steering_search(plan, y, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
+  const detail::SteeringPeak sp = detail::steering_search(plan, plan, y, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
   EXPECT_EQ(sp.i_theta, 207);  // 13.5 deg
   const double s_true = std::sin(t.theta0_deg * kDeg);
   EXPECT_LT(std::abs(sp.s_interp - s_true), std::abs(plan.s_grid[sp.i_theta] - s_true));

@@ -17,6 +17,13 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int deci
 /// Parabolic interpolation of three samples f(-1) <= f(0) >= f(1) of |peak|: offset in [-0.5, 0.5].
 double parabolic_offset(double fm, double f0, double fp);
 
+/// What Step 1 reads: the time axis, the beams and the radial tables (parts of the Plan).
+struct RadialView {
+  const TimeAxis& axis;
+  const BeamTables& beams;
+  const RadialTables& tables;
+};
+
 struct RadialPeak {
   int beam = 0, i_a = 0, i_v = 0;
   double value = 0.0;     // P1 = |d_TA^H y_b|^2 / K' (Eq. 26); on the search stream |.|^2 / ||g_v||^2
@@ -24,10 +31,10 @@ struct RadialPeak {
   // Noise variance of one working sample, M * median(P1) / ln 2 over all map cells (P1 ~ sigma_w^2/M Exp(1)
   // for noise alone; the median ignores the few cells of the remaining targets), and the number of cells.
   double noise_work = 0.0;
-  long long n_cells = 0;
 };
 /// Step 1 (Eqs. 20, 23, 25, 26) over every beam, a_r and v_r of the grid.
-RadialPeak radial_search(const Plan& plan, const CMatrix& r);
+RadialPeak radial_search(const RadialView& view, const CMatrix& r);
+RadialPeak radial_search(const Plan& plan, const CMatrix& r);  ///< on the plan's parts
 
 /// The Step-1 map B[ka](b, iv) = sum_j exp(+i k0 (v t_j + a t_j^2/2)) y_b[j] of the current residual,
 /// kept up to date across SIC iterations without re-transforming the data: cancelling alpha A(u) changes
@@ -37,13 +44,14 @@ RadialPeak radial_search(const Plan& plan, const CMatrix& r);
 /// exact up to the truncation of the series (first omitted term <= 1e-4 of the atom, Plan::map_terms).
 class RadialMap {
  public:
-  RadialMap(const Plan& plan, const CMatrix& r);
+  RadialMap(const RadialView& view, const CMatrix& r);
+  RadialMap(const Plan& plan, const CMatrix& r);  ///< on the plan's parts
   RadialPeak peak() const;
   /// Applies R <- R + alpha A(u) to the map.
   void add_atom(const Params& u, std::complex<double> alpha);
 
  private:
-  const Plan& plan_;
+  RadialView plan_;
   std::vector<Eigen::MatrixXcd> b_;  // per kept a_r: (N_b, N_v)
 };
 
@@ -52,11 +60,15 @@ struct SteeringPeak {
   double value = 0.0;     // P2 = |<A_SA, X_c>_F|^2 / (M K')   (Eq. 29)
   double s_interp = 0.0;  // sin(theta0) of the peak refined by parabolic interpolation over the theta grid
 };
-/// Step 2 (Eqs. 27-29) after compensating the common phase of (v_r, a_r).
-SteeringPeak steering_search(const Plan& plan, const CMatrix& r, double v_r, double a_r);
+/// Step 2 (Eqs. 27-29) after compensating the common phase of (v_r, a_r); reads the time axis and the
+/// steering tables.
+SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables, const CMatrix& r, double v_r,
+                             double a_r);
 
-/// Direct 4-D search (Sec. 3.3): argmax of |<A(u), R>|^2 over the full grid, atoms on the fly.
-std::array<int, 4> search_4d(const Plan& plan, const CMatrix& r);
+/// Direct 4-D search (Sec. 3.3): argmax of |<A(u), R>|^2 over the full grid, atoms on the fly; reads the
+/// time axis and the grid points of the steering and radial tables.
+std::array<int, 4> search_4d(const TimeAxis& axis, const SteeringTables& steering, const RadialTables& radial,
+                             const CMatrix& r);
 
 /// <A(u), R>_F = sum_{m,j} R[m,j] exp(+i psi_m(t_j; u)).
 std::complex<double> correlate(const Plan& plan, const CMatrix& r, const Params& u);
