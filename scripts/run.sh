@@ -110,5 +110,35 @@ step "build (-j$JOBS)"
 "$VENV/bin/cmake" --build "$BUILD_DIR" -j "$JOBS"
 
 step "ctest (gtests, cmake_consume, one pytest per tests/python file)"
-"$VENV/bin/ctest" --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error
+RSS_DIR=$BUILD_DIR/pytest_rss  # tests/python/conftest.py writes one "<peak bytes> ..." line per pytest file
+rm -rf "$RSS_DIR"
+ctest_rc=0
+"$VENV/bin/ctest" --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error || ctest_rc=$?
 step_done
+
+# --- 5. Memory report: the largest peak RSS over the pytest ctests (limit 2 GiB) ---
+RSS_LIMIT_MIB=2048
+step "peak RSS of the pytest runs (limit $RSS_LIMIT_MIB MiB)"
+rss_rc=0
+if compgen -G "$RSS_DIR/*.txt" >/dev/null; then
+  max_mib=0
+  max_file=""
+  for f in "$RSS_DIR"/*.txt; do
+    read -r peak growth _ <"$f"
+    mib=$((peak / 1048576))
+    printf '  %-32s peak %5d MiB, largest per-test growth %5d MiB\n' "$(basename "$f" .txt)" "$mib" \
+      $((growth / 1048576))
+    if ((mib > max_mib)); then max_mib=$mib; max_file=$(basename "$f" .txt); fi
+  done
+  echo "largest pytest peak RSS: $max_mib MiB ($max_file)"
+  if ((max_mib > RSS_LIMIT_MIB)); then
+    echo "error: a pytest run peaked above $RSS_LIMIT_MIB MiB" >&2
+    rss_rc=1
+  fi
+else
+  echo "error: no peak-RSS records in $RSS_DIR (did the pytest ctests run?)" >&2
+  rss_rc=1
+fi
+step_done
+if ((ctest_rc != 0)); then exit "$ctest_rc"; fi
+exit "$rss_rc"

@@ -19,9 +19,12 @@ foreach(test_file IN LISTS DSRSIC_PYTEST_FILES)
            WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
   # pytest exit code 5 = "no tests collected" -> reported as skipped by ctest.
   set_tests_properties(pytest.${test_stem} PROPERTIES SKIP_RETURN_CODE 5 LABELS python)
+  # tests/python/conftest.py writes this pytest's peak RSS there; scripts/run.sh reports the largest.
+  set_property(TEST pytest.${test_stem} APPEND PROPERTY
+               ENVIRONMENT "DSRSIC_RSS_DIR=${PROJECT_BINARY_DIR}/pytest_rss")
   if(DSRSIC_PYTHON_STAGE_DIR)
-    set_tests_properties(pytest.${test_stem} PROPERTIES
-                         ENVIRONMENT "PYTHONPATH=${DSRSIC_PYTHON_STAGE_DIR}")
+    set_property(TEST pytest.${test_stem} APPEND PROPERTY
+                 ENVIRONMENT "PYTHONPATH=${DSRSIC_PYTHON_STAGE_DIR}")
   endif()
 endforeach()
 

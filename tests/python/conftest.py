@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -54,3 +58,83 @@ def random_targets(rng: np.random.Generator, n: int, grid: ds.SearchGrid, snr_db
 @pytest.fixture
 def rng(request):
     return np.random.default_rng(abs(hash(request.node.name)) % 2**32)
+
+
+# --- memory hygiene: per-test peak-RSS guard and the session's peak RSS -------------------------------------
+#
+# Linux resets a process's resident-set high-water mark (VmHWM) when "5" is written to /proc/self/clear_refs,
+# so the peak of each test is measured exactly: reset before the test, read VmHWM after it. The session peak
+# is the largest VmHWM seen before any reset (plus the final one). Where clear_refs cannot be written (not
+# Linux), the guard falls back to the growth of getrusage's ru_maxrss, which only sees new process maxima.
+# With DSRSIC_RSS_DIR set (ctest does it), the session peak is written to <DSRSIC_RSS_DIR>/<file stem>.txt,
+# and scripts/run.sh prints the largest one.
+
+#: A test whose peak RSS exceeds its starting RSS by more than this fails (bytes).
+TEST_RSS_LIMIT = 1 << 30
+
+_rss_state = {"session_peak": 0, "worst": (0, "")}
+
+
+def _status_bytes(field: str) -> int | None:
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1]) * 1024  # kB
+    except OSError:
+        pass
+    return None
+
+
+def _maxrss_bytes() -> int:
+    import resource  # POSIX only: the fallback where /proc/self/clear_refs is unavailable
+
+    r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return r if sys.platform == "darwin" else r * 1024  # bytes on macOS, kB on Linux
+
+
+def _reset_peak() -> bool:
+    """Record the current high-water mark into the session peak, then reset it; False if unsupported."""
+    hwm = _status_bytes("VmHWM")
+    if hwm is None:
+        return False
+    _rss_state["session_peak"] = max(_rss_state["session_peak"], hwm)
+    try:
+        with open("/proc/self/clear_refs", "w", encoding="ascii") as f:
+            f.write("5")
+    except OSError:
+        return False
+    return True
+
+
+def _session_peak() -> int:
+    hwm = _status_bytes("VmHWM")
+    return _maxrss_bytes() if hwm is None else max(_rss_state["session_peak"], hwm)
+
+
+@pytest.fixture(autouse=True)
+def _rss_guard(request):
+    """Fail a test whose peak resident memory grows by more than TEST_RSS_LIMIT above its start."""
+    exact = _reset_peak()
+    start = _status_bytes("VmRSS") if exact else _maxrss_bytes()
+    yield
+    peak = _status_bytes("VmHWM") if exact else _maxrss_bytes()
+    growth = max(0, (peak or 0) - (start or 0))
+    if growth > _rss_state["worst"][0]:
+        _rss_state["worst"] = (growth, request.node.nodeid)
+    if growth > TEST_RSS_LIMIT:
+        pytest.fail(f"peak RSS grew by {growth / 2**20:.0f} MiB during the test (limit "
+                    f"{TEST_RSS_LIMIT / 2**20:.0f} MiB)", pytrace=False)
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    peak = _session_peak()
+    growth, nodeid = _rss_state["worst"]
+    terminalreporter.write_line(f"peak RSS of this pytest process: {peak / 2**20:.0f} MiB; largest per-test "
+                                f"growth {growth / 2**20:.0f} MiB ({nodeid or 'no test'})")
+    out = os.environ.get("DSRSIC_RSS_DIR")
+    if out:
+        stems = sorted({Path(str(a).split("::")[0]).stem for a in config.args}) or ["session"]
+        path = Path(out) / ("+".join(stems)[:100] + ".txt")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(f"{peak} {growth} {nodeid}\n", encoding="utf-8")

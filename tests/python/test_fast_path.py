@@ -61,12 +61,18 @@ def test_fft_step1_equals_direct_correlation(seed, beam_spacing_deg):
 
 
 def test_thinning_keeps_the_centre_of_unresolvable_dimensions():
+    # The thinned subsets depend on the working time axis (decimation) only, not on the Step-1 search
+    # stream, so the stream is switched off (search_decimation=1): its automatic choice builds dense
+    # (K'' x K') filter matrices in the NumPy reference, 7.5 GB for the long CPI below.
     ula, sampling = scenarios.reference_array()
-    ref = ds.reference.Estimator(ula, sampling)
+    ref = ds.reference.Estimator(ula, sampling, search_decimation=1)
     assert list(ref.a_search) == [1] and list(ref.w_search) == [2]
+    assert ref.decimation == ds.Estimator(ula, sampling).decimation  # the default working axis
     # a long CPI resolves a_r: with K = 25000 at fs = 250 kHz (T = 0.1 s) every a_r point is kept
-    long = ds.reference.Estimator(ula, ds.Sampling(2.5e5, 25000))
+    long_sampling = ds.Sampling(2.5e5, 25000)
+    long = ds.reference.Estimator(ula, long_sampling, search_decimation=1)
     assert list(long.a_search) == [0, 1, 2]
+    assert long.decimation == ds.Estimator(ula, long_sampling).decimation
 
 
 @pytest.mark.parametrize("dtype", [np.complex128, np.complex64])
