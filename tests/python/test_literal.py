@@ -94,6 +94,9 @@ def test_beams_of_eq20(lo, hi, spacing):
         want = [lo + b * (hi - lo) / (n_b - 1) for b in range(n_b)]
     np.testing.assert_allclose(est.beam_angles_deg, want, rtol=0, atol=1e-12)
     assert literal.Estimator(ula, sampling, grid).beam_angles_deg is None  # Eq. 23, the broadside sum
+    if lo == hi:  # a point FOV: one beam there for "auto" too
+        np.testing.assert_array_equal(literal.Estimator(ula, sampling, grid, beam_spacing_deg="auto"
+                                                        ).beam_angles_deg, [lo])
 
 
 @pytest.mark.parametrize("M, gain, lo, hi", [(4, 0.5, -60.0, 60.0), (8, 0.3, -60.0, 60.0), (8, 0.7, 0.0, 20.0),

@@ -69,8 +69,9 @@ def eta_min(M: int, d: float, lam: float, beams_deg, lo: float, hi: float) -> fl
     ``ceil((hi - lo)/0.01) + 1`` equally spaced angles over ``[lo, hi]`` (ends included) [deg]."""
     F = np.linspace(lo, hi, math.ceil((hi - lo) / FOV_STEP_DEG) + 1)
     W = _steering(M, d, lam, beams_deg) / M  # (M, N_b): the weights of Eq. 20
-    A = _steering(M, d, lam, F)
-    return float(np.min(np.max(np.abs(W.conj().T @ A), axis=0)))
+    cols = max(1, _CHUNK_BYTES // (16 * (W.shape[1] + M)))  # F in blocks: (N_b, cols) gains at a time
+    return float(min(np.min(np.max(np.abs(W.conj().T @ _steering(M, d, lam, F[i:i + cols])), axis=0))
+                     for i in range(0, F.size, cols)))
 
 
 def beam_angles(M: int, d: float, lam: float, lo: float, hi: float, beam_spacing_deg,
