@@ -227,7 +227,10 @@ class Estimator:
 
         L-BFGS-B on ``-J(u)/J(u0)`` with the exact gradient, in coordinates scaled by each parameter's
         curvature width ``1 / (k0 std_{m,k}(d psi / d u_p))``; one-point axes and parameters the cost does
-        not depend on (theta0 and omega_e for M = 1) stay at ``u0``. Returns ``(u, status, iterations)``."""
+        not depend on (theta0 and omega_e for M = 1) stay at ``u0``. The bounds are the whole box, as in the
+        compiled refinement: a 1 ms CPI does not resolve omega_e and a_r, their maxima often lie on the box
+        edges, and a one-step window around the grid peak gives another constrained maximum (up to 2.5 CRB
+        apart in theta0 on Exp. 2 at 0 dB). Returns ``(u, status, iterations)``."""
         M, K, d, k0, t = self._M, self._K, self._d, self._k0, self._t
         m = np.arange(M, dtype=np.float64)
         lo = np.array([p[0] for p in self._pts])
