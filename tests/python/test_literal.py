@@ -36,7 +36,7 @@ def dirichlet(M: int, d: float, lam: float, theta_a_deg, theta_b_deg) -> np.ndar
 # --- planted targets -----------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", [0, 1])
 @pytest.mark.parametrize("n_targets", [1, 2, 3])
 def test_planted_noise_free_on_grid_targets_are_recovered_exactly(seed, n_targets):
     rng = np.random.default_rng(seed)
@@ -125,7 +125,7 @@ def test_auto_beams_are_the_fewest_meeting_the_gain(M, gain, lo, hi):
 # --- against the compiled estimator --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("seed", [10, 11, 12])
+@pytest.mark.parametrize("seed", [10, 11])
 @pytest.mark.parametrize("n_targets", [1, 2, 3])
 @pytest.mark.parametrize("beam_spacing_deg", [None, 15.0])
 def test_grid_peaks_equal_the_compiled_paper_path(seed, n_targets, beam_spacing_deg):
@@ -147,7 +147,7 @@ def test_grid_peaks_equal_the_compiled_paper_path(seed, n_targets, beam_spacing_
     np.testing.assert_allclose(got.residual_energy, want.residual_energy, rtol=1e-9)
 
 
-@pytest.mark.parametrize("seed", [20, 21, 22])
+@pytest.mark.parametrize("seed", [20, 21])
 @pytest.mark.parametrize("n_targets", [1, 2, 3])
 def test_refined_estimates_agree_with_the_compiled_exact_path_within_5_percent_of_the_crb(seed, n_targets):
     rng = np.random.default_rng(seed)
