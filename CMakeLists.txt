@@ -69,7 +69,8 @@ endif()
 # ---------------------------------------------------------------------------
 # C++ library: dsrsic_core (exported as dsrsic::dsrsic)
 # ---------------------------------------------------------------------------
-file(GLOB DSRSIC_CORE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/*.cpp")
+file(GLOB DSRSIC_CORE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cpp/src/*.cpp"
+     "${PROJECT_SOURCE_DIR}/cpp/src/methods/*.cpp")  # baselines: one .cpp per method
 if(NOT DSRSIC_CORE_SOURCES)
   message(FATAL_ERROR "dsrsic: no library sources found in cpp/src/*.cpp")
 endif()

@@ -10,6 +10,7 @@ void bind_options(py::module_& m);
 void bind_atoms(py::module_& m);
 void bind_estimator(py::module_& m);
 void bind_crb(py::module_& m);
+void bind_methods(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "dsrsic compiled core (private: use the dsrsic_cpp package)";
@@ -19,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   bind_atoms(m);
   bind_estimator(m);
   bind_crb(m);
+  bind_methods(m);
 }

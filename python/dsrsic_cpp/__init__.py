@@ -47,6 +47,7 @@ __all__ = [
     "reference",
     "scenarios",
     "__version__",
+    "methods",
 ]
 
 _DEFAULTS = _core.Options()
@@ -433,3 +434,4 @@ def from_reference(ula, target, *, reference_epoch=0.0, reference_element=0.0, s
 
 
 from . import reference, scenarios  # noqa: E402  (the NumPy oracle and the paper's scenarios)
+from . import methods  # noqa: E402  (the registry of D-SR-SIC and the baselines)

@@ -6,7 +6,7 @@
 * :mod:`.bounds` -- the exact Cramer-Rao bound (explicit Jacobian and moment form).
 """
 
-from . import bounds, engineered
+from . import baselines, bounds, engineered
 from .engineered import (
     Estimator,
     crb,
@@ -20,5 +20,5 @@ from .engineered import (
     to_reference,
 )
 
-__all__ = ["Estimator", "bounds", "crb", "decimate", "decimation_factor", "engineered", "from_reference",
+__all__ = ["Estimator", "baselines", "bounds", "crb", "decimate", "decimation_factor", "engineered", "from_reference",
            "full_atom", "simulate", "steering_atom", "time_atom", "to_reference"]
