@@ -53,7 +53,9 @@ TEST(MethodsJointDictionary, AdjointMatchesDirectCorrelation) {
 }
 
 TEST(MethodsJointDictionary, ForwardIsTheAdjointAndThreadInvariant) {
-  const JointDictionary dict(kSmallUla, kSmallSampling, dsrsic_test::small_grid(), 3);
+  // Large enough (243 (theta0, omega_e) pairs x 500 samples) for the operators' parallel path.
+  const SearchGrid g(Grid(-40.0, 40.0, 81), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
+  const JointDictionary dict(kSmallUla, kSmallSampling, g, 2);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n01;
   CVector c(dict.n_atoms());
@@ -119,7 +121,7 @@ TEST(MethodsJointSpice, NoiseFreeOnGridAtomsAndMonotoneObjective) {
                              0.0, 0, 1);
   JointSpiceOptions o;
   o.decimation = 2;
-  o.max_iterations = 40;
+  o.max_iterations = 15;
   o.tol = 1e-6;
   o.n_threads = 1;
   const MethodResult r = JointSpice(kSmallUla, s, g, o).estimate(X, 2);

@@ -74,7 +74,7 @@ TEST(MethodsMusic, NoiseFreeStaticSourcesWithin1e3Deg) {
 
 TEST(MethodsMusic, ThreadCountInvariant) {
   const CMatrix X = four_sources(1.0, 13);
-  const Grid g(-90.0, 90.0, 721);
+  const Grid g(-90.0, 90.0, 3601);  // grid x M^2 above the parallel threshold
   const Music m1(kSmallUla, kSmallSampling, g, {1, 1, 3, 1}), m2(kSmallUla, kSmallSampling, g, {1, 1, 3, 2});
   EXPECT_EQ(m1.spectrum(X, 4).values, m2.spectrum(X, 4).values);
   const auto r1 = m1.estimate(X, 4), r2 = m2.estimate(X, 4);

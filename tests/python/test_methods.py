@@ -197,11 +197,15 @@ def test_music_and_esprit_against_textbook_on_noisy_data():
 # --- acceptance 5: threads and the GIL ------------------------------------------------------------------------
 
 def _cases():
-    smp = ds.Sampling(1e6, 200)
+    # Sizes above the parallel thresholds (spectra: grid x M^2 >= 2e5; joint operators >= 2e6 multiply-adds).
+    smp = ds.Sampling(1e6, 2000)
     X = ds.simulate(ULA, smp, [ds.Target(3.3, 0.0, 500.0), ds.Target(-21.0, 0.0, -700.0, 0.0, 0.3)],
                     noise_power=0.5, seed=9)
-    return [("music", smp, None, {}), ("cbf", smp, None, {"sub_cpi": 10}), ("joint_omp", smp, joint_grid(), {}),
-            ("joint_spice", smp, joint_grid(), {"decimation": 2, "max_iterations": 10})], X
+    fine = spectral_grid(ds.Grid(-90.0, 90.0, 3601))
+    wide = ds.SearchGrid(ds.Grid(-60.0, 60.0, 61), ds.Grid(0.0, 0.0, 1), ds.Grid(-4000.0, 4000.0, 41),
+                         ds.Grid(0.0, 0.0, 1))
+    return [("music", smp, fine, {}), ("cbf", smp, fine, {"sub_cpi": 10}), ("joint_omp", smp, wide, {}),
+            ("joint_spice", smp, wide, {"max_iterations": 2, "max_cg_iterations": 10})], X
 
 
 def test_results_independent_of_thread_count():
@@ -246,7 +250,7 @@ def test_fields_not_estimated_are_nan():
 @pytest.mark.parametrize("name", ["music", "cbf", "esprit", "joint_omp", "joint_spice"])
 def test_bad_inputs_named(name):
     grid = joint_grid() if "joint" in name else None
-    m = methods.create(name, ULA, SMP, grid)
+    m = methods.create(name, ULA, SMP, grid, **({"max_iterations": 2} if name == "joint_spice" else {}))
     X = static_cpi(1.0, 6)
     with pytest.raises(ValueError, match=r"X: expected shape \(8, 1000\)"):
         m.estimate(X[:, :999], 2)

@@ -35,7 +35,8 @@ double beam_power(const Ula& ula, const Eigen::MatrixXcd& R, double theta_deg) {
 std::vector<double> scan(const Ula& ula, const Grid& grid, const Eigen::MatrixXcd& R, int n_threads) {
   std::vector<double> p(grid.n);
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(n_threads))
+#pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(n_threads)) \
+    if (static_cast<double>(grid.n) * ula.n_sensors * ula.n_sensors >= 2.0e5)
 #else
   (void)n_threads;
 #endif

@@ -15,6 +15,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kBlock = 256;  // time samples per forward() work item
+// Below this many complex multiply-adds per call the operators run serially: a parallel region costs more
+// than it saves (and, with libgomp's spinning barriers on a loaded machine, far more). Each output is
+// computed by the same operations either way, so the result does not depend on it.
+constexpr double kParallelWork = 2.0e6;
 
 CVector phasor(const detail::QuadPhase& p, int n) {
   CVector out(n);
@@ -91,9 +95,11 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
   const int n_pairs = grid_.theta0_deg.n * Nw;
   const double kd = ula_.wavenumber() * ula_.spacing;
   const int nt = detail::resolve_threads(n_threads);
+  const bool parallel = static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork;
   (void)nt;
+  (void)parallel;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(nt)
+#pragma omp parallel num_threads(nt) if (parallel)
 #endif
   {
     Eigen::ArrayXcd r(K), b(K), pw(K);
@@ -137,9 +143,11 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
   const double kd = ula_.wavenumber() * ula_.spacing;
   const int n_blocks = (K + kBlock - 1) / kBlock;
   const int nt = detail::resolve_threads(n_threads);
+  const bool parallel = static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork;
   (void)nt;
+  (void)parallel;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(nt)
+#pragma omp parallel num_threads(nt) if (parallel)
 #endif
   {
     Eigen::ArrayXcd r(kBlock), s(kBlock), w(kBlock), acc(kBlock), zb(kBlock);

@@ -53,7 +53,8 @@ Eigen::MatrixXcd noise_subspace(const Eigen::Ref<const CMatrix>& X, const Ula& u
 std::vector<double> scan(const Ula& ula, const Grid& grid, const Eigen::MatrixXcd& En, int n_threads) {
   std::vector<double> q(grid.n);
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(n_threads))
+#pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(n_threads)) \
+    if (static_cast<double>(grid.n) * ula.n_sensors * ula.n_sensors >= 2.0e5)
 #else
   (void)n_threads;
 #endif
