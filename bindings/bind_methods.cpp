@@ -82,6 +82,7 @@ void bind_methods(py::module_& m) {
   py::class_<JointOmpOptions>(m, "JointOmpOptions", "Joint-OMP options; defaults are those of the C++ struct.")
       .def(py::init<>())
       .def_readwrite("decimation", &JointOmpOptions::decimation)
+      .def_readwrite("use_fft", &JointOmpOptions::use_fft)
       .def_readwrite("n_threads", &JointOmpOptions::n_threads)
       .def("validate", &JointOmpOptions::validate);
   py::class_<JointSpiceOptions>(m, "JointSpiceOptions", "Joint-SPICE options; defaults are those of the C++ struct.")
@@ -91,6 +92,7 @@ void bind_methods(py::module_& m) {
       .def_readwrite("tol", &JointSpiceOptions::tol)
       .def_readwrite("cg_tol", &JointSpiceOptions::cg_tol)
       .def_readwrite("max_cg_iterations", &JointSpiceOptions::max_cg_iterations)
+      .def_readwrite("use_fft", &JointSpiceOptions::use_fft)
       .def_readwrite("n_threads", &JointSpiceOptions::n_threads)
       .def("validate", &JointSpiceOptions::validate);
 
@@ -131,7 +133,8 @@ void bind_methods(py::module_& m) {
            py::arg("sampling"), py::arg("grid"), py::arg("options"))
       .def("estimate", &run<JointOmp>, py::arg("X"), py::arg("n_targets"))
       .def_property_readonly("n_atoms", [](const JointOmp& s) { return s.dictionary().n_atoms(); })
-      .def_property_readonly("n_samples", [](const JointOmp& s) { return s.dictionary().n_samples(); });
+      .def_property_readonly("n_samples", [](const JointOmp& s) { return s.dictionary().n_samples(); })
+      .def_property_readonly("fft_len", [](const JointOmp& s) { return s.dictionary().fft_len(); });
   py::class_<JointSpice>(m, "JointSpice")
       .def(py::init<const Ula&, const Sampling&, const SearchGrid&, const JointSpiceOptions&>(), py::arg("ula"),
            py::arg("sampling"), py::arg("grid"), py::arg("options"))
@@ -148,5 +151,6 @@ void bind_methods(py::module_& m) {
           },
           py::arg("X"))
       .def_property_readonly("n_atoms", [](const JointSpice& s) { return s.dictionary().n_atoms(); })
-      .def_property_readonly("n_samples", [](const JointSpice& s) { return s.dictionary().n_samples(); });
+      .def_property_readonly("n_samples", [](const JointSpice& s) { return s.dictionary().n_samples(); })
+      .def_property_readonly("fft_len", [](const JointSpice& s) { return s.dictionary().fft_len(); });
 }

@@ -40,7 +40,7 @@ import numpy as np
 from . import _core
 from ._core import Grid, Sampling, SearchGrid, ULA
 from ._crb import TargetCrb
-from ._validate import as_int, as_real, check_instance
+from ._validate import as_bool, as_int, as_real, check_instance
 from .results import Result, TargetEstimate
 
 __all__ = ["names", "create", "coarse_joint_grid", "MethodResult", "Spectrum", "Music", "Cbf", "Esprit",
@@ -228,21 +228,31 @@ class JointOmp(_Method):
     ----------
     decimation : int
         Keep every D-th snapshot (>= 1); refused when fs/D is not above the grid's Doppler band.
+    use_fft : bool
+        Correlate along v_r by one FFT per (theta0, omega_e, a_r) when the v_r grid maps onto DFT bins of the
+        working rate (``lambda fs / (D dv)`` an integer), else by direct sums; same result to rounding.
     n_threads : int
         OpenMP threads (0: default).
     """
 
     name = "joint_omp"
 
-    def __init__(self, ula, sampling, grid=None, *, decimation=_OMP.decimation, n_threads=_OMP.n_threads):
+    def __init__(self, ula, sampling, grid=None, *, decimation=_OMP.decimation, use_fft=_OMP.use_fft,
+                 n_threads=_OMP.n_threads):
         grid = _common(ula, sampling, grid, coarse_joint_grid)
         o = _fill(_core.JointOmpOptions(), decimation=(decimation, 1), n_threads=(n_threads, 0))
+        o.use_fft = as_bool(use_fft, "use_fft")
         self._decimation = o.decimation
         self._impl = _core.JointOmp(ula, sampling, grid, o)
 
     @property
     def n_atoms(self) -> int:
         return self._impl.n_atoms
+
+    @property
+    def fft_len(self) -> int:
+        """L of the FFT path along v_r (0: direct sums)."""
+        return self._impl.fft_len
 
 
 class JointSpice(_Method):
@@ -260,6 +270,8 @@ class JointSpice(_Method):
         Conjugate-gradient relative residual for ``R^{-1} y``, in (0, 0.1].
     max_cg_iterations : int
         CG cap per update, >= 1.
+    use_fft : bool
+        As :class:`JointOmp`.
     n_threads : int
         OpenMP threads (0: default).
     """
@@ -267,17 +279,24 @@ class JointSpice(_Method):
     name = "joint_spice"
 
     def __init__(self, ula, sampling, grid=None, *, decimation=_SP.decimation, max_iterations=_SP.max_iterations,
-                 tol=_SP.tol, cg_tol=_SP.cg_tol, max_cg_iterations=_SP.max_cg_iterations, n_threads=_SP.n_threads):
+                 tol=_SP.tol, cg_tol=_SP.cg_tol, max_cg_iterations=_SP.max_cg_iterations, use_fft=_SP.use_fft,
+                 n_threads=_SP.n_threads):
         grid = _common(ula, sampling, grid, coarse_joint_grid)
         o = _fill(_core.JointSpiceOptions(), decimation=(decimation, 1), max_iterations=(max_iterations, 1),
                   tol=(tol, None), cg_tol=(cg_tol, None), max_cg_iterations=(max_cg_iterations, 1),
                   n_threads=(n_threads, 0))
+        o.use_fft = as_bool(use_fft, "use_fft")
         self._decimation = o.decimation
         self._impl = _core.JointSpice(ula, sampling, grid, o)
 
     @property
     def n_atoms(self) -> int:
         return self._impl.n_atoms
+
+    @property
+    def fft_len(self) -> int:
+        """L of the FFT path along v_r (0: direct sums)."""
+        return self._impl.fft_len
 
     def powers(self, X):
         """(atom powers p in the flat grid order of joint_dictionary.hpp, MethodResult of the iterations)."""

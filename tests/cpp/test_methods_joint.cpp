@@ -24,8 +24,10 @@ using dsrsic_test::kSmallUla;
 
 TEST(MethodsJointDictionary, AdjointMatchesDirectCorrelation) {
   const SearchGrid g = dsrsic_test::small_grid();  // 9 x 3 x 9 x 3, every axis non-trivial
-  for (int D : {1, 7}) {
-    const JointDictionary dict(kSmallUla, kSmallSampling, g, D);
+  // D = 1: lambda fs / dv = 400 bins, the FFT path (or the direct sums with use_fft = false); D = 7: off-bin.
+  for (auto [D, fft] : {std::pair{1, true}, std::pair{1, false}, std::pair{7, true}}) {
+    const JointDictionary dict(kSmallUla, kSmallSampling, g, D, 4, fft);
+    EXPECT_EQ(dict.fft_len(), D == 1 && fft ? 400 : 0);
     const CMatrix X = dsrsic_test::gaussian(8, 1000, 1.0, 21 + D);
     const CMatrix y = dict.working_data(X);
     CVector c;
@@ -48,14 +50,16 @@ TEST(MethodsJointDictionary, AdjointMatchesDirectCorrelation) {
         EXPECT_LT((A - Ad).cwiseAbs().maxCoeff(), 1e-11);
       }
     }
-    EXPECT_LT(std::sqrt(err / nrm), 1e-10) << "D " << D;
+    EXPECT_LT(std::sqrt(err / nrm), 1e-10) << "D " << D << " fft " << fft;
   }
 }
 
 TEST(MethodsJointDictionary, ForwardIsTheAdjointAndThreadInvariant) {
   // Large enough (243 (theta0, omega_e) pairs x 500 samples) for the operators' parallel path.
   const SearchGrid g(Grid(-40.0, 40.0, 81), Grid(-0.5, 0.5, 3), Grid(-2000.0, 2000.0, 9), Grid(-100.0, 100.0, 3));
-  const JointDictionary dict(kSmallUla, kSmallSampling, g, 2);
+  for (bool fft : {true, false}) {
+  const JointDictionary dict(kSmallUla, kSmallSampling, g, 2, 4, fft);
+  EXPECT_EQ(dict.fft_len(), fft ? 200 : 0);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n01;
   CVector c(dict.n_atoms());
@@ -72,6 +76,7 @@ TEST(MethodsJointDictionary, ForwardIsTheAdjointAndThreadInvariant) {
   const cd lhs = Eigen::Map<const CVector>(y.data(), y.size()).dot(Eigen::Map<const CVector>(Dc1.data(), y.size()));
   const cd rhs = Dy1.dot(c);
   EXPECT_LT(std::abs(lhs - rhs) / std::abs(lhs), 1e-12);
+  }
 }
 
 TEST(MethodsJointDictionary, RefusesAliasingAndOversizedGrids) {
@@ -96,8 +101,8 @@ CMatrix two_atoms(const Sampling& s) {
 
 TEST(MethodsJointOmp, NoiseFreeOnGridAtomsExact) {
   const CMatrix X = two_atoms(kSmallSampling);
-  const MethodResult r1 = JointOmp(kSmallUla, kSmallSampling, joint_grid(), {4, 1}).estimate(X, 2);
-  const MethodResult r2 = JointOmp(kSmallUla, kSmallSampling, joint_grid(), {4, 2}).estimate(X, 2);
+  const MethodResult r1 = JointOmp(kSmallUla, kSmallSampling, joint_grid(), {4, true, 1}).estimate(X, 2);
+  const MethodResult r2 = JointOmp(kSmallUla, kSmallSampling, joint_grid(), {4, true, 2}).estimate(X, 2);
   ASSERT_EQ(r1.targets.size(), 2u);
   EXPECT_EQ(r1.targets[0].theta0_deg, 10.0);
   EXPECT_EQ(r1.targets[0].v_r, 600.0);

@@ -85,18 +85,21 @@ def test_esprit_matches_reference(sub_cpi, decimation):
     np.testing.assert_allclose([t.peak for t in r.targets], power, rtol=1e-9)
 
 
-def test_joint_omp_matches_reference():
+@pytest.mark.parametrize("use_fft", [True, False])
+def test_joint_omp_matches_reference(use_fft):
     rng = np.random.default_rng(3)
     X = ds.simulate(ULA, ds.Sampling(1e6, 300), [ds.Target(7.0, 0.0, 650.0, 0.0, 1.0), ds.Target(-13.0, 0.0, -900.0,
                     0.0, 0.7j)], noise_power=0.5, seed=int(rng.integers(2**32)))
     grid = ds.SearchGrid(ds.Grid(-30, 30, 21), ds.Grid(-0.2, 0.2, 2), ds.Grid(-2000, 2000, 11), ds.Grid(-50, 50, 2))
-    r = methods.create("joint_omp", ULA, ds.Sampling(1e6, 300), grid, decimation=3).estimate(X, 3)
-    support, s, res = ref.joint_omp(ULA, ds.Sampling(1e6, 300), grid, X, 3, decimation=3)
+    m = methods.create("joint_omp", ULA, ds.Sampling(1e6, 300), grid, decimation=2, use_fft=use_fft)
+    assert m.fft_len == (250 if use_fft else 0)  # lambda fs / (D dv) = 0.2 * 1e6 / (2 * 400)
+    r = m.estimate(X, 3)
+    support, s, res = ref.joint_omp(ULA, ds.Sampling(1e6, 300), grid, X, 3, decimation=2)
     shape = (21, 2, 2, 11)  # flat order (theta, omega, a_r, v_r)
     assert [np.ravel_multi_index((g[0], g[1], g[3], g[2]), shape) for g in (t.grid_index for t in r.targets)] \
         == support
     np.testing.assert_allclose([t.amplitude for t in r.targets], s, rtol=1e-9)
-    np.testing.assert_allclose([t.residual_energy / 3 for t in r.targets], res, rtol=1e-9)
+    np.testing.assert_allclose([t.residual_energy / 2 for t in r.targets], res, rtol=1e-9)
     assert not math.isnan(r.targets[0].omega_e) and not math.isnan(r.targets[0].a_r)  # grid axes given
 
 
@@ -250,7 +253,7 @@ def test_fields_not_estimated_are_nan():
 @pytest.mark.parametrize("name", ["music", "cbf", "esprit", "joint_omp", "joint_spice"])
 def test_bad_inputs_named(name):
     grid = joint_grid() if "joint" in name else None
-    m = methods.create(name, ULA, SMP, grid, **({"max_iterations": 2} if name == "joint_spice" else {}))
+    m = methods.create(name, ULA, SMP, grid, **({"max_iterations": 2, "max_cg_iterations": 5} if name == "joint_spice" else {}))
     X = static_cpi(1.0, 6)
     with pytest.raises(ValueError, match=r"X: expected shape \(8, 1000\)"):
         m.estimate(X[:, :999], 2)

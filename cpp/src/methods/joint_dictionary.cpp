@@ -1,5 +1,7 @@
 #include "dsrsic/methods/joint_dictionary.hpp"
 
+#include <unsupported/Eigen/FFT>
+
 #include <algorithm>
 #include <cmath>
 
@@ -29,7 +31,7 @@ CVector phasor(const detail::QuadPhase& p, int n) {
 }  // namespace
 
 JointDictionary::JointDictionary(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, int decimation,
-                                 int work_vectors)
+                                 int work_vectors, bool use_fft)
     : ula_(ula), sampling_(sampling), grid_(grid), decimation_(decimation) {
   const int K = sampling_.n_snapshots;
   DSRSIC_CHECK(decimation_ >= 1 && decimation_ <= K, "decimation: expected an integer in [1, ", K,
@@ -49,10 +51,20 @@ JointDictionary::JointDictionary(const Ula& ula, const Sampling& sampling, const
                " Hz, not above the Doppler band of the grid ", band, " Hz (v_r ", band_v, " + a_r ", band_a,
                " + omega_e ", band_w, " Hz): atoms would alias; hint: D < ", sampling_.fs / band);
   const double n_atoms = static_cast<double>(grid_.theta0_deg.n) * grid_.omega_e.n * grid_.v_r.n * grid_.a_r.n;
+  // FFT along time when v_r maps onto the bins of an L-point DFT: k0 dv dt L = 2 pi, i.e. L = lambda / (dv dt)
+  // an integer (to 1e-12), and the FFT is cheaper than the running powers (L log2 L < 2 N_v K').
+  if (use_fft && grid_.v_r.n > 1) {
+    const double Lr = lam / (grid_.v_r.step() * dt_);
+    const double L = std::round(Lr);
+    if (L >= 2.0 && std::abs(Lr - L) <= 1e-12 * Lr && L * std::log2(L) < 2.0 * grid_.v_r.n * n_samples_ &&
+        L <= 1e7)
+      fft_len_ = static_cast<int>(L);
+  }
   const double work = std::max(work_vectors, 1);
+  const double n_pa = static_cast<double>(grid_.theta0_deg.n) * grid_.omega_e.n * grid_.a_r.n;
   check_memory(16.0 * (work * n_atoms + work * ula_.n_sensors * static_cast<double>(n_samples_) +
-                       (grid_.a_r.n + 1.0) * n_samples_),
-               "joint dictionary work arrays (coefficients and data vectors, complex128)");
+                       (grid_.a_r.n + 1.0) * n_samples_ + n_pa * fft_len_),
+               "joint dictionary work arrays (coefficients, data vectors and FFT spectra, complex128)");
   n_atoms_ = static_cast<long long>(n_atoms);
   const double k0 = ula_.wavenumber();
   zc_ = phasor({0.0, k0 * grid_.v_r.step() * dt_, 0.0}, n_samples_);
@@ -103,6 +115,10 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
 #endif
   {
     Eigen::ArrayXcd r(K), b(K), pw(K);
+    const int L = fft_len_;
+    std::vector<cdouble> fold(L), spec(L);
+    Eigen::FFT<double> fft;
+    fft.SetFlag(Eigen::FFT<double>::Unscaled);
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
@@ -115,6 +131,13 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
       for (int ia = 0; ia < Na; ++ia) {
         pw = b * dechirp_[ia].array();
         const long long base = (static_cast<long long>(pair) * Na + ia) * Nv;
+        if (L > 0) {  // c(i_v) = sum_n G[n] exp(+2 pi i i_v n / L), G = g folded modulo L
+          std::fill(fold.begin(), fold.end(), cdouble(0.0, 0.0));
+          for (int k = 0; k < K; ++k) fold[k % L] += pw[k];
+          fft.inv(spec, fold);
+          for (int iv = 0; iv < Nv; ++iv) c[base + iv] = spec[iv];
+          continue;
+        }
         for (int iv = 0; iv < Nv; ++iv) {
           cdouble s(0.0, 0.0);
           for (int k = 0; k < K; ++k) s += pw[k];
@@ -142,6 +165,28 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
       }
   const double kd = ula_.wavenumber() * ula_.spacing;
   const int n_blocks = (K + kBlock - 1) / kBlock;
+  // FFT path: H_(pair, a)[n] = sum_iv c_iv exp(-2 pi i i_v n / L), then acc[k] = H[k mod L].
+  const int Lf = fft_len_;
+  std::vector<std::vector<cdouble>> spectra(Lf > 0 ? static_cast<size_t>(n_pairs) * Na : 0);
+  if (Lf > 0) {
+#ifdef _OPENMP
+#pragma omp parallel num_threads(detail::resolve_threads(n_threads)) if (static_cast<double>(n_pairs) * Na * Lf >= 1e5)
+#endif
+    {
+      Eigen::FFT<double> fft;
+      fft.SetFlag(Eigen::FFT<double>::Unscaled);
+      std::vector<cdouble> in(Lf);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+      for (int q = 0; q < n_pairs * Na; ++q) {
+        if (!active[q / Na]) continue;
+        std::fill(in.begin(), in.end(), cdouble(0.0, 0.0));
+        for (int iv = 0; iv < Nv; ++iv) in[iv] = c[static_cast<long long>(q) * Nv + iv];
+        fft.fwd(spectra[q], in);
+      }
+    }
+  }
   const int nt = detail::resolve_threads(n_threads);
   const bool parallel = static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork;
   (void)nt;
@@ -167,8 +212,13 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
         w.head(L).setZero();
         for (int ia = 0; ia < Na; ++ia) {
           const long long base = (static_cast<long long>(pair) * Na + ia) * Nv;
-          acc.head(L).setConstant(c[base + Nv - 1]);
-          for (int iv = Nv - 2; iv >= 0; --iv) acc.head(L) = acc.head(L) * zb.head(L) + c[base + iv];
+          if (Lf > 0) {
+            const std::vector<cdouble>& H = spectra[static_cast<size_t>(pair) * Na + ia];
+            for (int kk = 0; kk < L; ++kk) acc[kk] = H[(k0 + kk) % Lf];
+          } else {
+            acc.head(L).setConstant(c[base + Nv - 1]);
+            for (int iv = Nv - 2; iv >= 0; --iv) acc.head(L) = acc.head(L) * zb.head(L) + c[base + iv];
+          }
           w.head(L) += acc.head(L) * dechirp_[ia].segment(k0, L).array().conjugate();
         }
         s.head(L).setConstant(cdouble(1.0, 0.0));

@@ -17,7 +17,7 @@ void JointOmpOptions::validate() const {
 }
 
 JointOmp::JointOmp(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, const JointOmpOptions& options)
-    : options_((options.validate(), options)), dict_(ula, sampling, grid, options.decimation, 3) {}
+    : options_((options.validate(), options)), dict_(ula, sampling, grid, options.decimation, 3, options.use_fft) {}
 
 MethodResult JointOmp::estimate(const Eigen::Ref<const CMatrix>& X, int n_targets) const {
   const CMatrix y = dict_.working_data(X);

@@ -28,7 +28,7 @@ void JointSpiceOptions::validate() const {
 // Work vectors: p, p_new, beta, t (coefficients) and y, x, r, z, q, Rq, sigma (data).
 JointSpice::JointSpice(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                        const JointSpiceOptions& options)
-    : options_((options.validate(), options)), dict_(ula, sampling, grid, options.decimation, 8) {}
+    : options_((options.validate(), options)), dict_(ula, sampling, grid, options.decimation, 8, options.use_fft) {}
 
 namespace {
 

@@ -8,10 +8,14 @@
 //   adjoint  c_j = a_j^H y : per (theta0, omega_e) the beam b[k] = sum_m y[m, k] r_k^m (Horner, r_k =
 //            exp(j k0 d (u + omega_e t_k))), per a_r the de-chirp g[k] = b[k] exp(j k0 (v_0 t_k + a_r t_k^2 / 2)),
 //            then c(i_v) = sum_k g[k] z_k^i_v with z_k = exp(j k0 dv t_k) by running powers
-//            (O(N_theta N_omega (M + N_a (1 + 2 N_v)) K') operations, no FFT); parallel over (theta0, omega_e)
+//            (O(N_theta N_omega (M + N_a (1 + 2 N_v)) K') operations); parallel over (theta0, omega_e)
 //            pairs, each writing its own slice of c: fixed summation order, thread-count invariant.
-//   forward  y = sum_j c_j a_j : the exact adjoint (Horner over v_r, then over m), parallel over blocks of
-//            time samples (each thread owns its columns of y): thread-count invariant.
+//            FFT path (use_fft, when L = lambda fs / (D dv) is an integer to 1e-12, i.e. k0 dv t_k = 2 pi k / L,
+//            and L log2 L < 2 N_v K'): g folded modulo L, c(i_v) = (unscaled inverse L-point DFT)[i_v]
+//            (N_v <= L is implied by the aliasing check), O(K' + L log L) per (theta0, omega_e, a_r).
+//   forward  y = sum_j c_j a_j : the exact adjoint (Horner over v_r, or the L-point forward DFT of the
+//            zero-padded coefficients read at k mod L; then Horner over m), parallel over blocks of time
+//            samples (each thread owns its columns of y): thread-count invariant.
 // Aliasing: decimation keeps every D-th snapshot, so atoms whose Doppler differ by fs / D coincide; the
 // constructor refuses a D for which the Doppler band of the grid, (v_hi - v_lo + |a_r|max T + M d
 // |omega_e|max) / lambda, is not below fs / D (message with the numbers).
@@ -31,13 +35,16 @@ class JointDictionary {
  public:
   /// decimation D in [1, K]. work_vectors: how many coefficient (N_atoms) and data (M K') vectors the
   /// caller will hold; their bytes are checked against kMethodMemoryBudgetBytes before allocation.
+  /// use_fft: evaluate the v_r axis by one L-point FFT per (theta0, omega_e, a_r) when the grid maps onto
+  /// DFT bins (see above); false forces the running powers / Horner sums.
   JointDictionary(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, int decimation,
-                  int work_vectors = 4);
+                  int work_vectors = 4, bool use_fft = true);
 
   long long n_atoms() const { return n_atoms_; }
   int n_sensors() const { return ula_.n_sensors; }
   int n_samples() const { return n_samples_; }  ///< K'
   int decimation() const { return decimation_; }
+  int fft_len() const { return fft_len_; }  ///< L of the FFT path, 0 when the direct sums are used
   const SearchGrid& grid() const { return grid_; }
   /// Grid indices (i_theta0, i_omega_e, i_v_r, i_a_r) of atom j.
   std::array<int, 4> index(long long j) const;
@@ -61,6 +68,7 @@ class JointDictionary {
   int n_samples_;
   long long n_atoms_;
   double dt_;                    // D / fs [s]
+  int fft_len_ = 0;              // L of the FFT path (0: running powers)
   CVector zc_;                   // exp(+j k0 dv t_k)
   std::vector<CVector> dechirp_;  // per a_r: exp(+j k0 (v_0 t_k + a_r t_k^2 / 2))
 };

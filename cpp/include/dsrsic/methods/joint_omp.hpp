@@ -17,6 +17,7 @@ namespace dsrsic {
 
 struct JointOmpOptions {
   int decimation = 1;  ///< keep every D-th snapshot (Exps. 6-7 decimate), in [1, K]; see joint_dictionary.hpp
+  bool use_fft = true;  ///< v_r axis by FFT when the grid maps onto DFT bins (joint_dictionary.hpp)
   int n_threads = 0;   ///< OpenMP threads (0: default); results independent of it
   void validate() const;
 };

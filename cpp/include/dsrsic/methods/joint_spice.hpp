@@ -32,6 +32,7 @@ struct JointSpiceOptions {
   double tol = 1e-3;             ///< stop when the relative change of p is <= tol, in (0, 1)
   double cg_tol = 1e-9;          ///< conjugate-gradient relative residual, in (0, 0.1]
   int max_cg_iterations = 1000;  ///< CG iteration cap per SPICE update, in [1, 1000000]
+  bool use_fft = true;           ///< v_r axis by FFT when the grid maps onto DFT bins (joint_dictionary.hpp)
   int n_threads = 0;             ///< OpenMP threads (0: default); results independent of it
   void validate() const;
 };
