@@ -118,6 +118,7 @@ def main(argv=None) -> int:
 
     times = {name: [] for name, _ in cfgs}
     errors = {name: [] for name, _ in cfgs}
+    spice_runs = []  # (iterations, CG iterations, status) of the timed Joint-SPICE calls
     truth, X = cpi()
     for _, m in cfgs:  # warm-up
         m.estimate(X, 2)
@@ -130,6 +131,8 @@ def main(argv=None) -> int:
             r = m.estimate(X, 2)
             times[name].append(time.perf_counter() - t0)
             errors[name].append(match_errors(truth, r.targets))
+            if name.startswith("joint_spice"):
+                spice_runs.append((r.iterations, r.inner_iterations, r.status))
         print(f"  CPI {rep + 1}/{args.repeats} done", flush=True)
 
     ref = float(np.median(times["dsrsic"]))
@@ -155,8 +158,9 @@ def main(argv=None) -> int:
     print(f"Joint-SPICE / D-SR-SIC = {spice['ratio_to_dsrsic']:.3g} (paper Table 2: "
           f"{PAPER['joint_spice'] / PAPER['dsrsic']:.3g});  Joint-OMP / D-SR-SIC = {omp['ratio_to_dsrsic']:.3g} "
           f"(paper: {PAPER['joint_omp'] / PAPER['dsrsic']:.3g})")
-    _common.write_json(Path(args.out), {"environment": env, "paper_table2_s": PAPER, "results": rows})
-    print(f"wrote {args.out}")
+    print("Joint-SPICE calls (updates, CG iterations, status): " + ", ".join(map(str, spice_runs)))
+    _common.write_json(Path(args.out), {"environment": env, "paper_table2_s": PAPER, "results": rows,
+                                        "joint_spice_runs": spice_runs})
     return 0
 
 

@@ -44,6 +44,18 @@ def rel_err(actual, desired):
     return np.linalg.norm(np.asarray(actual) - desired) / np.linalg.norm(desired)
 
 
+@pytest.mark.parametrize(("cls", "options"), [
+    (methods.Music, ds._core.MusicOptions()), (methods.Cbf, ds._core.CbfOptions()),
+    (methods.Esprit, ds._core.EspritOptions()), (methods.JointOmp, ds._core.JointOmpOptions()),
+    (methods.JointSpice, ds._core.JointSpiceOptions())])
+def test_python_defaults_are_the_cpp_defaults(cls, options):
+    import inspect
+
+    params = {k: v.default for k, v in inspect.signature(cls).parameters.items() if v.kind == v.KEYWORD_ONLY}
+    assert params == {k: getattr(options, k) for k in params}
+    assert set(params) == {k for k in dir(options) if not k.startswith("_") and k != "validate"}
+
+
 def test_names_and_create():
     assert methods.names() == ["dsrsic", "music", "cbf", "esprit", "joint_omp", "joint_spice", "grid4d"]
     for name in methods.names():
