@@ -22,6 +22,7 @@ Cbf::Cbf(const Ula& ula, const Sampling& sampling, const Grid& theta_deg, const 
   DSRSIC_CHECK(theta_.lo >= -90.0 && theta_.hi <= 90.0, "grid.theta0_deg: expected a range within [-90, 90] deg, got [",
                theta_.lo, ", ", theta_.hi, "]");
   selected_count(sampling_.n_snapshots, {options_.sub_cpi, options_.decimation});
+  check_memory(3.0 * 8.0 * theta_.n, "CBF spectrum on the theta grid (3 x n doubles)");
   check_memory(16.0 * ula_.n_sensors * static_cast<double>(ula_.n_sensors), "CBF covariance");
 }
 

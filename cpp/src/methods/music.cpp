@@ -28,6 +28,7 @@ Music::Music(const Ula& ula, const Sampling& sampling, const Grid& theta_deg, co
                theta_.lo, ", ", theta_.hi, "]");
   DSRSIC_CHECK(ula_.n_sensors >= 2, "ula.n_sensors: MUSIC needs at least 2 sensors, got ", ula_.n_sensors);
   selected_count(sampling_.n_snapshots, {options_.sub_cpi, options_.decimation});
+  check_memory(3.0 * 8.0 * theta_.n, "MUSIC spectrum on the theta grid (3 x n doubles)");
   check_memory(16.0 * ula_.n_sensors * static_cast<double>(ula_.n_sensors) * 3.0, "MUSIC covariance and eigenvectors");
 }
 
