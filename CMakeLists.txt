@@ -28,6 +28,7 @@ option(DSRSIC_BUILD_TESTS "Build GoogleTest suite and register C++, pytest and c
 option(DSRSIC_BUILD_PYTHON "Build the pybind11 module dsrsic_cpp._core" OFF)
 option(DSRSIC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on dsrsic targets" OFF)
 option(DSRSIC_MULTIVERSION "Build AVX2/FMA clones of the hot kernels, chosen at load time (GCC, x86-64 Linux)" ON)
+option(DSRSIC_BUILD_BENCHMARKS "Build the C++ benchmark executables (benchmarks/bench_*.cpp)" OFF)
 
 # Never derive DSRSIC_BUILD_PYTHON from ${SKBUILD}: a wheel without _core would
 # build "successfully".  pyproject.toml sets it ON; refuse anything else.
@@ -197,6 +198,18 @@ if(DSRSIC_BUILD_TESTS)
 endif()
 
 # ---------------------------------------------------------------------------
+# C++ benchmarks (benchmarks/README.md); never installed
+# ---------------------------------------------------------------------------
+if(DSRSIC_BUILD_BENCHMARKS)
+  add_executable(bench_fft "${PROJECT_SOURCE_DIR}/benchmarks/bench_fft.cpp")
+  target_link_libraries(bench_fft PRIVATE dsrsic_core)
+  set_target_properties(bench_fft PROPERTIES
+    CXX_EXTENSIONS OFF
+    RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/benchmarks")
+  dsrsic_set_warnings(bench_fft)
+endif()
+
+# ---------------------------------------------------------------------------
 # Summary
 # ---------------------------------------------------------------------------
 if(_dsrsic_multi_config)
@@ -213,6 +226,7 @@ message(STATUS "  DSRSIC_USE_OPENMP ........ ${DSRSIC_USE_OPENMP} (found: ${DSRS
 message(STATUS "  DSRSIC_MULTIVERSION ...... ${DSRSIC_MULTIVERSION}")
 message(STATUS "  DSRSIC_BUILD_TESTS ....... ${DSRSIC_BUILD_TESTS}")
 message(STATUS "  DSRSIC_BUILD_PYTHON ...... ${DSRSIC_BUILD_PYTHON}")
+message(STATUS "  DSRSIC_BUILD_BENCHMARKS .. ${DSRSIC_BUILD_BENCHMARKS}")
 message(STATUS "  DSRSIC_WARNINGS_AS_ERRORS  ${DSRSIC_WARNINGS_AS_ERRORS}")
 if(DEFINED SKBUILD)
   message(STATUS "  scikit-build-core ........ ${SKBUILD_CORE_VERSION} (wheel build)")
