@@ -4,11 +4,13 @@
 //
 // Error metric: relative 2-norm error ||X - X_ref||_2 / ||X_ref||_2 (house style: relative 2-norm).
 // Tolerances (per precision, for random complex normal input):
-//   double: kTolD * max(1, log2 n), kTolD = 1e-15   (the brief allows ~1e-13 log2 n; measured errors are
-//           ~1e-16 .. 6e-16 for the direct path and up to ~1.5e-15 through Bluestein)
+//   double: kTolD * max(1, log2 n), kTolD = 1e-15
 //   float:  kTolF * max(1, log2 n), kTolF = 1e-6
-// For the chirp-z transform n is the FFT length L of its convolution. The long-double references are
-// exact to ~1e-19 relative, far below these tolerances.
+// For the chirp-z transform n is the FFT length L of its convolution. Measured on these inputs (x86-64,
+// GCC 12): double <= 2.6e-16 on the Stockham path (n <= 4096), <= 5.6e-16 through Bluestein (n = 4999),
+// <= 5.8e-16 for the chirp-z, also at f0 = 1e6 + 0.1 or df = 37; float <= 2.8e-7. The tolerances thus
+// leave a margin of ~10x at small n and more at large n. The long-double references are exact to ~1e-19
+// relative, far below these tolerances.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,16 +75,27 @@ std::vector<cld> direct_dft(const std::vector<std::complex<T>>& x, int sign) {
   return out;
 }
 
-// Direct chirp-z: X_k = sum_n x[n] exp(-2 pi i (f0 + k df) n), phase (f0 + k df) n reduced mod 1 in
-// long double.
+// frac(a * m) in cycles, in [0, 1), for a double a and an integer m < 2^53: a m = hi + lo exactly (lo by
+// fma), hi reduced by fmod (exact), so the result carries only the final rounding (~1e-16 * 1 cycle).
+ld frac_product(double a, std::int64_t m) {
+  const double md = static_cast<double>(m);
+  const double hi = a * md, lo = std::fma(a, md, -hi);
+  ld f = static_cast<ld>(std::fmod(hi, 1.0)) + static_cast<ld>(lo);
+  f -= std::floor(f);
+  return f;
+}
+
+// Direct chirp-z: X_k = sum_n x[n] exp(-2 pi i (f0 + k df) n), with the phase (f0 n + df k n) reduced
+// modulo 1 exactly (frac_product), so the reference stays exact to rounding for any |f0|, |df| and k n;
+// the sum and the exponentials in long double.
 template <class T>
 std::vector<cld> direct_czt(const std::vector<std::complex<T>>& x, int m, double f0, double df) {
   std::vector<cld> out(static_cast<std::size_t>(m));
   for (int k = 0; k < m; ++k) {
-    const ld f = static_cast<ld>(f0) + static_cast<ld>(k) * static_cast<ld>(df);
     cld acc = 0;
     for (std::size_t n = 0; n < x.size(); ++n) {
-      const ld a = -2.0L * kPiL * std::fmod(f * static_cast<ld>(n), 1.0L);
+      const std::int64_t ni = static_cast<std::int64_t>(n);
+      const ld a = -2.0L * kPiL * (frac_product(f0, ni) + frac_product(df, ni * k));
       acc += cld(x[n].real(), x[n].imag()) * cld(std::cos(a), std::sin(a));
     }
     out[k] = acc;
@@ -200,6 +213,7 @@ TYPED_TEST(FftTyped, InPlaceAndCallerScratchAreBitIdentical) {
 TYPED_TEST(FftTyped, AgreesWithEigenFft) {
   using T = TypeParam;
   for (int n : kLengths) {
+    if (n == 1) continue;  // Eigen 3.4's kissfft segfaults for n = 1 (FftPlan handles it: see the DFT test)
     SCOPED_TRACE("n = " + std::to_string(n));
     const FftPlan<T> plan(n);
     const auto x = random_vector<T>(n, 7000 + n);
@@ -337,18 +351,28 @@ TEST(ChirpZ, LargeFrequenciesKeepRoundingLevelAccuracy) {
 }
 
 TEST(ChirpZ, OnDftBinsEqualsFft) {
-  // f0 = k0 / N, df = 1 / N, M = N: the zoom DFT is the FFT rotated by k0 bins.
-  for (int N : {125, 128, 1000, 31}) {
+  // f0 = k0 / N, df = 1 / N, M = N: the zoom DFT is the FFT rotated by k0 bins. For N not a power of two
+  // the doubles f0, df miss k0 / N, 1 / N by delta_f0, delta_df (~1e-19), which moves the phase of term
+  // (k, n) by up to phi = 2 pi (N - 1) (delta_f0 + (N - 1) delta_df) and the result by up to
+  // sqrt(N) phi relative (||dE||_2 <= ||dE||_F <= N phi, ||X|| ~ sqrt(N) ||x||): added to the tolerance.
+  for (int N : {125, 128, 1000, 31, 2}) {
     SCOPED_TRACE("N = " + std::to_string(N));
-    const int k0 = 5;
-    const ChirpZ<double> czt(N, N, static_cast<double>(k0) / N, 1.0 / N);
+    const int k0 = 5 % N;
+    const double f0 = static_cast<double>(k0) / N, df = 1.0 / N;
+    const ld d_f0 = std::fabs(static_cast<ld>(f0) - static_cast<ld>(k0) / N);
+    const ld d_df = std::fabs(static_cast<ld>(df) - 1.0L / N);
+    const double phi = static_cast<double>(2.0L * kPiL * (N - 1) * (d_f0 + (N - 1) * d_df));
+    const ChirpZ<double> czt(N, N, f0, df);
     const FftPlan<double> plan(N);
     const auto x = random_vector<double>(N, 99 + N);
     std::vector<std::complex<double>> zoom(N), X(N), rotated(N);
     czt.apply(x.data(), zoom.data());
     plan.forward(x.data(), X.data());
     for (int k = 0; k < N; ++k) rotated[k] = X[(k + k0) % N];
-    EXPECT_LE(rel_err(zoom, rotated), tol_for<double>(czt.fft_length()));
+    EXPECT_LE(rel_err(zoom, rotated), tol_for<double>(czt.fft_length()) + std::sqrt(N) * phi);
+    if (N == 128 || N == 2) {
+      EXPECT_EQ(phi, 0.0);  // dyadic: f0, df exact
+    }
     // in place (N == M)
     std::vector<std::complex<double>> y = x;
     czt.apply(y.data(), y.data());
