@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
               EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
   for (int i = 0; i < argc; ++i) std::printf(" %s", argv[i]);
   std::printf("\n");
-  const std::vector<int> lengths = {125, 500, 1000, 2048, 4000, 4096};
+  // the sizes, plus one prime (Bluestein here; kissfft's generic O(n^2) butterfly)
+  const std::vector<int> lengths = {125, 500, 1000, 2048, 4000, 4096, 1009};
   bool ok = bench_fft<double>("double", lengths, repeats, 1e-12);
   ok = bench_fft<float>("float", lengths, repeats, 1e-4) && ok;
   ok = bench_czt(repeats) && ok;

@@ -292,6 +292,35 @@ TEST(Fft, ConcurrentConstUseIsBitIdenticalToSerial) {
   }
 }
 
+TEST(Fft, LargeLengths) {
+  // Beyond the direct-DFT sizes: a long smooth length against Eigen::FFT, and a prime length on the
+  // Bluestein path by round trip and Parseval (kissfft's generic butterfly is O(n^2) there).
+  {
+    const int n = 3 << 16;  // 196608 = 2^16 3
+    const FftPlan<double> plan(n);
+    const auto x = random_vector<double>(n, 31337);
+    std::vector<std::complex<double>> ours(n), theirs(n);
+    plan.forward(x.data(), ours.data());
+    Eigen::FFT<double> eig;
+    eig.fwd(theirs.data(), x.data(), n);
+    EXPECT_LE(rel_err(ours, theirs), 2 * tol_for<double>(n));
+  }
+  {
+    const int n = 65537;  // prime
+    const FftPlan<double> plan(n);
+    ASSERT_TRUE(plan.uses_bluestein());
+    const auto x = random_vector<double>(n, 4242);
+    std::vector<std::complex<double>> X(n), y(n);
+    plan.forward(x.data(), X.data());
+    plan.inverse(X.data(), y.data(), FftScale::ByLength);
+    EXPECT_LE(rel_err(y, x), 2 * tol_for<double>(n));
+    ld ex = 0, eX = 0;
+    for (int j = 0; j < n; ++j) ex += std::norm(cld(x[j].real(), x[j].imag()));
+    for (int k = 0; k < n; ++k) eX += std::norm(cld(X[k].real(), X[k].imag()));
+    EXPECT_NEAR(static_cast<double>(eX / (n * ex)), 1.0, 2 * tol_for<double>(n));
+  }
+}
+
 TEST(Fft, InvalidLengthThrows) {
   for (int n : {0, -1, -4096, kMaxFftLength + 1}) {
     try {
