@@ -15,7 +15,9 @@
 // other n goes through Bluestein's algorithm: with the chirp w_j = exp(-i pi j^2 / n),
 //   X[k] = w_k sum_j (x[j] w_j) conj(w_{k-j}),
 // a linear convolution evaluated by FFTs of the smallest 2^a 3^b 5^c length L >= 2n - 1.
-// Rounding: relative 2-norm error ~ eps log2(n) (measured in tests/cpp/test_fft.cpp).
+// Rounding: relative 2-norm error of a random input measured <= 2.6e-16 (double, direct path, n <= 4096),
+// <= 5.6e-16 (Bluestein, n = 4999), <= 2.8e-7 (float); tests/cpp/test_fft.cpp bounds it by 1e-15 log2(n)
+// (double) and 1e-6 log2(n) (float). Timings vs Eigen::FFT: benchmarks/bench_fft.cpp.
 //
 // Memory and threads: a plan is immutable after construction; every const member may be called
 // concurrently from any number of threads. Each transform needs scratch_size() elements of work space:
