@@ -43,8 +43,10 @@ from dsrsic_cpp import scenarios  # noqa: E402
 from dsrsic_cpp.reference import literal  # noqa: E402
 
 #: The compiled estimator's exact paper path (what ``profile="paper"`` means), refinement off.
-PAPER = dict(refine=False, decimation=1, max_thinning_loss_db=0, search_decimation=1, backfit_cycles=0,
-             joint_refine="off")
+PAPER = dict(profile="paper", refine=False)
+#: The paper's path spelled out (what profile="paper" sets) plus one RELAX backfitting cycle, refinement on.
+PAPER_PLUS_BACKFIT = dict(decimation=1, max_thinning_loss_db=0, search_decimation=1, map_series=False,
+                          joint_refine="off", backfit_cycles=1, refine=True)
 REPORTED = ("theta0_deg", "v_r")
 #: (b)'s estimators: the default compiled one, the literal oracle, and (diagnostic) the exact paper path
 #: with one backfitting cycle.
@@ -94,7 +96,7 @@ def main(argv=None) -> int:
     default = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads)
     # diagnostic: the exact paper path plus one RELAX backfitting cycle (the paper's "useful extension")
     backfit = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads,
-                           **(PAPER | {"refine": True, "backfit_cycles": 1}))
+                           **PAPER_PLUS_BACKFIT)
     env = C.environment(args.threads, literal_min_beam_gain=literal.MIN_BEAM_GAIN)
     print(f"literal oracle vs compiled, K = {args.snapshots}; exact paper path = {PAPER};"
           f" default estimator: Step 1 on {C.step1_text(default)}, D = {default.decimation}")

@@ -22,6 +22,9 @@ foreach(test_file IN LISTS DSRSIC_PYTEST_FILES)
   # tests/python/conftest.py writes this pytest's peak RSS there; scripts/run.sh reports the largest.
   set_property(TEST pytest.${test_stem} APPEND PROPERTY
                ENVIRONMENT "DSRSIC_RSS_DIR=${PROJECT_BINARY_DIR}/pytest_rss")
+  # One BLAS thread per pytest: the NumPy references' matrix products gain nothing from a second thread on
+  # CI's 2 cores while ctest runs other work, and threaded OpenBLAS made test_literal 6x slower under load.
+  set_property(TEST pytest.${test_stem} APPEND PROPERTY ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
   if(DSRSIC_PYTHON_STAGE_DIR)
     set_property(TEST pytest.${test_stem} APPEND PROPERTY
                  ENVIRONMENT "PYTHONPATH=${DSRSIC_PYTHON_STAGE_DIR}")

@@ -20,7 +20,7 @@ from . import _core
 from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
 from ._crb import TargetCrb, crb
 from ._reference_frame import resolve_reference
-from ._validate import as_int, as_real, check_instance, estimator_options
+from ._validate import as_bool, as_int, as_real, check_instance, estimator_options
 from .results import Result, TargetEstimate
 
 __all__ = [
@@ -220,6 +220,28 @@ class Estimator:
                                       sampling.fs, sampling.n_snapshots)
         opts = _core_options(values, reference)
         self._impl = _core.Estimator(ula, sampling, grid, opts)
+        # what pickling needs to rebuild the plan in another process (the options as the caller gave them)
+        self._recipe = (ula, sampling, grid, profile, dict(options))
+
+    def __reduce__(self):
+        """Pickles as its constructor arguments; unpickling rebuilds the plan (tables, FFT mapping) there."""
+        ula, sampling, grid, profile, options = self._recipe
+        return (_rebuild_estimator, (ula, sampling, grid, profile, options))
+
+    def __repr__(self) -> str:
+        ula, sampling, _, profile, options = self._recipe
+        extra = "".join(f", {k}={v!r}" for k, v in options.items())
+        return f"Estimator({ula!r}, {sampling!r}, profile={profile!r}{extra})"
+
+    @property
+    def ula(self) -> ULA:
+        """The array the plan was built for."""
+        return self._impl.ula
+
+    @property
+    def sampling(self) -> Sampling:
+        """The sampling the plan was built for (``estimate`` expects ``sampling.n_snapshots`` snapshots)."""
+        return self._impl.sampling
 
     @property
     def decimation(self) -> int:
@@ -261,7 +283,7 @@ class Estimator:
     def grid(self) -> SearchGrid:
         return self._impl.grid
 
-    def estimate(self, X, n_targets=None) -> Result:
+    def estimate(self, X, n_targets=None, *, diagnostics=False) -> Result:
         """Estimate ``n_targets`` targets from one CPI.
 
         Parameters
@@ -272,6 +294,10 @@ class Estimator:
         n_targets : int or None
             Number of targets to extract, 0 <= n_targets <= M * K'. ``None``: extract while the normalised
             Step-1 peak of the residual exceeds the threshold of ``false_alarm`` (at most ``max_targets``).
+        diagnostics : bool
+            Also compute the maps that :mod:`dsrsic_cpp.plot` draws — the Step-1 radial map of the CPI and the
+            compensated spatial spectrum of each extracted target (:func:`dsrsic_cpp.diagnostics.diagnose`, in
+            NumPy, about as costly as a reference-implementation pass) — into ``Result.diagnostics``.
 
         Returns
         -------
@@ -282,7 +308,14 @@ class Estimator:
             n_targets = as_int(n_targets, "n_targets", lo=0)
         if not isinstance(X, np.ndarray):
             X = np.asarray(X)
-        return _convert(self._impl.estimate(X, n_targets))
+        res = _convert(self._impl.estimate(X, n_targets))
+        if as_bool(diagnostics, "diagnostics"):
+            from dataclasses import replace
+
+            from .diagnostics import diagnose
+
+            res = replace(res, diagnostics=diagnose(self, X, res))
+        return res
 
     def estimate_batch(self, X, n_targets=None) -> list[Result]:
         """Estimate every CPI of a batch, in parallel over CPIs (``n_threads`` OpenMP threads, GIL released).
@@ -305,6 +338,10 @@ class Estimator:
             X = np.asarray(X)
         return [_convert(r) for r in self._impl.estimate_batch(X, n_targets)]
 
+
+
+def _rebuild_estimator(ula, sampling, grid, profile, options):
+    return Estimator(ula, sampling, grid, profile=profile, **options)
 
 def simulate(ula, sampling, targets, *, noise_power=1.0, seed=None, n_threads=0) -> np.ndarray:
     """Simulate one CPI of the SPEC model (paper Eqs. 12, 14).

@@ -328,12 +328,9 @@ def _estimate_task(task) -> list[dict]:
     return rows
 
 
-def _beam_spacing_deg(value, ula):
-    if value == "none":
-        return None
-    if value == "auto":  # one array cell lambda / (M d) in direction cosine at broadside, in degrees
-        return math.degrees(min(1.0, ula.wavelength / (ula.n_sensors * ula.spacing)))
-    return value
+def _beam_spacing_deg(value):
+    """--beam-spacing -> the Estimator's beam_spacing_deg: None (broadside sum), "auto" (Eqs. 21-22) or DEG."""
+    return None if value == "none" else value
 
 
 def _build_recipe(args, rec):
@@ -357,9 +354,12 @@ def _build_recipe(args, rec):
     for name, (lo, hi, n) in (args.grid or {}).items():
         g[name] = ds.Grid(lo, hi, n)
     grid = ds.SearchGrid(g["theta0_deg"], g["omega_e"], g["v_r"], g["a_r"])
-    spacing = _beam_spacing_deg(args.beam_spacing, ula)
+    spacing = _beam_spacing_deg(args.beam_spacing)
     th = grid.theta0_deg
-    n_beams = 1 if spacing is None or th.hi == th.lo else math.ceil((th.hi - th.lo) / spacing) + 1
+    if spacing == "auto":
+        n_beams = len(ds.auto_beams(ula, th)[0])
+    else:
+        n_beams = 1 if spacing is None or th.hi == th.lo else math.ceil((th.hi - th.lo) / spacing) + 1
     for what, cells in ((f"{n_beams} beam(s) x a_r x v_r", n_beams * grid.a_r.n * grid.v_r.n),
                         ("theta x omega_e", grid.theta0_deg.n * grid.omega_e.n)):
         if cells > MAX_MAP_CELLS:
@@ -549,8 +549,8 @@ def _parser() -> argparse.ArgumentParser:
     est.add_argument("--n-targets", type=_n_targets, default=None, metavar="N|auto",
                      help="targets per CPI, or auto (stopping rule; default)")
     est.add_argument("--beam-spacing", type=_beam_spacing, default="auto", metavar="DEG|auto|none",
-                     help="multi-beam spacing [deg]; auto: one array cell lambda/(M d) in degrees (default); "
-                          "none: broadside sensor sum (Eq. 23)")
+                     help="multi-beam spacing [deg]; auto: the fewest equally spaced beams whose worst-case "
+                          "gain over the theta range is >= 0.5 (Eqs. 21-22, default); none: broadside sum (Eq. 23)")
     est.add_argument("--grid", type=_grid, default=None, metavar="theta=lo:hi:n,...",
                      help="search grid per axis: theta [deg], omega [1/s], v [m/s], a [m/s^2]; others default")
     est.add_argument("--fs", type=_positive_float, default=None, help="sampling rate [Hz] (overrides the file)")

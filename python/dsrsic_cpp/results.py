@@ -134,6 +134,9 @@ class Result:
         Epoch t_ref [s] at which the targets are reported (0: start of the CPI, paper convention).
     reference_element : float
         Reference element m_ref (sensor index) of the reported targets (0: sensor 0).
+    diagnostics : dsrsic_cpp.diagnostics.Diagnostics or None
+        The Step-1 radial map and the compensated spatial spectra (``estimate(..., diagnostics=True)``),
+        else None.
     """
 
     targets: list[TargetEstimate] = field(default_factory=list)
@@ -155,3 +158,4 @@ class Result:
     joint_targets: int = 0
     reference_epoch: float = 0.0
     reference_element: float = 0.0
+    diagnostics: object = field(default=None, compare=False, repr=False)

@@ -24,10 +24,9 @@ MAX_BUFFER_BYTES = 1 << 30
 
 
 def estimator_geometry(estimator):
-    """``(ula, sampling)`` of an estimator (public ``ula``/``sampling`` attributes or its compiled plan)."""
-    for obj in (estimator, getattr(estimator, "_impl", None)):
-        if obj is not None and hasattr(obj, "ula") and hasattr(obj, "sampling"):
-            return obj.ula, obj.sampling
+    """``(ula, sampling)`` of an estimator (its ``ula`` and ``sampling`` properties)."""
+    if hasattr(estimator, "ula") and hasattr(estimator, "sampling"):
+        return estimator.ula, estimator.sampling
     raise TypeError(f"estimator: expected a dsrsic_cpp.Estimator, got {type(estimator).__name__}")
 
 

@@ -20,9 +20,8 @@ from dsrsic_cpp.reference import literal
 
 
 def paper_kwargs() -> dict:
-    """The compiled estimator's exact paper path (what ``profile="paper"`` will mean), refinement off."""
-    return dict(refine=False, decimation=1, max_thinning_loss_db=0, search_decimation=1, backfit_cycles=0,
-                joint_refine="off")
+    """The compiled estimator's paper profile (Algorithm 1 as written), refinement off."""
+    return dict(profile="paper", refine=False)
 
 
 def dirichlet(M: int, d: float, lam: float, theta_a_deg, theta_b_deg) -> np.ndarray:
