@@ -57,28 +57,34 @@ void bind_geometry(py::module_& m) {
                       [](py::tuple t) { return Sampling(t[0].cast<double>(), t[1].cast<int>()); }));
 
   py::class_<Target>(m, "Target", "One target of the SPEC signal model.")
-      .def(py::init<double, double, double, double, std::complex<double>>(), py::arg("theta0_deg"),
+      .def(py::init<double, double, double, double, std::complex<double>, double>(), py::arg("theta0_deg"),
            py::arg("omega_e") = 0.0, py::arg("v_r") = 0.0, py::arg("a_r") = 0.0,
-           py::arg("amplitude") = std::complex<double>(1.0, 0.0))
+           py::arg("amplitude") = std::complex<double>(1.0, 0.0), py::kw_only(), py::arg("j_r") = 0.0)
       .def_readonly("theta0_deg", &Target::theta0_deg, "DOA at t = 0 from broadside [deg], in [-90, 90]")
       .def_readonly("omega_e", &Target::omega_e, "drift rate of sin(theta) [1/s]")
       .def_readonly("v_r", &Target::v_r, "bistatic range rate [m/s]")
       .def_readonly("a_r", &Target::a_r, "bistatic range acceleration [m/s^2]")
       .def_readonly("amplitude", &Target::amplitude, "complex amplitude alpha")
+      .def_readonly("j_r", &Target::j_r,
+                    "bistatic range jerk [m/s^3]: a j_r t^3 / 6 range term only the simulator models (Exp. 3)")
       .def("__repr__",
            [](const Target& t) {
              std::ostringstream os;
              os.precision(10);
              os << "Target(theta0_deg=" << t.theta0_deg << ", omega_e=" << t.omega_e << ", v_r=" << t.v_r
                 << ", a_r=" << t.a_r << ", amplitude=(" << t.amplitude.real() << "+" << t.amplitude.imag()
-                << "j))";
+                << "j)";
+             if (t.j_r != 0.0) os << ", j_r=" << t.j_r;
+             os << ")";
              return os.str();
            })
       .def(py::pickle(
-          [](const Target& t) { return py::make_tuple(t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude); },
+          [](const Target& t) {
+            return py::make_tuple(t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude, t.j_r);
+          },
           [](py::tuple t) {
             return Target(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(), t[3].cast<double>(),
-                          t[4].cast<std::complex<double>>());
+                          t[4].cast<std::complex<double>>(), t.size() > 5 ? t[5].cast<double>() : 0.0);
           }));
 
   py::class_<Grid>(m, "Grid", "n uniformly spaced points from lo to hi, both included (n = 1 needs lo == hi).")

@@ -25,8 +25,8 @@ Sampling::Sampling(double fs_, int n_snapshots_) : fs(fs_), n_snapshots(n_snapsh
 double Sampling::duration() const { return n_snapshots / fs; }
 
 Target::Target(double theta0_deg_, double omega_e_, double v_r_, double a_r_,
-               std::complex<double> amplitude_)
-    : theta0_deg(theta0_deg_), omega_e(omega_e_), v_r(v_r_), a_r(a_r_), amplitude(amplitude_) {
+               std::complex<double> amplitude_, double j_r_)
+    : theta0_deg(theta0_deg_), omega_e(omega_e_), v_r(v_r_), a_r(a_r_), amplitude(amplitude_), j_r(j_r_) {
   validate();
 }
 
@@ -38,6 +38,7 @@ void Target::validate(const char* name) const {
   DSRSIC_CHECK(std::isfinite(a_r), name, ".a_r: expected a finite value [m/s^2], got ", a_r);
   DSRSIC_CHECK(std::isfinite(amplitude.real()) && std::isfinite(amplitude.imag()), name,
                ".amplitude: expected a finite complex value");
+  DSRSIC_CHECK(std::isfinite(j_r), name, ".j_r: expected a finite value [m/s^3], got ", j_r);
 }
 
 }  // namespace dsrsic

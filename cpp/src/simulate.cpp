@@ -42,7 +42,15 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
     for (const Target& t : targets) {
       const double s0 = std::sin(t.theta0_deg * M_PI / 180.0);
       const detail::QuadPhase p{k0 * md * s0, k0 * dt * (md * t.omega_e + t.v_r), 0.5 * k0 * t.a_r * dt * dt};
-      detail::add_conj_phasor(row, K, p, t.amplitude);
+      if (t.j_r == 0.0) {
+        detail::add_conj_phasor(row, K, p, t.amplitude);
+      } else {  // third-order term k0 j_r t^3 / 6 (Exp. 3): evaluated directly, no recurrence for a cubic
+        const double c3 = k0 * t.j_r * dt * dt * dt / 6.0;
+        for (int k = 0; k < K; ++k) {
+          const double kk = k;
+          row[k] += t.amplitude * std::polar(1.0, -(p.c0 + kk * (p.c1 + kk * (p.c2 + kk * c3))));
+        }
+      }
     }
     if (sigma > 0) {
       std::mt19937_64 gen(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(m) + 1)));

@@ -26,8 +26,9 @@ class Target:
     v_r: float
     a_r: float
     amplitude: complex
+    j_r: float
     def __init__(self, theta0_deg: float, omega_e: float = 0.0, v_r: float = 0.0, a_r: float = 0.0,
-                 amplitude: complex = 1.0) -> None: ...
+                 amplitude: complex = 1.0, *, j_r: float = 0.0) -> None: ...
 
 class Grid:
     lo: float

@@ -30,9 +30,12 @@ struct Target {
   double v_r = 0.0;          ///< bistatic range rate [m/s], finite (positive: range grows)
   double a_r = 0.0;          ///< bistatic range acceleration [m/s^2], finite
   std::complex<double> amplitude{1.0, 0.0};  ///< complex amplitude alpha, finite
+  /// Bistatic range jerk [m/s^3], finite: a third-order common-phase term k0 j_r t^3 / 6 that only the
+  /// simulator models (paper Eq. 9, Exp. 3); the estimator and the CRB use the second-order model.
+  double j_r = 0.0;
   Target() = default;
   Target(double theta0_deg, double omega_e = 0.0, double v_r = 0.0, double a_r = 0.0,
-         std::complex<double> amplitude = {1.0, 0.0});
+         std::complex<double> amplitude = {1.0, 0.0}, double j_r = 0.0);
   void validate(const char* name = "target") const;  ///< throws std::invalid_argument
 };
 

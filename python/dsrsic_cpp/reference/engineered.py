@@ -195,6 +195,8 @@ def full_atom(ula, sampling, theta0_deg, omega_e, v_r, a_r, t=None) -> np.ndarra
 def simulate(ula, sampling, targets: Iterable, *, noise_power: float = 1.0, seed=None) -> np.ndarray:
     """Simulate one CPI ``X = sum_p alpha_p * A(u_p) + N``, shape (M, K), complex128.
 
+    A target's jerk ``j_r`` (if it has one) multiplies its atom by ``exp(-j k0 j_r t_k^3 / 6)``.
+
     ``N`` is circular complex Gaussian with variance ``noise_power`` per sample: real and imaginary parts
     are each ``N(0, noise_power/2)``, drawn from ``np.random.default_rng(seed)`` (real part array first).
     """
@@ -204,8 +206,13 @@ def simulate(ula, sampling, targets: Iterable, *, noise_power: float = 1.0, seed
     if noise_power < 0:
         raise ValueError(f"noise_power: expected >= 0, got {noise_power!r}")
     X = np.zeros((M, K), dtype=np.complex128)
+    t = np.arange(K) / float(sampling.fs)
     for tg in targets:
-        X += complex(tg.amplitude) * full_atom(ula, sampling, tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r)
+        A = full_atom(ula, sampling, tg.theta0_deg, tg.omega_e, tg.v_r, tg.a_r)
+        j_r = float(getattr(tg, "j_r", 0.0))
+        if j_r != 0.0:  # third-order range term j_r t^3 / 6 (Exp. 3), not part of the estimator's model
+            A = A * np.exp(-1j * (2 * math.pi / float(ula.wavelength)) * j_r * t**3 / 6)
+        X += complex(tg.amplitude) * A
     if noise_power > 0:
         rng = np.random.default_rng(seed)
         re = rng.standard_normal((M, K))

@@ -84,9 +84,8 @@ class Exp1(Experiment):
         est = Estimator(ula, sampling, beam_spacing_deg=10.0)
         res = est.estimate(X, n_targets=4)
         diag = diagnose(est, X, res)
-        for p, (th, s) in enumerate(zip(diag.spectrum_theta_deg, diag.spectra)):
-            s = np.asarray(s, dtype=float)
-            axes[1].plot(th, 10 * np.log10(s / s.max()), lw=1, label=f"before extraction {p + 1}")
+        for p, s in enumerate(np.asarray(diag.spatial_spectra, dtype=float)):
+            axes[1].plot(diag.theta_deg, 10 * np.log10(s / s.max()), lw=1, label=f"before extraction {p + 1}")
         axes[1].set_title("(b) D-SR-SIC compensated spectra (Eqs. 27, 29)", fontsize=9)
         for ax in axes:
             for t in truth:

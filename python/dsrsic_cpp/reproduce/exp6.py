@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import Grid, SearchGrid, Target, scenarios, simulate
+from .. import Grid, SearchGrid, scenarios, simulate
 from .common import error_stats, errors_record, figure_axes, finite, method, save, timed_estimate
 from .engine import Experiment, register, sim_seed
 
@@ -29,12 +29,6 @@ PARAMS = ("theta0_deg", "v_r")
 
 def coarse_grid() -> SearchGrid:
     return SearchGrid(Grid(-90.0, 90.0, 91), Grid(0.0, 0.0, 1), Grid(-7000.0, 9000.0, 41), Grid(0.0, 0.0, 1))
-
-
-def targets(snr_db: float, gap_db: float, rng: np.random.Generator) -> list[Target]:
-    ph = rng.uniform(0, 2 * np.pi, 2)
-    return [Target(10.0, 0.0, 3000.0, 0.0, scenarios.amplitude_for_snr(snr_db, 1.0, float(ph[0]))),
-            Target(5.7, 0.0, 1750.0, 0.0, scenarios.amplitude_for_snr(snr_db - gap_db, 1.0, float(ph[1])))]
 
 
 class Exp6(Experiment):
@@ -54,7 +48,7 @@ class Exp6(Experiment):
 
     def trial(self, point, rng):
         ula, sampling = scenarios.reference_array()
-        truth = targets(point["snr_db"], point["gap_db"], rng)
+        truth = scenarios.exp6(point["gap_db"], strong_snr_db=point["snr_db"], rng=rng)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))
         rec = {}
         for key, (name, opts) in self.methods.items():

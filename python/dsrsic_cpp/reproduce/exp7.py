@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import Grid, SearchGrid, Target, scenarios, simulate
+from .. import Grid, SearchGrid, scenarios, simulate
 from .common import figure_axes, method, save, timed_estimate
 from .engine import Experiment, register, sim_seed
 from .metrics import matched_errors
 
 CONFIGS = {"broadside": None, "beams_20deg": 20.0, "beams_10deg": 10.0, "auto": "auto"}
 ANGLES = [float(a) for a in (-60, -50, -40, -30, -20, -10, 10, 20, 30, 40, 50, 60)]
-V_R = 3000.0
 
 
 def fov_grid() -> SearchGrid:
@@ -48,8 +47,7 @@ class Exp7(Experiment):
 
     def trial(self, point, rng):
         ula, sampling = scenarios.reference_array()
-        amp = scenarios.amplitude_for_snr(point["snr_db"], 1.0, float(rng.uniform(0, 2 * np.pi)))
-        truth = [Target(point["theta0_deg"], 0.0, V_R, 0.0, amp)]
+        truth = scenarios.exp7(point["theta0_deg"], point["snr_db"], rng=rng)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))
         rec = {}
         for key, spacing in CONFIGS.items():
