@@ -34,8 +34,9 @@ class Experiment:
     """Base class of one experiment of the paper's Section 4.
 
     Subclasses set the class attributes and implement :meth:`points`, :meth:`trial`, :meth:`summarize`,
-    :meth:`checks` and :meth:`figure`. ``trial`` must be a pure function of ``(point, rng)`` apart from run
-    times, which it returns under keys starting with ``"time_"`` (seconds).
+    :meth:`checks` and :meth:`figure`. ``trial`` must be a pure function of ``(point, rng, index)`` apart
+    from run times, which it returns under keys starting with ``"time_"`` (seconds); ``index`` only selects
+    the trials on which an expensive method runs (e.g. Joint-SPICE on the first few trials of a point).
     """
 
     #: CLI name, e.g. "exp2".
@@ -53,7 +54,8 @@ class Experiment:
     def points(self, quick: bool) -> list[dict]:
         raise NotImplementedError
 
-    def trial(self, point: dict, rng: np.random.Generator) -> dict:
+    def trial(self, point: dict, rng: np.random.Generator, index: int) -> dict:
+        """The record of trial ``index`` of ``point``; everything random comes from ``rng``."""
         raise NotImplementedError
 
     def summarize(self, point: dict, records: list[dict]) -> dict:
@@ -122,7 +124,7 @@ def run_task(task: Task) -> list[dict]:
 
     exp = EXPERIMENTS[task.name]
     point = exp.points(task.quick)[task.point]
-    return [exp.trial(point, trial_rng(task.seed, exp.index, task.point, i)) for i in range(task.start, task.stop)]
+    return [exp.trial(point, trial_rng(task.seed, exp.index, task.point, i), i) for i in range(task.start, task.stop)]
 
 
 def _jsonable(o):

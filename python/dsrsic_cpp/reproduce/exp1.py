@@ -37,7 +37,7 @@ class Exp1(Experiment):
     def points(self, quick):
         return [{"scenario": "table1"}]
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling, truth, X = cpi(rng)
         rec = {}
         for key, (name, opts) in METHODS.items():
@@ -77,8 +77,8 @@ class Exp1(Experiment):
 
         ula, sampling, truth, X = cpi(trial_rng(payload["settings"]["seed"], self.index, 0, 0))
         fig, axes = figure_axes(2, width=5.0)
-        theta, spec = method("music", ula, sampling, None, sub_cpi=1).spectrum(X)
-        spec = np.asarray(spec, dtype=float)
+        sp = method("music", ula, sampling, None, sub_cpi=1).spectrum(X, n_targets=4)
+        theta, spec = sp.theta_deg, np.asarray(sp.values, dtype=float)
         axes[0].plot(theta, 10 * np.log10(spec / spec.max()), lw=1)
         axes[0].set_title("(a) MUSIC, full-CPI covariance", fontsize=9)
         est = Estimator(ula, sampling, beam_spacing_deg=10.0)

@@ -30,7 +30,7 @@ class Exp2(Experiment):
         snrs = [-20.0, -10.0, 0.0] if quick else [float(s) for s in range(-20, 1, 2)]
         return [{"snr_db": s} for s in snrs]
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling = scenarios.reference_array()
         truth = scenarios.exp2(point["snr_db"], rng=rng, offgrid=True)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))

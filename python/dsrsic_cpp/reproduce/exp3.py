@@ -77,7 +77,7 @@ class Exp3(Experiment):
         return [{"sweep": s, "t_cpi_ms": t, "jerk": j} for s, j in (("paper", JERK_PAPER), ("onset", onset_jerk()))
                 for t in ts]
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, _ = scenarios.reference_array()
         T = point["t_cpi_ms"] * 1e-3
         sampling = Sampling(25e6, int(round(T * 25e6)))

@@ -48,7 +48,7 @@ class Exp4(Experiment):
         return ([{"sweep": "a", "dtheta_deg": d, "dv_r": DV_A} for d in a]
                 + [{"sweep": "b", "dtheta_deg": 3.0, "dv_r": v} for v in b])
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling = scenarios.reference_array()
         truth = pair(point["dtheta_deg"], point["dv_r"], rng)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))

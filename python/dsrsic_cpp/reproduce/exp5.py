@@ -58,7 +58,7 @@ class Exp5(Experiment):
         return ([{"series": "direct4d", "n_g": n} for n in n4]
                 + [{"series": s, "n_g": n} for s in ("literal", "decomposed") for n in nd])
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling = scenarios.reference_array()
         th, w, v, a, snr = scenarios.TABLE1[0]
         m = method("dsrsic", ula, sampling, grid(point["n_g"]), refine=False, n_threads=1, **SERIES[point["series"]])

@@ -8,7 +8,8 @@ grid of Sec. 4: theta0 every 2 deg over [-90, 90] (91 points), v_r every 400 m/s
 grid: Joint-OMP and Joint-SPICE as their dictionary on the uniformly decimated snapshots (the paper's
 runtime measure; ``DECIMATION``), D-SR-SIC as its coarse search grid followed by its refinement and LS-SIC.
 Reported: the weak target's theta0 and v_r RMSE (Fig. 10 plots the off-grid target) and success rate, and
-the strong target's for information.
+the strong target's for information. Joint-SPICE (~30 s per CPI here, 32 s in the paper) runs on the first
+``SPICE_TRIALS`` trials of each point only; its statistics say over how many (``n_trials``).
 """
 
 from __future__ import annotations
@@ -20,8 +21,12 @@ from .common import error_stats, errors_record, figure_axes, finite, method, sav
 from .engine import Experiment, register, sim_seed
 
 #: Uniform decimation of the snapshots for the joint baselines (paper: "to keep runtime manageable while
-#: preserving T_CPI"): K' = 25000 / 25 = 1000 at fs' = 1 MHz, far above the 80 kHz Doppler band.
-DECIMATION = 25
+#: preserving T_CPI"): K' = 25000 / 125 = 200 at fs' = 200 kHz, above the 80 kHz Doppler band of the grid.
+DECIMATION = 125
+#: Joint-SPICE costs ~30 s per CPI here (paper: 32 s): it runs on the first SPICE_TRIALS trials of a point.
+SPICE_TRIALS = 5
+#: --quick (a smoke test of the pipeline): Joint-SPICE stopped after 3 iterations.
+QUICK_SPICE = {"spice_max_iterations": 3}
 METHODS = {"dsrsic": ("dsrsic", {}), "joint_omp": ("joint_omp", {"decimation": DECIMATION}),
            "joint_spice": ("joint_spice", {"decimation": DECIMATION})}
 PARAMS = ("theta0_deg", "v_r")
@@ -39,26 +44,33 @@ class Exp6(Experiment):
     quick_trials = 2
     chunk = 5
     methods = METHODS
+    spice_trials = SPICE_TRIALS
 
     def points(self, quick):
         snrs = (5.0, 15.0) if quick else (5.0, 7.5, 10.0, 12.5, 15.0)
         gaps = (30.0,) if quick else (30.0, 40.0)
-        return ([{"sweep": "snr", "snr_db": s, "gap_db": 20.0} for s in snrs]
-                + [{"sweep": "gap", "snr_db": 10.0, "gap_db": g} for g in gaps])
+        pts = ([{"sweep": "snr", "snr_db": s, "gap_db": 20.0} for s in snrs]
+               + [{"sweep": "gap", "snr_db": 10.0, "gap_db": g} for g in gaps])
+        return [p | QUICK_SPICE for p in pts] if quick else pts
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling = scenarios.reference_array()
         truth = scenarios.exp6(point["gap_db"], strong_snr_db=point["snr_db"], rng=rng)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))
         rec = {}
         for key, (name, opts) in self.methods.items():
+            if key == "joint_spice" and index >= self.spice_trials:
+                continue
+            if key == "joint_spice" and "spice_max_iterations" in point:
+                opts = opts | {"max_iterations": point["spice_max_iterations"]}
             r, dt = timed_estimate(method(name, ula, sampling, coarse_grid(), **opts), X, 2)
             rec[key] = errors_record(truth, r.targets, PARAMS)
             rec["time_" + key] = dt
         return rec
 
     def summarize(self, point, records):
-        return {key: error_stats(records, key, 2, PARAMS) for key in self.methods}
+        return {key: error_stats([r for r in records if key in r], key, 2, PARAMS) | {
+            "n_trials": sum(key in r for r in records)} for key in self.methods}
 
     def checks(self, payload):
         snr = {p["point"]["snr_db"]: p["stats"] for p in payload["points"] if p["point"]["sweep"] == "snr"}
@@ -126,14 +138,18 @@ class Table2(Exp6):
     name = "table2"
     index = 9
     title = "Table 2: average runtime in the off-grid scenario"
-    trials = 20
-    quick_trials = 2
+    trials = 5
+    quick_trials = 1
+    spice_trials = 5
 
     def points(self, quick):
-        return [{"sweep": "snr", "snr_db": 10.0, "gap_db": 20.0}]
+        p = {"sweep": "snr", "snr_db": 10.0, "gap_db": 20.0}
+        return [p | QUICK_SPICE] if quick else [p]
 
     def checks(self, payload):
         t = payload["timing"][0]["times"]
+        if "joint_spice" not in t:
+            return []
         ratio = t["joint_spice"]["mean_s"] / t["dsrsic"]["mean_s"]
         return [{"name": "Joint-SPICE / D-SR-SIC mean time >= 1000", "ok": bool(ratio >= 1000), "ours": ratio,
                  "paper": payload["paper"]["speedup_vs_joint_spice"]["dsrsic"], "timing": True}]
@@ -142,14 +158,15 @@ class Table2(Exp6):
         fig, axes = figure_axes(1, width=5.5)
         ax = axes[0]
         t = payload["timing"][0]["times"]
-        keys = list(self.methods)
+        keys = [k for k in self.methods if k in t]
         ours = [t[k]["mean_s"] for k in keys]
         paper = [payload["paper"]["runtime_s"][k] for k in keys]
         xs = np.arange(len(keys))
         ax.bar(xs - 0.2, ours, 0.4, label="ours (this machine, 1 thread)")
         ax.bar(xs + 0.2, paper, 0.4, label="paper (MATLAB)")
         ax.set_yscale("log")
-        ax.set_xticks(xs, ["D-SR-SIC", "Joint-OMP", "Joint-SPICE"])
+        ax.set_xticks(xs, [{"dsrsic": "D-SR-SIC", "joint_omp": "Joint-OMP", "joint_spice": "Joint-SPICE"}[k]
+                           for k in keys])
         ax.set_ylabel("mean runtime per CPI [s]")
         ax.grid(True, axis="y", which="both", alpha=0.3)
         ax.legend(fontsize=8)

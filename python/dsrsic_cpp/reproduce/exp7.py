@@ -45,7 +45,7 @@ class Exp7(Experiment):
         angles = ANGLES[::3] if quick else ANGLES
         return [{"snr_db": s, "theta0_deg": a} for s in snrs for a in angles]
 
-    def trial(self, point, rng):
+    def trial(self, point, rng, index):
         ula, sampling = scenarios.reference_array()
         truth = scenarios.exp7(point["theta0_deg"], point["snr_db"], rng=rng)
         X = simulate(ula, sampling, truth, noise_power=1.0, seed=sim_seed(rng))
