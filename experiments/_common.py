@@ -9,7 +9,6 @@ from __future__ import annotations
 import datetime
 import hashlib
 import importlib.util
-import itertools
 import json
 import math
 import os
@@ -22,8 +21,6 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 
-#: Matching cost |dtheta| [deg] + |dv_r| / V_SCALE [m/s]: 1 deg of DOA weighs as much as 100 m/s.
-V_SCALE = 100.0
 
 #: The CRB variants the accuracy experiments report, and the parameters they report it for.
 KNOWN = {"all unknown": (), "omega_e, a_r known": ("omega_e", "a_r")}
@@ -253,64 +250,8 @@ def print_environment(env: dict) -> None:
 # ----------------------------------------------------------------------------------------------------------
 
 
-def match(truth, estimates, v_scale: float = V_SCALE) -> list[int | None]:
-    """Minimum-cost assignment of estimates to true targets.
-
-    Cost of the pair (true i, estimate j) is ``|theta_j - theta_i| + |v_j - v_i| / v_scale``. Returns, per
-    true target, the index of its estimate (``None`` if there are fewer estimates than targets). Exhaustive
-    over permutations for up to 7 targets, ``scipy.optimize.linear_sum_assignment`` beyond.
-    """
-    n_t, n_e = len(truth), len(estimates)
-    if n_t == 0:
-        return []
-    if n_e == 0:
-        return [None] * n_t
-    cost = np.array([[abs(e.theta0_deg - t.theta0_deg) + abs(e.v_r - t.v_r) / v_scale for e in estimates]
-                     for t in truth])
-    if min(n_t, n_e) > 7:
-        from scipy.optimize import linear_sum_assignment
-
-        rows, cols = linear_sum_assignment(cost)
-        out: list[int | None] = [None] * n_t
-        for r, c in zip(rows, cols):
-            out[int(r)] = int(c)
-        return out
-    best, best_cost = None, math.inf
-    if n_t <= n_e:  # choose a distinct estimate for every true target
-        for perm in itertools.permutations(range(n_e), n_t):
-            c = sum(cost[i, j] for i, j in enumerate(perm))
-            if c < best_cost:
-                best, best_cost = list(perm), c
-        return best
-    for perm in itertools.permutations(range(n_t), n_e):  # choose a true target for every estimate
-        c = sum(cost[i, j] for j, i in enumerate(perm))
-        if c < best_cost:
-            best, best_cost = perm, c
-    out = [None] * n_t
-    for j, i in enumerate(best):
-        out[i] = j
-    return out
-
-
-PARAMS = ("theta0_deg", "omega_e", "v_r", "a_r")
-
-
-def matched_errors(truth, estimates) -> list[dict]:
-    """Per true target: errors (estimate - truth) of the four parameters, NaN when unmatched."""
-    idx = match(truth, estimates)
-    out = []
-    for t, j in zip(truth, idx):
-        if j is None:
-            out.append({p: math.nan for p in PARAMS} | {"index": None})
-        else:
-            e = estimates[j]
-            out.append({p: float(getattr(e, p) - getattr(t, p)) for p in PARAMS} | {"index": j})
-    return out
-
-
-def rmse(x) -> float:
-    x = np.asarray(x, dtype=float)
-    return float(np.sqrt(np.mean(x**2))) if x.size else math.nan
+# One implementation of the matching, the errors and the RMSE, shared with the reproduction engine.
+from dsrsic_cpp.reproduce.metrics import PARAMS, match, matched_errors, rmse  # noqa: E402, F401
 
 
 def max_abs(x) -> float:

@@ -70,10 +70,8 @@ class Exp7(Experiment):
         beams = {}
         for key, spacing in CONFIGS.items():
             est = Estimator(ula, sampling, fov_grid(), beam_spacing_deg=spacing)
-            beams[key] = {"n_beams": int(len(est.beam_angles_deg)),
+            beams[key] = {"n_beams": int(len(est.beam_angles_deg)), "eta_min": float(est.beam_gain),
                           "beam_angles_deg": [float(b) for b in est.beam_angles_deg]}
-            if spacing == "auto":
-                beams[key]["eta_min"] = float(est.beam_gain_min)
         table = {}
         for snr in sorted({p["point"]["snr_db"] for p in payload["points"]}, reverse=True):
             rows = [p["stats"] for p in payload["points"] if p["point"]["snr_db"] == snr]

@@ -62,15 +62,15 @@ def match(truth, estimates, v_scale: float = V_SCALE) -> list[int | None]:
 
 
 def matched_errors(truth, estimates) -> list[dict]:
-    """Per true target: the errors (estimate - truth) of the four parameters; NaN when unmatched or when the
-    method does not estimate the parameter."""
+    """Per true target: the errors (estimate - truth) of the four parameters, NaN when unmatched or when the
+    method does not estimate the parameter, and ``"index"``, the matched estimate (``None`` if unmatched)."""
     out = []
     for t, j in zip(truth, match(truth, estimates)):
         if j is None:
-            out.append({p: math.nan for p in PARAMS})
+            out.append({p: math.nan for p in PARAMS} | {"index": None})
         else:
             e = estimates[j]
-            out.append({p: float(getattr(e, p) - getattr(t, p)) for p in PARAMS})
+            out.append({p: float(getattr(e, p) - getattr(t, p)) for p in PARAMS} | {"index": j})
     return out
 
 
