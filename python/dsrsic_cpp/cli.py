@@ -1,4 +1,4 @@
-"""The ``dsrsic`` command line: ``demo``, ``simulate``, ``estimate``, ``bench``.
+"""The ``dsrsic`` command line: ``demo``, ``simulate``, ``estimate``, ``bench``, ``reproduce``.
 
 A front end only: parse and check every flag, call the library (:mod:`dsrsic_cpp.io`, :mod:`.stream`,
 :mod:`.parallel`, :mod:`.plot`), print. Any error -- a bad flag, a missing, truncated or malformed file, a
@@ -490,6 +490,33 @@ def _bench(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    from . import reproduce
+
+    names = reproduce.names() if args.experiment == "all" else [args.experiment]
+    print(f"dsrsic reproduce: {', '.join(names)} -> {args.out}/ (seed {args.seed}"
+          f"{', quick' if args.quick else ''}{f', {args.jobs} Dask workers' if args.jobs else ''}"
+          f"{f', scheduler {args.scheduler}' if args.scheduler else ''})")
+    for name in names:
+        payload = reproduce.run(name, trials=args.trials, seed=args.seed, out=args.out, jobs=args.jobs,
+                                scheduler=args.scheduler, quick=args.quick, progress=sys.stderr.isatty())
+        s = payload["settings"]
+        print(f"\n{payload['title']}: {s['n_points']} points x {s['trials']} trials in"
+              f" {payload['run']['wall_s']:.1f} s -> {args.out / (name + '.json')}, {name}.png")
+        for c in payload["checks"]:
+            verdict = {True: "PASS", False: "FAIL", None: "info"}[c["ok"]]
+            print(f"  {verdict:4}  {c['name']}: ours {_fmt_value(c['ours'])}, paper {_fmt_value(c['paper'])}")
+    return 0
+
+
+def _fmt_value(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_fmt_value(x) for x in v) + "]"
+    return "-" if v is None else str(v)
+
+
 # --------------------------------------------------------------------------------------------------------
 # parser
 # --------------------------------------------------------------------------------------------------------
@@ -512,6 +539,18 @@ _EST_EPILOG = """examples:
 
 One row per (CPI, target): CPI start [s], theta0 [deg], omega_e [1/s], v_r [m/s], a_r [m/s^2],
 |alpha|^2 [dB re one sample], CRB std of theta0 and v_r, not-observable parameters, detection statistic."""
+
+
+_EXPERIMENTS = ("exp1", "exp2", "exp3", "exp4", "exp5", "exp6", "table2", "exp7", "table3")
+
+_REP_EPILOG = """examples:
+  dsrsic reproduce exp2 --trials 100 --out results/      # Figs. 4-6: results/exp2.json and exp2.png
+  dsrsic reproduce all --quick --jobs 2 --out /tmp/rq     # every experiment, a few trials, 2 Dask workers
+  dsrsic reproduce exp7 --scheduler tcp://10.0.0.5:8786  # on a running Dask cluster
+
+Each experiment writes DIR/NAME.json (settings, per-point statistics, the paper's values, checks, versions)
+and DIR/NAME.png. Trial i of point p is seeded by SeedSequence([seed, experiment, p, i]): the statistics do
+not depend on --jobs or the scheduler. docs/reproduction.md has the full runs beside the paper."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -575,6 +614,18 @@ def _parser() -> argparse.ArgumentParser:
     est.add_argument("--progress", choices=("auto", "on", "off"), default="auto",
                      help="tqdm progress bar on stderr (auto: when stderr is a terminal)")
 
+    rep = sub.add_parser("reproduce", help="re-run the paper's Section 4 (experiments, figures, tables)",
+                         epilog=_REP_EPILOG, formatter_class=_FORMATTER)
+    rep.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    rep.add_argument("experiment", choices=_EXPERIMENTS + ("all",), help="which experiment (all: every one)")
+    rep.add_argument("--trials", type=_int_ge(1), default=None,
+                     help="trials per point (default: the paper's count; with --quick a few)")
+    rep.add_argument("--seed", type=_int_ge(0), default=2026, help="root seed (default 2026)")
+    rep.add_argument("--out", type=Path, default=Path("reproduction"), help="output directory (default ./reproduction)")
+    rep.add_argument("--jobs", type=_int_ge(1), default=None, help="Dask LocalCluster with N worker processes")
+    rep.add_argument("--scheduler", default=None, metavar="ADDRESS", help="running Dask scheduler address")
+    rep.add_argument("--quick", action="store_true", help="few points and trials: a smoke test of the pipeline")
+
     bench = sub.add_parser("bench", help="time one Table-1 CPI (short version of benchmarks/bench_table1.py)")
     bench.add_argument("--debug", action="store_true", help="show the traceback of an error")
     bench.add_argument("--repeats", type=_int_ge(1), default=5, help="timed CPIs (default 5)")
@@ -582,7 +633,8 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-_COMMANDS = {"demo": _demo, "simulate": _simulate, "estimate": _estimate, "bench": _bench}
+_COMMANDS = {"demo": _demo, "simulate": _simulate, "estimate": _estimate, "bench": _bench,
+             "reproduce": _reproduce}
 
 
 def main(argv: list[str] | None = None) -> int:
