@@ -10,10 +10,10 @@ ours (``docs/reproduction.md``).
 distributed execution.
 """
 
-from .engine import EXPERIMENTS, Experiment, deterministic_part, names, run, trial_rng
+from .engine import EXPERIMENTS, Experiment, deterministic_part, names, replot, run, trial_rng
 from .paper import PAPER
 
-__all__ = ["EXPERIMENTS", "Experiment", "PAPER", "deterministic_part", "names", "run", "run_all", "trial_rng"]
+__all__ = ["EXPERIMENTS", "Experiment", "PAPER", "deterministic_part", "names", "replot", "run", "run_all", "trial_rng"]
 
 
 def run_all(**kwargs) -> dict:

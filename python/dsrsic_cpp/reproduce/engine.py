@@ -242,6 +242,16 @@ def run(name: str, *, trials: int | None = None, seed: int = 2026, out: Path | s
     return payload
 
 
+def replot(name: str, directory: Path | str) -> Path:
+    """Redraws ``directory/<name>.png`` from ``directory/<name>.json`` (no trials are run)."""
+    from . import experiments  # noqa: F401
+
+    directory = Path(directory)
+    payload = json.loads((directory / f"{name}.json").read_text())
+    EXPERIMENTS[name].figure(payload, directory / f"{name}.png")
+    return directory / f"{name}.png"
+
+
 def deterministic_part(payload: dict) -> dict:
     """The part of a payload that must not depend on workers, chunking or timing."""
     out = {k: v for k, v in payload.items() if k not in ("timing", "run", "checks")}

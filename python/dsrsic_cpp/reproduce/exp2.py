@@ -82,11 +82,15 @@ class Exp2(Experiment):
             for i, (mk, tgt) in enumerate((("o", "target 1 (10 deg)"), ("s", "target 2 (8 deg)"))):
                 y = finite([pt["stats"]["dsrsic"][f"rmse_{p}"][i] for pt in payload["points"]])
                 ax.semilogy(snr, y, mk + "-", label=f"D-SR-SIC {tgt}")
-                c = finite([pt["stats"]["crb"][f"std_{p}"][i] for pt in payload["points"]])
-                ax.semilogy(snr, c, "--", color=ax.lines[-1].get_color(), label=f"CRB {tgt}")
                 if p == "theta0_deg":
                     m = finite([pt["stats"]["music_sub"][f"rmse_{p}"][i] for pt in payload["points"]])
                     ax.semilogy(snr, m, mk + ":", color="gray", label=f"MUSIC K/10 {tgt}")
+            # the two targets' bounds agree within a few % (same SNR, 2 deg apart): target 1's is drawn
+            c = finite([pt["stats"]["crb"][f"std_{p}"][0] for pt in payload["points"]])
+            ax.semilogy(snr, c, "k--", label="CRB, all 4 parameters unknown")
+            if p != "omega_e":
+                c = finite([pt["stats"]["crb_known_omega_a"][f"std_{p}"][0] for pt in payload["points"]])
+                ax.semilogy(snr, c, "k:", label="CRB, omega_e and a_r known")
             if p == "theta0_deg":
                 ax.plot([-20.0], [payload["paper"]["theta0_rmse_deg_at_m20db"]["value"]], "r*", ms=12,
                         label="paper: 0.11 deg at -20 dB")
