@@ -80,6 +80,9 @@ class Exp4(Experiment):
             out.append({"name": "MUSIC (K/10) 100 % by ~4 deg", "ok": bool(min(at4) >= 0.95), "ours": min(at4),
                         "paper": 1.0})
         b = {p["point"]["dv_r"]: p["stats"] for p in payload["points"] if p["point"]["sweep"] == "b"}
+        if 0.0 in b:
+            out.append({"name": "Fig. 8b: resolution at dv_r = 0 (the paper's D-SR-SIC collapses there)", "ok": None,
+                        "ours": {k: b[0.0][k]["p_resolved"] for k in b[0.0]}, "paper": "collapse"})
         hi = [s["dsrsic"]["p_resolved"] for v, s in b.items() if v >= 100.0]
         if hi:
             out.append({"name": "Fig. 8b: D-SR-SIC 100 % once dv_r >= ~100 m/s (dtheta = 3 deg)",

@@ -24,7 +24,7 @@ from .engine import Experiment, register, sim_seed
 #: preserving T_CPI"): K' = 25000 / 125 = 200 at fs' = 200 kHz, above the 80 kHz Doppler band of the grid.
 DECIMATION = 125
 #: Joint-SPICE costs ~30 s per CPI here (paper: 32 s): it runs on the first SPICE_TRIALS trials of a point.
-SPICE_TRIALS = 5
+SPICE_TRIALS = 3
 #: --quick (a smoke test of the pipeline): Joint-SPICE stopped after 3 iterations.
 QUICK_SPICE = {"spice_max_iterations": 3}
 METHODS = {"dsrsic": ("dsrsic", {}), "joint_omp": ("joint_omp", {"decimation": DECIMATION}),
@@ -138,9 +138,9 @@ class Table2(Exp6):
     name = "table2"
     index = 9
     title = "Table 2: average runtime in the off-grid scenario"
-    trials = 5
+    trials = 3
     quick_trials = 1
-    spice_trials = 5
+    spice_trials = 3
 
     def points(self, quick):
         p = {"sweep": "snr", "snr_db": 10.0, "gap_db": 20.0}
