@@ -221,7 +221,20 @@ class Esprit(_Method):
         self._impl = _core.Esprit(ula, sampling, o)
 
 
-class JointOmp(_Method):
+class _JointMethod(_Method):
+    """The joint methods' shared parts: a compiled plan over the joint dictionary of ``grid``."""
+
+    @property
+    def n_atoms(self) -> int:
+        return self._impl.n_atoms
+
+    @property
+    def fft_len(self) -> int:
+        """L of the FFT path along v_r (0: direct sums)."""
+        return self._impl.fft_len
+
+
+class JointOmp(_JointMethod):
     """Joint-OMP (joint_omp.hpp) over the joint dictionary of ``grid`` (default :func:`coarse_joint_grid`).
 
     Parameters
@@ -245,17 +258,8 @@ class JointOmp(_Method):
         self._decimation = o.decimation
         self._impl = _core.JointOmp(ula, sampling, grid, o)
 
-    @property
-    def n_atoms(self) -> int:
-        return self._impl.n_atoms
 
-    @property
-    def fft_len(self) -> int:
-        """L of the FFT path along v_r (0: direct sums)."""
-        return self._impl.fft_len
-
-
-class JointSpice(_Method):
+class JointSpice(_JointMethod):
     """Joint-SPICE (joint_spice.hpp), single-snapshot SPICE over the joint dictionary of ``grid``.
 
     Parameters
@@ -288,15 +292,6 @@ class JointSpice(_Method):
         o.use_fft = as_bool(use_fft, "use_fft")
         self._decimation = o.decimation
         self._impl = _core.JointSpice(ula, sampling, grid, o)
-
-    @property
-    def n_atoms(self) -> int:
-        return self._impl.n_atoms
-
-    @property
-    def fft_len(self) -> int:
-        """L of the FFT path along v_r (0: direct sums)."""
-        return self._impl.fft_len
 
     def powers(self, X):
         """(atom powers p in the flat grid order of joint_dictionary.hpp, MethodResult of the iterations)."""

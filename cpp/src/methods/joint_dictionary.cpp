@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
@@ -15,12 +16,22 @@ namespace dsrsic {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kBlock = 256;  // time samples per forward() work item
 // Below this many complex multiply-adds per call the operators run serially: a parallel region costs more
 // than it saves (and, with libgomp's spinning barriers on a loaded machine, far more). Each output is
 // computed by the same operations either way, so the result does not depend on it.
 constexpr double kParallelWork = 2.0e6;
+
+// Threads of one dictionary operator (adjoint / forward): n_pairs (theta0, omega_e) pairs of K samples with
+// M sensors and Na x Nv time atoms each; serial below kParallelWork.
+struct OperatorThreads {
+  int n_threads;
+  bool parallel;
+};
+OperatorThreads operator_threads(int n_pairs, int K, int M, int Na, int Nv, int n_threads) {
+  return {detail::resolve_threads(n_threads),
+          static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork};
+}
 
 CVector phasor(const detail::QuadPhase& p, int n) {
   CVector out(n);
@@ -106,12 +117,9 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
   const int Nw = grid_.omega_e.n, Na = grid_.a_r.n, Nv = grid_.v_r.n;
   const int n_pairs = grid_.theta0_deg.n * Nw;
   const double kd = ula_.wavenumber() * ula_.spacing;
-  const int nt = detail::resolve_threads(n_threads);
-  const bool parallel = static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork;
-  (void)nt;
-  (void)parallel;
+  const OperatorThreads ot = operator_threads(n_pairs, K, M, Na, Nv, n_threads);
 #ifdef _OPENMP
-#pragma omp parallel num_threads(nt) if (parallel)
+#pragma omp parallel num_threads(ot.n_threads) if (ot.parallel)
 #endif
   {
     Eigen::ArrayXcd r(K), b(K), pw(K);
@@ -124,7 +132,7 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
 #endif
     for (int pair = 0; pair < n_pairs; ++pair) {
       const int it = pair / Nw, iw = pair % Nw;
-      const double u = std::sin(grid_.theta0_deg.point(it) * kPi / 180.0);
+      const double u = std::sin(grid_.theta0_deg.point(it) * detail::kPi / 180.0);
       detail::quad_phasor({kd * u, kd * grid_.omega_e.point(iw) * dt_, 0.0}, K, r.data());
       b = y.row(M - 1).transpose().array();
       for (int m = M - 2; m >= 0; --m) b = b * r + y.row(m).transpose().array();
@@ -187,12 +195,9 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
       }
     }
   }
-  const int nt = detail::resolve_threads(n_threads);
-  const bool parallel = static_cast<double>(n_pairs) * K * (M + 2.0 * Na * Nv) >= kParallelWork;
-  (void)nt;
-  (void)parallel;
+  const OperatorThreads ot = operator_threads(n_pairs, K, M, Na, Nv, n_threads);
 #ifdef _OPENMP
-#pragma omp parallel num_threads(nt) if (parallel)
+#pragma omp parallel num_threads(ot.n_threads) if (ot.parallel)
 #endif
   {
     Eigen::ArrayXcd r(kBlock), s(kBlock), w(kBlock), acc(kBlock), zb(kBlock);
@@ -206,7 +211,7 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
       for (int pair = 0; pair < n_pairs; ++pair) {
         if (!active[pair]) continue;
         const int it = pair / Nw, iw = pair % Nw;
-        const double u = std::sin(grid_.theta0_deg.point(it) * kPi / 180.0);
+        const double u = std::sin(grid_.theta0_deg.point(it) * detail::kPi / 180.0);
         const double c1 = kd * grid_.omega_e.point(iw) * dt_;
         detail::quad_phasor({kd * u + c1 * k0, c1, 0.0}, L, r.data());
         w.head(L).setZero();
@@ -234,7 +239,7 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
 CMatrix JointDictionary::atom(long long j) const {
   const auto p = parameters(j);
   const double k0 = ula_.wavenumber(), d = ula_.spacing;
-  const double u = std::sin(p[0] * kPi / 180.0);
+  const double u = std::sin(p[0] * detail::kPi / 180.0);
   CMatrix A(ula_.n_sensors, n_samples_);
   for (int m = 0; m < ula_.n_sensors; ++m) {
     const detail::QuadPhase ph{-k0 * m * d * u, -k0 * (m * d * p[1] + p[2]) * dt_, -0.5 * k0 * p[3] * dt_ * dt_};

@@ -13,21 +13,12 @@
 
 namespace dsrsic {
 
-void MusicOptions::validate() const {
-  DSRSIC_CHECK(sub_cpi >= 1, "sub_cpi: expected an integer >= 1 (1 = full CPI), got ", sub_cpi);
-  DSRSIC_CHECK(decimation >= 1, "decimation: expected an integer >= 1, got ", decimation);
-  DSRSIC_CHECK(peak_refinements >= 0 && peak_refinements <= 20,
-               "peak_refinements: expected an integer in [0, 20], got ", peak_refinements);
-  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ", n_threads);
-}
+void MusicOptions::validate() const { detail::validate_spectral_options(*this); }
 
 Music::Music(const Ula& ula, const Sampling& sampling, const Grid& theta_deg, const MusicOptions& options)
     : ula_(ula), sampling_(sampling), theta_(theta_deg), options_(options) {
-  options_.validate();
-  DSRSIC_CHECK(theta_.lo >= -90.0 && theta_.hi <= 90.0, "grid.theta0_deg: expected a range within [-90, 90] deg, got [",
-               theta_.lo, ", ", theta_.hi, "]");
+  detail::check_spectral_setup(options_, theta_, sampling_);
   DSRSIC_CHECK(ula_.n_sensors >= 2, "ula.n_sensors: MUSIC needs at least 2 sensors, got ", ula_.n_sensors);
-  selected_count(sampling_.n_snapshots, {options_.sub_cpi, options_.decimation});
   check_memory(3.0 * 8.0 * theta_.n, "MUSIC spectrum on the theta grid (3 x n doubles)");
   check_memory(16.0 * ula_.n_sensors * static_cast<double>(ula_.n_sensors) * 3.0, "MUSIC covariance and eigenvectors");
 }
@@ -51,49 +42,22 @@ Eigen::MatrixXcd noise_subspace(const Eigen::Ref<const CMatrix>& X, const Ula& u
   return es.eigenvectors().leftCols(M - n_sources);
 }
 
-std::vector<double> scan(const Ula& ula, const Grid& grid, const Eigen::MatrixXcd& En, int n_threads) {
-  std::vector<double> q(grid.n);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(n_threads)) \
-    if (static_cast<double>(grid.n) * ula.n_sensors * ula.n_sensors >= 2.0e5)
-#else
-  (void)n_threads;
-#endif
-  for (int i = 0; i < grid.n; ++i) q[i] = null_spectrum(ula, En, grid.point(i));
-  return q;
-}
-
 }  // namespace
 
 Spectrum Music::spectrum(const Eigen::Ref<const CMatrix>& X, int n_sources) const {
   const Eigen::MatrixXcd En = noise_subspace(X, ula_, sampling_, options_, n_sources);
-  const std::vector<double> q = scan(ula_, theta_, En, options_.n_threads);
-  Spectrum s;
-  s.theta_deg.resize(theta_.n);
-  s.values.resize(theta_.n);
-  for (int i = 0; i < theta_.n; ++i) {
-    s.theta_deg[i] = theta_.point(i);
-    s.values[i] = 1.0 / std::max(q[i], DBL_MIN);
-  }
-  return s;
+  const auto q = [&](double th) { return null_spectrum(ula_, En, th); };
+  return detail::grid_spectrum(theta_, detail::scan_grid(ula_, theta_, options_.n_threads, q),
+                               [](double v) { return 1.0 / std::max(v, DBL_MIN); });
 }
 
 MethodResult Music::estimate(const Eigen::Ref<const CMatrix>& X, int n_targets) const {
   const Eigen::MatrixXcd En = noise_subspace(X, ula_, sampling_, options_, n_targets);
-  std::vector<double> g = scan(ula_, theta_, En, options_.n_threads);
-  for (double& v : g) v = -v;  // maximise -Q
-  const auto peaks = detail::refined_peaks(g, theta_, n_targets, options_.peak_refinements,
-                                           [&](double th) { return -null_spectrum(ula_, En, th); });
-  MethodResult r;
-  r.n_snapshots_used = selected_count(sampling_.n_snapshots, {options_.sub_cpi, options_.decimation});
-  for (const auto& p : peaks) {
-    MethodTarget t;
-    t.theta0_deg = p.theta_deg;
-    t.peak = 1.0 / std::max(null_spectrum(ula_, En, p.theta_deg), DBL_MIN);
-    t.grid_index = {p.index, -1, -1, -1};
-    r.targets.push_back(t);
-  }
-  return r;
+  const auto neg_q = [&](double th) { return -null_spectrum(ula_, En, th); };  // maximise -Q
+  const std::vector<double> g = detail::scan_grid(ula_, theta_, options_.n_threads, neg_q);
+  return detail::spectral_result(detail::refined_peaks(g, theta_, n_targets, options_.peak_refinements, neg_q),
+                                 selected_count(sampling_.n_snapshots, {options_.sub_cpi, options_.decimation}),
+                                 [&](double th) { return 1.0 / std::max(null_spectrum(ula_, En, th), DBL_MIN); });
 }
 
 }  // namespace dsrsic

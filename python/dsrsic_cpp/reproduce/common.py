@@ -63,6 +63,19 @@ def figure_axes(n: int, width: float = 4.2, height: float = 3.4):
     return fig, axes[0]
 
 
+def label(ax, xlabel: str, ylabel: str, title: str | None = None, *, ylim=None, legend: int | None = 7) -> None:
+    """Axis labels, title (9 pt), light grid, optional y-limits and a legend of ``legend`` pt."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=9)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    ax.grid(True, which="both", alpha=0.3)
+    if legend:
+        ax.legend(fontsize=legend)
+
+
 def save(fig, path: Path, title: str) -> None:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()

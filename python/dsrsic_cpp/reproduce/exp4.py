@@ -6,7 +6,8 @@ omega_e = a_r = 0, random phases, the pair centre moved off-grid in every trial 
 the separations stay exact). (a) dtheta in 0.5 ... 10 deg at dv_r = 1000 m/s (radial-motion diversity well
 above the Doppler cell lambda / T = 200 m/s); (b) dtheta = 3 deg, dv_r in 0 ... 400 m/s. Methods: D-SR-SIC
 (default estimator, 10-deg beams as in Exp. 1, n_targets = 2), CBF and MUSIC on the first K/10 snapshots
-(the paper's fairness setting). A trial resolves the pair when both matched DOA errors are below
+(the paper's fairness setting), and D-SR-SIC as the paper wrote it (``profile="paper"``: no backfitting, no
+joint refinement — the SIC of Algorithm 1 with its optional local refinement). A trial resolves the pair when both matched DOA errors are below
 min(1 deg, dtheta / 2) (the paper's rule).
 """
 
@@ -19,8 +20,9 @@ from .common import figure_axes, finite, method, save, timed_estimate
 from .engine import Experiment, register, sim_seed
 from .metrics import matched_errors
 
-METHODS = {"dsrsic": ("dsrsic", {"beam_spacing_deg": 10.0}), "cbf_sub": ("cbf", {"sub_cpi": 10}),
-           "music_sub": ("music", {"sub_cpi": 10})}
+METHODS = {"dsrsic": ("dsrsic", {"beam_spacing_deg": 10.0}),
+           "dsrsic_paper": ("dsrsic", {"beam_spacing_deg": 10.0, "profile": "paper"}),
+           "cbf_sub": ("cbf", {"sub_cpi": 10}), "music_sub": ("music", {"sub_cpi": 10})}
 DTHETA_A = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0)
 DV_A = 1000.0
 DV_B = (0.0, 25.0, 50.0, 100.0, 150.0, 200.0, 400.0)
@@ -91,8 +93,8 @@ class Exp4(Experiment):
 
     def figure(self, payload, path):
         fig, axes = figure_axes(2)
-        labels = {"dsrsic": "D-SR-SIC (10-deg beams)", "cbf_sub": "CBF, K/10 sub-CPI",
-                  "music_sub": "MUSIC, K/10 sub-CPI"}
+        labels = {"dsrsic": "D-SR-SIC (default, 10-deg beams)", "dsrsic_paper": "D-SR-SIC, profile='paper'",
+                  "cbf_sub": "CBF, K/10 sub-CPI", "music_sub": "MUSIC, K/10 sub-CPI"}
         for ax, sweep, xkey, xlabel in ((axes[0], "a", "dtheta_deg", "DOA separation dtheta [deg]"),
                                         (axes[1], "b", "dv_r", "v_r separation dv_r [m/s] (dtheta = 3 deg)")):
             pts = [p for p in payload["points"] if p["point"]["sweep"] == sweep]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import Grid, SearchGrid, scenarios, simulate
-from .common import error_stats, errors_record, figure_axes, finite, method, save, timed_estimate
+from .common import error_stats, errors_record, figure_axes, finite, label, method, save, timed_estimate
 from .engine import Experiment, register, sim_seed
 
 #: Uniform decimation of the snapshots for the joint baselines (paper: "to keep runtime manageable while
@@ -107,11 +107,8 @@ class Exp6(Experiment):
                             label=labels[key])
             pv = payload["paper"][paper_key]
             ax.plot([5.0, 15.0], [pv["at_5db"], pv["at_15db"]], "C0*", ms=11, label="paper: D-SR-SIC")
-            ax.set_xlabel("SNR of the strong target [dB] (weak: -20 dB)")
-            ax.set_ylabel(f"weak-target RMSE [{unit}]")
-            ax.set_title(f"({'a' if prm == 'theta0_deg' else 'b'}) off-grid {prm} RMSE", fontsize=9)
-            ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=7)
+            label(ax, "SNR of the strong target [dB] (weak: -20 dB)", f"weak-target RMSE [{unit}]",
+                  f"({'a' if prm == 'theta0_deg' else 'b'}) off-grid {prm} RMSE")
         gpts = [p for p in payload["points"] if p["point"]["sweep"] == "gap"]
         gx = [20.0] + [p["point"]["gap_db"] for p in gpts]
         at10 = [p for p in pts if p["point"]["snr_db"] == 10.0]
@@ -120,12 +117,8 @@ class Exp6(Experiment):
         axes[2].plot(gx, ys, "o-", label="D-SR-SIC (ours)")
         g = payload["paper"]["gap_stress"]
         axes[2].plot(g["gap_db"], g["weak_success_pct"], "k*--", ms=10, label="paper")
-        axes[2].set_xlabel("strong-to-weak power gap [dB] (strong at 10 dB)")
-        axes[2].set_ylabel("weak-target success [%]")
-        axes[2].set_ylim(-3, 103)
-        axes[2].set_title("SIC error propagation: gap stress", fontsize=9)
-        axes[2].grid(alpha=0.3)
-        axes[2].legend(fontsize=7)
+        label(axes[2], "strong-to-weak power gap [dB] (strong at 10 dB)", "weak-target success [%]",
+              "SIC error propagation: gap stress", ylim=(-3, 103))
         save(fig, path, f"{self.title} ({payload['settings']['trials']} trials/point)")
 
 

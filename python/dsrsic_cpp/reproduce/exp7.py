@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import Grid, SearchGrid, scenarios, simulate
-from .common import figure_axes, method, save, timed_estimate
+from .common import figure_axes, label, method, save, timed_estimate
 from .engine import Experiment, register, sim_seed
 from .metrics import matched_errors
 
@@ -114,23 +114,16 @@ class Exp7(Experiment):
                 if key in paper:
                     ax.axhline(paper[key]["v_r" if kind == "v" else "doa"][0], color=ax.lines[-1].get_color(),
                                ls=":", lw=1)
-            ax.set_xlabel("theta0 [deg]")
-            ax.set_ylabel(f"{title} [%]")
-            ax.set_title(f"{title} at {snr0:g} dB (dotted: paper's mean)", fontsize=9)
-            ax.set_ylim(-3, 103)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+            label(ax, "theta0 [deg]", f"{title} [%]", f"{title} at {snr0:g} dB (dotted: paper's mean)",
+                  ylim=(-3, 103))
         table = payload["summary"]["table"]
         snrs = sorted(float(s) for s in table)
         for key in CONFIGS:
             axes[2].plot(snrs, [table[str(s)][key]["doa"]["mean_pct"] for s in snrs], "o-", label=key)
         for key in ("broadside", "beams_20deg", "beams_10deg"):
             axes[2].plot([-30.0], [paper[key]["doa"][0]], "*", ms=10, color="k")
-        axes[2].set_xlabel("per-sensor SNR [dB]")
-        axes[2].set_ylabel("mean DOA success over the 12 angles [%]")
-        axes[2].set_title("mean DOA success vs SNR (stars: paper, -30 dB)", fontsize=9)
-        axes[2].grid(alpha=0.3)
-        axes[2].legend(fontsize=7)
+        label(axes[2], "per-sensor SNR [dB]", "mean DOA success over the 12 angles [%]",
+              "mean DOA success vs SNR (stars: paper, -30 dB)")
         save(fig, path, f"{self.title} ({payload['settings']['trials']} trials/angle)")
 
 
