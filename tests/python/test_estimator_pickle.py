@@ -34,7 +34,8 @@ def test_estimator_round_trips_through_pickle(kwargs):
 def test_diagnostics_are_attached_on_request_only():
     ula, sampling = small_setup()
     est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=20.0)
-    X = ds.simulate(ula, sampling, [ds.Target(-20.0, 0.0, 3000.0, 0.0, 3.0)], noise_power=1.0, seed=9)
+    # v_r on the grid: small_grid() steps v_r by 400 m/s, twice the Doppler cell lambda / T of this 1 ms CPI
+    X = ds.simulate(ula, sampling, [ds.Target(-20.0, 0.0, 2800.0, 0.0, 3.0)], noise_power=1.0, seed=9)
     plain = est.estimate(X, n_targets=1)
     assert plain.diagnostics is None
     res = est.estimate(X, n_targets=1, diagnostics=True)

@@ -96,6 +96,10 @@ def test_exp3_mismatch_metrics_match_their_closed_forms():
     # fit would leave T^3 / 32): the second-order model absorbs 95 % of Eq. 10's worst case
     r = exp3.unabsorbed_phase(j, T, 25e6, lam)
     assert r == pytest.approx(2 * math.pi / lam * j / 6 * T**3 / 20, rel=1e-3)
+    # the linear coefficient of that fit is the v_r the estimator reports: -j_r T^2 / 10
+    t = np.linspace(0.0, T, 20001)
+    c2, c1, _ = np.polyfit(t / T, j * t**3 / 6, 2)
+    assert exp3.v_r_bias(j, T) == pytest.approx(c1 / T, rel=1e-6)
 
 
 def test_jsonable_turns_non_finite_into_null():

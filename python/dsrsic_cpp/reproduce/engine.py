@@ -43,6 +43,8 @@ class Experiment:
     name: str = ""
     #: The integer ``e`` of the seed sequence (unique per experiment).
     index: int = 0
+    #: Place in :func:`names` (the paper's order: a table right after its experiment); None: ``index``.
+    order: float | None = None
     #: One line for the CLI and the figure.
     title: str = ""
     #: Trials per point of a full run (the paper's count or more) and of ``--quick``.
@@ -260,6 +262,8 @@ def deterministic_part(payload: dict) -> dict:
 
 
 def names() -> list[str]:
+    """The experiments in the paper's order (each table right after the experiment it belongs to)."""
     from . import experiments  # noqa: F401
 
-    return list(EXPERIMENTS)
+    return sorted(EXPERIMENTS, key=lambda n: EXPERIMENTS[n].index if EXPERIMENTS[n].order is None
+                  else EXPERIMENTS[n].order)

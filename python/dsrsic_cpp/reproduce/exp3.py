@@ -54,6 +54,12 @@ def unabsorbed_phase(jerk: float, T: float, fs: float, wavelength: float = 0.2) 
     return float(np.max(np.abs(phase - A @ coef)))
 
 
+def v_r_bias(jerk: float, T: float) -> float:
+    """The v_r the second-order fit reports for a jerk: the least-squares quadratic of j_r t^3 / 6 over
+    [0, T] is j_r (T t^2 / 4 - T^2 t / 10 + T^3 / 120), so v_r(0) moves by -j_r T^2 / 10 [m/s]."""
+    return -jerk * T * T / 10.0
+
+
 def grid_for(T: float, jerk: float) -> SearchGrid:
     g = SearchGrid()
     dv = min(50.0, 0.2 / T / 2)
@@ -115,8 +121,8 @@ class Exp3(Experiment):
         return out
 
     def figure(self, payload, path):
-        fig, axes = figure_axes(2)
-        for ax, sweep in zip(axes, ("paper", "onset")):
+        fig, axes = figure_axes(3, height=4.4)
+        for ax, sweep in zip(axes[:2], ("paper", "onset")):
             pts = [p for p in payload["points"] if p["point"]["sweep"] == sweep]
             if not pts:
                 continue
@@ -136,8 +142,22 @@ class Exp3(Experiment):
             ax2.set_ylabel("phase mismatch [rad]")
             h1, l1 = ax.get_legend_handles_labels()
             h2, l2 = ax2.get_legend_handles_labels()
-            ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="lower left")
+            ax.legend(h1 + h2, l1 + l2, fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
             ax.set_title(f"j_r = {pts[0]['point']['jerk']:.3g} m/s^3 ({sweep})", fontsize=9)
+        ax = axes[2]
+        for sweep, mk in (("paper", "o"), ("onset", "s")):
+            pts = [p for p in payload["points"] if p["point"]["sweep"] == sweep]
+            t = np.array([p["point"]["t_cpi_ms"] for p in pts])
+            ax.loglog(t, finite([p["stats"]["rmse_v_r"] for p in pts]), mk + "-",
+                      label=f"v_r RMSE, j_r = {pts[0]['point']['jerk']:.3g}")
+            ax.loglog(t, [abs(v_r_bias(p["point"]["jerk"], p["point"]["t_cpi_ms"] * 1e-3)) for p in pts], "--",
+                      color=ax.lines[-1].get_color(), label="|j_r| T^2 / 10 (fit bias)")
+        ax.loglog(t, finite([p["stats"]["crb_v_r"] for p in pts]), "k:", label="matched CRB")
+        ax.set_xlabel("T_CPI [ms]")
+        ax.set_ylabel("v_r RMSE [m/s]")
+        ax.set_title("the jerk goes into v_r: bias -j_r T^2 / 10", fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
         save(fig, path, f"{self.title}, {SNR_DB:g} dB ({payload['settings']['trials']} trials/point)")
 
 

@@ -85,10 +85,11 @@ class Exp4(Experiment):
         if 0.0 in b:
             out.append({"name": "Fig. 8b: resolution at dv_r = 0 (the paper's D-SR-SIC collapses there)", "ok": None,
                         "ours": {k: b[0.0][k]["p_resolved"] for k in b[0.0]}, "paper": "collapse"})
-        hi = [s["dsrsic"]["p_resolved"] for v, s in b.items() if v >= 100.0]
-        if hi:
-            out.append({"name": "Fig. 8b: D-SR-SIC 100 % once dv_r >= ~100 m/s (dtheta = 3 deg)",
-                        "ok": bool(min(hi) >= 0.95), "ours": min(hi), "paper": 1.0})
+        for key in ("dsrsic", "dsrsic_paper"):
+            hi = [s[key]["p_resolved"] for v, s in b.items() if v >= 100.0]
+            if hi:
+                out.append({"name": f"Fig. 8b: {key} 100 % once dv_r >= ~100 m/s (dtheta = 3 deg)",
+                            "ok": bool(min(hi) >= 0.95), "ours": min(hi), "paper": 1.0})
         return out
 
     def figure(self, payload, path):

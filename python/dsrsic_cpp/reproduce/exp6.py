@@ -100,15 +100,15 @@ class Exp6(Experiment):
         pts = [p for p in payload["points"] if p["point"]["sweep"] == "snr"]
         x = np.array([p["point"]["snr_db"] for p in pts])
         labels = {"dsrsic": "D-SR-SIC", "joint_omp": "Joint-OMP", "joint_spice": "Joint-SPICE"}
-        for ax, prm, unit, paper_key in ((axes[0], "theta0_deg", "deg", "dsrsic_theta0_rmse_deg"),
-                                         (axes[1], "v_r", "m/s", "dsrsic_v_r_rmse_ms")):
+        for ax, prm, unit, paper_key, name in ((axes[0], "theta0_deg", "deg", "dsrsic_theta0_rmse_deg", "(a) DOA"),
+                                               (axes[1], "v_r", "m/s", "dsrsic_v_r_rmse_ms", "(b) v_r")):
             for key in self.methods:
                 ax.semilogy(x, finite([p["stats"][key][f"rmse_{prm}"][1] for p in pts]), "o-", ms=4,
                             label=labels[key])
             pv = payload["paper"][paper_key]
             ax.plot([5.0, 15.0], [pv["at_5db"], pv["at_15db"]], "C0*", ms=11, label="paper: D-SR-SIC")
-            label(ax, "SNR of the strong target [dB] (weak: -20 dB)", f"weak-target RMSE [{unit}]",
-                  f"({'a' if prm == 'theta0_deg' else 'b'}) off-grid {prm} RMSE")
+            label(ax, "SNR of the strong target [dB] (weak target 20 dB below)", f"weak-target RMSE [{unit}]",
+                  f"{name} RMSE of the off-grid weak target")
         gpts = [p for p in payload["points"] if p["point"]["sweep"] == "gap"]
         gx = [20.0] + [p["point"]["gap_db"] for p in gpts]
         at10 = [p for p in pts if p["point"]["snr_db"] == 10.0]
@@ -130,6 +130,7 @@ class Table2(Exp6):
 
     name = "table2"
     index = 9
+    order = 6.5
     title = "Table 2: average runtime in the off-grid scenario"
     trials = 3
     quick_trials = 1

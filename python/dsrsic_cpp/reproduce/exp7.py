@@ -135,6 +135,7 @@ class Table3(Exp7):
 
     name = "table3"
     index = 8
+    order = 7.5
     title = "Table 3: wide-FOV robustness at -30 dB"
     snrs = (-30.0,)
 
