@@ -7,9 +7,14 @@
 
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"
+#include "arg_policy.hpp"
 
 namespace py = pybind11;
 using namespace dsrsic;
+using dsrsic_bindings::as_complex;
+using dsrsic_bindings::as_int32;
+using dsrsic_bindings::as_object;
+using dsrsic_bindings::as_real;
 
 namespace {
 template <class T>
@@ -21,11 +26,33 @@ std::string repr(const Grid& g) {
   os << "Grid(lo=" << g.lo << ", hi=" << g.hi << ", n=" << g.n << ")";
   return os.str();
 }
+// Constructors from Python objects: every argument converted by arg_policy.hpp (named TypeError/ValueError).
+Ula make_ula(py::handle n, py::handle d, py::handle lam) {
+  return Ula(as_int32(n, "n_sensors", 1), as_real(d, "spacing"), as_real(lam, "wavelength"));
+}
+Sampling make_sampling(py::handle fs, py::handle k) { return Sampling(as_real(fs, "fs"), as_int32(k, "n_snapshots", 1)); }
+Target make_target(py::handle th, py::handle w, py::handle v, py::handle a, py::handle amp) {
+  return Target(as_real(th, "theta0_deg"), as_real(w, "omega_e"), as_real(v, "v_r"), as_real(a, "a_r"),
+                as_complex(amp, "amplitude"));
+}
+Grid make_grid(py::handle lo, py::handle hi, py::handle n) {
+  return Grid(as_real(lo, "lo"), as_real(hi, "hi"), as_int32(n, "n", 1, kMaxGridPoints));
+}
+SearchGrid make_search_grid(py::handle th, py::handle w, py::handle v, py::handle a) {
+  return SearchGrid(as_object<Grid>(th, "theta0_deg"), as_object<Grid>(w, "omega_e"), as_object<Grid>(v, "v_r"),
+                    as_object<Grid>(a, "a_r"));
+}
+void check_state(const py::tuple& t, std::size_t n, const char* cls) {
+  if (t.size() != n)
+    throw py::value_error(std::string(cls) + ".__setstate__: expected a tuple of " + std::to_string(n) +
+                          " values, got " + std::to_string(t.size()));
+}
 }  // namespace
 
 void bind_geometry(py::module_& m) {
   py::class_<Ula>(m, "ULA", "Uniform linear array; element 0 is the phase reference.")
-      .def(py::init<int, double, double>(), py::arg("n_sensors"), py::arg("spacing"), py::arg("wavelength"))
+      .def(py::init(&make_ula), py::arg("n_sensors"), py::arg("spacing"), py::arg("wavelength"),
+           "n_sensors: int >= 1; spacing d [m] and wavelength lambda [m]: finite > 0 (2 pi / lambda finite)")
       .def_readonly("n_sensors", &Ula::n_sensors, "M, number of elements (>= 1)")
       .def_readonly("spacing", &Ula::spacing, "d, element spacing [m] (> 0)")
       .def_readonly("wavelength", &Ula::wavelength, "lambda, carrier wavelength [m] (> 0)")
@@ -39,10 +66,14 @@ void bind_geometry(py::module_& m) {
              return os.str();
            })
       .def(py::pickle([](const Ula& u) { return py::make_tuple(u.n_sensors, u.spacing, u.wavelength); },
-                      [](py::tuple t) { return Ula(t[0].cast<int>(), t[1].cast<double>(), t[2].cast<double>()); }));
+                      [](const py::tuple& t) {
+                        check_state(t, 3, "ULA");
+                        return make_ula(t[0], t[1], t[2]);
+                      }));
 
   py::class_<Sampling>(m, "Sampling", "Uniform sampling of one CPI, t_k = k / fs (t = 0 at the CPI start).")
-      .def(py::init<double, int>(), py::arg("fs"), py::arg("n_snapshots"))
+      .def(py::init(&make_sampling), py::arg("fs"), py::arg("n_snapshots"),
+           "fs [Hz]: finite > 0 (1 / fs and K / fs finite); n_snapshots K: int >= 1")
       .def_readonly("fs", &Sampling::fs, "sampling rate [Hz] (> 0)")
       .def_readonly("n_snapshots", &Sampling::n_snapshots, "K, snapshots per CPI (>= 1)")
       .def_property_readonly("duration", &Sampling::duration, "T_CPI = K / fs [s]")
@@ -54,12 +85,14 @@ void bind_geometry(py::module_& m) {
              return os.str();
            })
       .def(py::pickle([](const Sampling& s) { return py::make_tuple(s.fs, s.n_snapshots); },
-                      [](py::tuple t) { return Sampling(t[0].cast<double>(), t[1].cast<int>()); }));
+                      [](const py::tuple& t) {
+                        check_state(t, 2, "Sampling");
+                        return make_sampling(t[0], t[1]);
+                      }));
 
   py::class_<Target>(m, "Target", "One target of the SPEC signal model.")
-      .def(py::init<double, double, double, double, std::complex<double>>(), py::arg("theta0_deg"),
-           py::arg("omega_e") = 0.0, py::arg("v_r") = 0.0, py::arg("a_r") = 0.0,
-           py::arg("amplitude") = std::complex<double>(1.0, 0.0))
+      .def(py::init(&make_target), py::arg("theta0_deg"), py::arg("omega_e") = 0.0, py::arg("v_r") = 0.0,
+           py::arg("a_r") = 0.0, py::arg("amplitude") = std::complex<double>(1.0, 0.0))
       .def_readonly("theta0_deg", &Target::theta0_deg, "DOA at t = 0 from broadside [deg], in [-90, 90]")
       .def_readonly("omega_e", &Target::omega_e, "drift rate of sin(theta) [1/s]")
       .def_readonly("v_r", &Target::v_r, "bistatic range rate [m/s]")
@@ -76,13 +109,14 @@ void bind_geometry(py::module_& m) {
            })
       .def(py::pickle(
           [](const Target& t) { return py::make_tuple(t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude); },
-          [](py::tuple t) {
-            return Target(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(), t[3].cast<double>(),
-                          t[4].cast<std::complex<double>>());
+          [](const py::tuple& t) {
+            check_state(t, 5, "Target");
+            return make_target(t[0], t[1], t[2], t[3], t[4]);
           }));
 
   py::class_<Grid>(m, "Grid", "n uniformly spaced points from lo to hi, both included (n = 1 needs lo == hi).")
-      .def(py::init<double, double, int>(), py::arg("lo"), py::arg("hi"), py::arg("n"))
+      .def(py::init(&make_grid), py::arg("lo"), py::arg("hi"), py::arg("n"),
+           "lo <= hi finite, hi - lo finite; n: int in [1, 2^24], n = 1 <=> lo == hi; points distinct")
       .def_readonly("lo", &Grid::lo)
       .def_readonly("hi", &Grid::hi)
       .def_readonly("n", &Grid::n)
@@ -90,11 +124,14 @@ void bind_geometry(py::module_& m) {
       .def("points", &Grid::points, "the grid points as a list")
       .def("__repr__", &repr<Grid>)
       .def(py::pickle([](const Grid& g) { return py::make_tuple(g.lo, g.hi, g.n); },
-                      [](py::tuple t) { return Grid(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<int>()); }));
+                      [](const py::tuple& t) {
+                        check_state(t, 3, "Grid");
+                        return make_grid(t[0], t[1], t[2]);
+                      }));
 
   const SearchGrid defaults;
   py::class_<SearchGrid>(m, "SearchGrid", "The four search grids (theta0 [deg], omega_e [1/s], v_r [m/s], a_r [m/s^2]).")
-      .def(py::init<Grid, Grid, Grid, Grid>(), py::arg("theta0_deg") = defaults.theta0_deg,
+      .def(py::init(&make_search_grid), py::arg("theta0_deg") = defaults.theta0_deg,
            py::arg("omega_e") = defaults.omega_e, py::arg("v_r") = defaults.v_r, py::arg("a_r") = defaults.a_r)
       .def_readonly("theta0_deg", &SearchGrid::theta0_deg)
       .def_readonly("omega_e", &SearchGrid::omega_e)
@@ -107,8 +144,8 @@ void bind_geometry(py::module_& m) {
                     ", v_r=" + repr(g.v_r) + ", a_r=" + repr(g.a_r) + ")";
            })
       .def(py::pickle([](const SearchGrid& g) { return py::make_tuple(g.theta0_deg, g.omega_e, g.v_r, g.a_r); },
-                      [](py::tuple t) {
-                        return SearchGrid(t[0].cast<Grid>(), t[1].cast<Grid>(), t[2].cast<Grid>(),
-                                          t[3].cast<Grid>());
+                      [](const py::tuple& t) {
+                        check_state(t, 4, "SearchGrid");
+                        return make_search_grid(t[0], t[1], t[2], t[3]);
                       }));
 }

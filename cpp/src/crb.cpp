@@ -26,6 +26,13 @@ constexpr int kParams = detail::kFimParams;
 constexpr int kMaxI = detail::kFimMaxI;
 constexpr int kMaxL = detail::kFimMaxL;
 
+// Work limits of crb(), refused up front with a message instead of an allocation or a loop that can take
+// the machine down: the FIM is 6P x 6P (256 targets: 12 MiB per matrix), the cross moments of every
+// pair (p < q) cost M K phasor steps (2^32 in all: about ten seconds) and hold a K-vector (2^26: 1 GiB).
+constexpr int kMaxTargets = 256;
+constexpr long long kMaxCrossSteps = 1LL << 32;
+constexpr long long kMaxCrossSnapshots = 1LL << 26;
+
 // Powers of m and t of the monomial g_c of column c (see the header).
 constexpr int kPowM[kParams] = {1, 1, 0, 0, 0, 0};
 constexpr int kPowT[kParams] = {0, 1, 1, 2, 0, 0};
@@ -226,8 +233,25 @@ CrbResult crb(const Ula& ula, const Sampling& sampling, const std::vector<Target
   DSRSIC_CHECK(sampling.n_snapshots >= 1 && std::isfinite(sampling.fs) && sampling.fs > 0,
                "sampling: invalid sampling (fs > 0, n_snapshots >= 1 required)");
   check_reference(ula, options.reference_epoch, options.reference_element);
+  DSRSIC_CHECK(std::isfinite(2.0 / options.noise_power),
+               "noise_power: the Fisher information 2 / noise_power overflows, expected noise_power >= 1.2e-308, got ",
+               options.noise_power);
+  DSRSIC_CHECK(targets.size() <= static_cast<std::size_t>(kMaxTargets), "targets: expected at most ", kMaxTargets,
+               " targets (the FIM is 6P x 6P), got ", targets.size());
+  for (std::size_t p = 0; p < targets.size(); ++p) {
+    const std::string name = "targets[" + std::to_string(p) + "]";
+    check_phase_finite(ula, sampling, targets[p], name.c_str());
+  }
 
   const int P = static_cast<int>(targets.size());
+  if (P > 1) {
+    const long long pairs = static_cast<long long>(P) * (P - 1) / 2;
+    const long long steps = pairs * ula.n_sensors;  // <= 32640 * (2^31 - 1): fits 64 bits
+    DSRSIC_CHECK(sampling.n_snapshots <= kMaxCrossSnapshots && steps <= kMaxCrossSteps / sampling.n_snapshots,
+                 "crb: the cross-target moments of ", P, " targets need P (P-1)/2 * n_sensors * n_snapshots = ",
+                 pairs, " * ", ula.n_sensors, " * ", sampling.n_snapshots,
+                 " phasor steps (limit 2^32, n_snapshots <= 2^26); use fewer sensors, snapshots or targets");
+  }
   const bool moved = options.reference_epoch != 0.0 || options.reference_element != 0.0;
   std::vector<Eigen::Matrix<double, 6, 6>> G;
   if (moved) {  // throws if a target has no real theta at the reference epoch
@@ -253,6 +277,10 @@ CrbResult crb(const Ula& ula, const Sampling& sampling, const std::vector<Target
   res.reference_epoch = options.reference_epoch;
   res.reference_element = options.reference_element;
   res.fim = detail::assemble_fim(ula, targets, options.noise_power, self, cross);
+  DSRSIC_CHECK(res.fim.allFinite(),
+               "crb: the Fisher information overflows double precision (noise_power = ", options.noise_power,
+               ", n_sensors = ", ula.n_sensors, ", n_snapshots = ", sampling.n_snapshots, ", wavenumber = ",
+               ula.wavenumber(), " [rad/m]); expected a smaller |amplitude|^2 / noise_power, array or CPI");
   std::array<bool, 4> known{false, false, false, false};
   for (Param k : options.known) known[static_cast<int>(k)] = true;
   res.covariance = detail::fim_covariance(res.fim, known);

@@ -12,11 +12,16 @@ __all__ = ["as_int", "as_bool", "as_real", "check_instance", "is_int", "finite_f
            "check_sampling", "target_list"]
 
 
+def _is_bool(value) -> bool:
+    return isinstance(value, (bool, np.bool_))
+
+
 def as_int(value, name: str, *, lo: int | None = None, hi: int | None = None) -> int:
-    """``value`` as an ``int`` (bool rejected) within ``[lo, hi]``; TypeError/ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+    """``value`` as an ``int`` within ``[lo, hi]``: Python and NumPy integers (anything with ``__index__``)
+    are accepted, ``bool``/``numpy.bool_`` and floats are not; TypeError/ValueError naming ``name``."""
+    if _is_bool(value) or not isinstance(value, numbers.Integral):
         try:
-            if isinstance(value, bool):
+            if _is_bool(value) or isinstance(value, (float, np.floating)):
                 raise TypeError
             value = operator.index(value)
         except TypeError:
@@ -29,15 +34,21 @@ def as_int(value, name: str, *, lo: int | None = None, hi: int | None = None) ->
 
 
 def as_bool(value, name: str) -> bool:
-    if not isinstance(value, (bool,)) and type(value).__name__ != "bool_":
+    """``value`` as a ``bool``: Python ``bool`` and ``numpy.bool_`` only (not 0/1); TypeError naming ``name``."""
+    if not _is_bool(value):
         raise TypeError(f"{name}: expected a bool, got {type(value).__name__}")
     return bool(value)
 
 
 def as_real(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    """``value`` as a ``float``: Python/NumPy integers and floats (any ``numbers.Real``), not ``bool`` or
+    ``numpy.bool_``; TypeError naming ``name``, ValueError for an integer outside the double range."""
+    if _is_bool(value) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{name}: expected a real number within the double range, got {value!r}") from None
 
 
 def check_instance(value, cls, name: str):

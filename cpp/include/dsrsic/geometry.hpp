@@ -10,7 +10,8 @@ struct Ula {
   int n_sensors;      ///< M, number of elements, >= 1
   double spacing;     ///< d, element spacing [m], finite > 0
   double wavelength;  ///< lambda, carrier wavelength [m], finite > 0
-  /// Validates: throws std::invalid_argument naming the bad field.
+  /// Validates: throws std::invalid_argument naming the bad field; also refuses values whose derived
+  /// quantities overflow (wavenumber 2 pi / lambda, aperture (M-1) d, phase k0 (M-1) d).
   Ula(int n_sensors, double spacing, double wavelength);
   double wavenumber() const;  ///< k0 = 2 pi / lambda [rad/m]
 };
@@ -19,6 +20,7 @@ struct Ula {
 struct Sampling {
   double fs;        ///< sampling rate [Hz], finite > 0
   int n_snapshots;  ///< K, snapshots per CPI, >= 1
+  /// Validates (std::invalid_argument naming the field), including finite 1 / fs and K / fs.
   Sampling(double fs, int n_snapshots);
   double duration() const;  ///< T_CPI = K / fs [s]
 };
@@ -35,5 +37,10 @@ struct Target {
          std::complex<double> amplitude = {1.0, 0.0});
   void validate(const char* name = "target") const;  ///< throws std::invalid_argument
 };
+
+/// Throws std::invalid_argument (message prefixed by `name`, naming the parameter) when the phase of the
+/// target's atom (Eq. 17) over the array and the CPI, bounded by
+/// k0 ((M-1) d (1 + |omega_e| T) + |v_r| T + |a_r| T^2 / 2) with T = K / fs, is not a finite double.
+void check_phase_finite(const Ula& ula, const Sampling& sampling, const Target& target, const char* name);
 
 }  // namespace dsrsic

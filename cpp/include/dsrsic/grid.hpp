@@ -5,12 +5,17 @@
 
 namespace dsrsic {
 
+/// Largest number of points of one Grid axis (2^24: points() then holds 128 MiB).
+inline constexpr int kMaxGridPoints = 1 << 24;
+
 /// n uniformly spaced points lo + i (hi - lo)/(n - 1), both ends included; n = 1 requires lo == hi.
 struct Grid {
   double lo;
   double hi;
   int n;
-  Grid(double lo, double hi, int n);  ///< validates (finite, lo <= hi, n >= 1, n == 1 <=> lo == hi)
+  /// Validates (std::invalid_argument): finite lo <= hi, 1 <= n <= kMaxGridPoints, n == 1 <=> lo == hi, finite
+  /// span hi - lo, and n distinct points in double precision.
+  Grid(double lo, double hi, int n);
   double point(int i) const;          ///< i-th point, 0 <= i < n
   double step() const;                ///< (hi - lo)/(n - 1), 0 for n = 1
   std::vector<double> points() const;
@@ -25,8 +30,10 @@ struct SearchGrid {
   Grid v_r{-8000.0, 8000.0, 321};     ///< range rate [m/s]
   Grid a_r{-100.0, 100.0, 3};         ///< range acceleration [m/s^2]
   SearchGrid() = default;
-  SearchGrid(Grid theta0_deg, Grid omega_e, Grid v_r, Grid a_r);  ///< validates theta range
-  long long size() const;  ///< N_theta * N_omega * N_v * N_a
+  /// Validates the theta range (within [-90, 90] deg) and that size() fits a 64-bit integer.
+  SearchGrid(Grid theta0_deg, Grid omega_e, Grid v_r, Grid a_r);
+  /// N_theta * N_omega * N_v * N_a; throws std::invalid_argument if the product overflows 64 bits.
+  long long size() const;
 };
 
 }  // namespace dsrsic

@@ -1,15 +1,61 @@
-// OpenMP shims so that a build without OpenMP compiles and runs serially.
+// OpenMP shims so that a build without OpenMP compiles and runs serially, and fork safety.
+//
+// Fork: libgomp keeps its thread pool across fork(), but the pool threads do not exist in the child, so the
+// first multi-threaded parallel region of a child forked after any multi-threaded region of the parent blocks
+// forever (multiprocessing's default "fork" start method on Linux). A pthread_atfork child handler, registered
+// once per process when this header's library is loaded, marks the process as forked and sets the OpenMP
+// max-active-levels of the forking thread to 0, which makes every later parallel region of that thread inactive
+// (a team of one) even with an explicit num_threads(n) clause; resolve_threads() also returns 1 in a forked
+// child, so every region sized through it runs serially. Results do not depend on the thread count, so a
+// child computes exactly what the parent would, on one thread.
 #pragma once
+
+#include <atomic>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
+#define DSRSIC_HAVE_PTHREAD_ATFORK 1
+#endif
 
 namespace dsrsic::detail {
 
-/// Number of threads for a parallel region: n > 0 as given, 0 = the OpenMP default (1 without OpenMP).
+/// Set in a child process created by fork() (see above); never cleared.
+inline std::atomic<bool>& forked_flag() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+/// True in a process forked from the one that loaded the library (OpenMP then runs on one thread).
+inline bool forked() { return forked_flag().load(std::memory_order_relaxed); }
+
+inline void on_fork_child() {
+  forked_flag().store(true, std::memory_order_relaxed);
+#ifdef _OPENMP
+  omp_set_max_active_levels(0);  // every later parallel region of this thread: a team of one
+#endif
+}
+
+/// Registers on_fork_child() once per process (called by the static initialiser below).
+inline bool register_fork_handler() {
+#ifdef DSRSIC_HAVE_PTHREAD_ATFORK
+  static const bool registered = (pthread_atfork(nullptr, nullptr, &on_fork_child) == 0);
+  return registered;
+#else
+  return false;
+#endif
+}
+
+/// One registration per process: an inline variable is initialised once across all translation units.
+inline const bool kForkHandlerRegistered = register_fork_handler();
+
+/// Number of threads for a parallel region: n > 0 as given, 0 = the OpenMP default (1 without OpenMP);
+/// 1 in a forked child (see above).
 inline int resolve_threads(int n) {
 #ifdef _OPENMP
+  if (forked()) return 1;
   return n > 0 ? n : omp_get_max_threads();
 #else
   (void)n;
