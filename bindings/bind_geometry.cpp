@@ -36,7 +36,7 @@ Target make_target(py::handle th, py::handle w, py::handle v, py::handle a, py::
                 as_complex(amp, "amplitude"));
 }
 Grid make_grid(py::handle lo, py::handle hi, py::handle n) {
-  return Grid(as_real(lo, "lo"), as_real(hi, "hi"), as_int32(n, "n", 1, kMaxGridPoints));
+  return Grid(as_real(lo, "lo"), as_real(hi, "hi"), as_int32(n, "Grid.n", 1, kMaxGridPoints));
 }
 SearchGrid make_search_grid(py::handle th, py::handle w, py::handle v, py::handle a) {
   return SearchGrid(as_object<Grid>(th, "theta0_deg"), as_object<Grid>(w, "omega_e"), as_object<Grid>(v, "v_r"),

@@ -47,7 +47,7 @@ def _crb_options(**fields) -> _core.CrbOptions:
     (lambda: ds.Target(0.0, amplitude=1e200), "amplitude"),  # |alpha|^2 = inf
     (lambda: ds.Grid(-1e308, 1e308, 3), "Grid"),  # hi - lo = inf, step inf, NaN points
     (lambda: ds.Grid(1.0, 1.0 + 1e-15, 100), "Grid"),  # points not distinct in double
-    (lambda: ds.Grid(0.0, 1.0, 2**24 + 1), r"^n: expected an integer in \[1, 16777216\]"),
+    (lambda: ds.Grid(0.0, 1.0, 2**24 + 1), r"^Grid.n: expected an integer in \[1, 16777216\]"),
 ], ids=["ula-lambda", "ula-aperture", "ula-phase", "fs-period", "fs-duration", "amplitude", "grid-span",
         "grid-distinct", "grid-n"])
 def test_non_finite_derived_quantities_refused(call, name):
@@ -129,7 +129,7 @@ def test_crb_huge_sizes_answer_fast():
     (lambda: ds.Sampling(np.bool_(True), 10), "fs"),
     (lambda: ds.Target(True), "theta0_deg"),
     (lambda: ds.Target(0.0, amplitude=True), "amplitude"),
-    (lambda: ds.Grid(0.0, 1.0, True), "n"),
+    (lambda: ds.Grid(0.0, 1.0, True), "Grid.n"),
     (lambda: ds.simulate(ULA, SAMPLING, [], noise_power=True, seed=1), "noise_power"),
     (lambda: _core.simulate(ULA, SAMPLING, [], True, 1), "noise_power"),
     (lambda: _core.simulate(ULA, SAMPLING, [], 1.0, True), "seed"),
@@ -177,7 +177,7 @@ def test_facade_converters(call, exc, name):
     (lambda: ds.ULA(2**31, 0.1, 0.2), "n_sensors"),
     (lambda: ds.ULA(-2**70, 0.1, 0.2), "n_sensors"),
     (lambda: ds.Sampling(1e6, 2**31), "n_snapshots"),
-    (lambda: ds.Grid(0.0, 1.0, 2**40), "n"),
+    (lambda: ds.Grid(0.0, 1.0, 2**40), "Grid.n"),
     (lambda: ds.ULA(4, 10**400, 0.2), "spacing"),
     (lambda: _core.simulate(ULA, SAMPLING, [], 1.0, 2**64), "seed"),
     (lambda: _core.simulate(ULA, SAMPLING, [], 1.0, -1), "seed"),
@@ -198,7 +198,7 @@ def test_out_of_range_integers_name_the_argument(call, name):
     (lambda: ds.Sampling(1e6, 10.5), "n_snapshots"),
     (lambda: ds.Target("a"), "theta0_deg"),
     (lambda: ds.Target(0.0, amplitude="1"), "amplitude"),
-    (lambda: ds.Grid(0.0, 1.0, 3.0), "n"),
+    (lambda: ds.Grid(0.0, 1.0, 3.0), "Grid.n"),
     (lambda: ds.SearchGrid(theta0_deg=(0.0, 1.0, 3)), "theta0_deg"),
     (lambda: ds.SearchGrid(a_r=None), "a_r"),
     (lambda: _core.crb("ula", SAMPLING, [ds.Target(0.0)], _core.CrbOptions()), "ula"),
