@@ -286,12 +286,14 @@ _FORK_CHILD = textwrap.dedent("""
     X = ds.simulate(ula, smp, t, noise_power=1.0, seed=5, n_threads=2)
     grid = ds.SearchGrid(ds.Grid(-60.0, 60.0, 61), ds.Grid(-0.5, 0.5, 3), ds.Grid(-8000.0, 8000.0, 41),
                          ds.Grid(-100.0, 100.0, 3))
-    parent = ds.Estimator(ula, smp, grid=grid, n_threads=2).estimate(X, n_targets=1).targets[0].theta0_deg
+    est = ds.Estimator(ula, smp, grid=grid, n_threads=2)
+    parent = est.estimate(X, n_targets=1).targets[0].theta0_deg
     pid = os.fork()
     if pid == 0:
         Y = ds.simulate(ula, smp, t, noise_power=1.0, seed=5, n_threads=2)
         child = ds.Estimator(ula, smp, grid=grid, n_threads=2).estimate(Y, n_targets=1).targets[0].theta0_deg
-        os._exit(0 if np.array_equal(X, Y) and child == parent else 3)
+        inherited = est.estimate(Y, n_targets=1).targets[0].theta0_deg  # the parent's 2-thread plan
+        os._exit(0 if np.array_equal(X, Y) and child == parent and inherited == parent else 3)
     _, status = os.waitpid(pid, 0)
     sys.exit(os.waitstatus_to_exitcode(status))
 """)
