@@ -18,8 +18,7 @@ namespace {
 
 template <class T>
 Result estimate_typed(const Estimator& est, const py::array& x, std::optional<int> n_targets) {
-  CArray<T> a = CArray<T>::ensure(x);
-  if (!a) throw py::type_error("X: cannot convert to a complex array");
+  CArray<T> a = dsrsic_bindings::to_c_array<T>(x, "X");  // MemoryError with the size if the copy fails
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0), a.shape(1));
   py::gil_scoped_release release;
   return est.estimate(view, n_targets);
@@ -33,8 +32,7 @@ std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& 
                           ") (CPIs x sensors x snapshots), got (" + std::to_string(x.shape(0)) + ", " +
                           std::to_string(x.shape(1)) + ", " + std::to_string(x.shape(2)) + ")");
   }
-  CArray<T> a = CArray<T>::ensure(x);
-  if (!a) throw py::type_error("X: cannot convert to a complex array");
+  CArray<T> a = dsrsic_bindings::to_c_array<T>(x, "X");  // MemoryError with the size if the copy fails
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0) * a.shape(1), a.shape(2));
   py::gil_scoped_release release;
   return est.estimate_batch(view, n_targets);

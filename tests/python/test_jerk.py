@@ -47,8 +47,9 @@ def test_zero_jerk_is_the_second_order_model_exactly():
 def test_jerk_is_validated_kept_and_pickled():
     with pytest.raises(ValueError, match=r"j_r: expected a finite value"):
         ds.Target(0.0, j_r=float("nan"))
-    with pytest.raises(TypeError):
-        ds.Target(0.0, 0.0, 0.0, 0.0, 1.0, 5.0)  # keyword only
+    with pytest.raises(TypeError, match="j_r"):
+        ds.Target(0.0, j_r="fast")
+    assert ds.Target(0.0, 0.0, 0.0, 0.0, 1.0, 5.0).j_r == 5.0  # sixth positional argument
     tg = ds.Target(1.0, 0.0, 2.0, 3.0, 1.0, j_r=8000.0)
     assert tg.j_r == 8000.0 and "j_r=8000" in repr(tg)
     back = pickle.loads(pickle.dumps(tg))
