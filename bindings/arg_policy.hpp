@@ -114,7 +114,7 @@ const T& as_object(py::handle h, const std::string& name) {
   }
   auto* inst = reinterpret_cast<py::detail::instance*>(h.ptr());
   auto vh = inst->get_value_and_holder(py::detail::get_type_info(typeid(T)));
-  if (!vh || !vh.holder_constructed())
+  if (!vh || vh.value_ptr() == nullptr)  // no C++ value (a reference to a member has one, but no holder)
     throw py::value_error(name + ": the " + type_name(h) + " object was never initialised (its __init__ did not run)");
   return *vh.template value_ptr<T>();
 }

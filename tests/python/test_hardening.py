@@ -330,3 +330,10 @@ def test_multiprocessing_fork_pool_works():
     r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=90,
                        env={**os.environ, "OMP_NUM_THREADS": "2"})
     assert r.returncode == 0, r.stderr
+
+
+def test_members_returned_by_reference_are_initialised_objects():
+    # a SearchGrid's axes are references into it (no holder of their own): they must pass as arguments
+    g = ds.SearchGrid()
+    s = ds.SearchGrid(ds.Grid(-60.0, 60.0, 241), g.omega_e, g.v_r, g.a_r)
+    assert (s.theta0_deg.n, s.omega_e.n, s.v_r.n, s.a_r.n) == (241, g.omega_e.n, g.v_r.n, g.a_r.n)

@@ -323,7 +323,8 @@ def test_aliasing_and_memory_refused_before_allocation():
                         ds.Grid(-100, 100, 3))
     with pytest.raises(ValueError, match=r"MiB, over the memory budget of 1024 MiB"):
         methods.create("joint_spice", ULA, SMP, big)
-    with pytest.raises(ValueError, match="MUSIC spectrum on the theta grid .* over the memory budget"):
+    # a theta grid whose MUSIC spectrum would not fit is refused already by Grid (at most 2^24 points)
+    with pytest.raises(ValueError, match=r"Grid.n: expected an integer in \[1, 16777216\]"):
         methods.create("music", ULA, SMP, spectral_grid(ds.Grid(-90.0, 90.0, 2_000_000_000)))
     # v_r band 4000 m/s / 0.2 m = 20 kHz; fs / 50 = 20 kHz aliases.
     with pytest.raises(ValueError, match=r"decimation: D = 50 .* atoms would alias"):

@@ -99,7 +99,7 @@ def test_exp3_mismatch_metrics_match_their_closed_forms():
     # the linear coefficient of that fit is the v_r the estimator reports: -j_r T^2 / 10
     t = np.linspace(0.0, T, 20001)
     c2, c1, _ = np.polyfit(t / T, j * t**3 / 6, 2)
-    assert exp3.v_r_bias(j, T) == pytest.approx(c1 / T, rel=1e-6)
+    assert exp3.v_r_bias(j, T) == pytest.approx(c1 / T, rel=1e-4)  # 20001 samples vs the continuous fit
 
 
 def test_jsonable_turns_non_finite_into_null():
