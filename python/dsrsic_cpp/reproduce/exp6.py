@@ -131,6 +131,8 @@ class Table2(Exp6):
     name = "table2"
     index = 9
     order = 6.5
+    #: Run times on one thread each (the paper does not say how many its MATLAB code used).
+    methods = {key: (name, opts | {"n_threads": 1}) for key, (name, opts) in METHODS.items()}
     title = "Table 2: average runtime in the off-grid scenario"
     trials = 3
     quick_trials = 1
