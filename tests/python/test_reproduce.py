@@ -64,12 +64,13 @@ def test_result_does_not_depend_on_chunking(monkeypatch):
     assert reproduce.deterministic_part(a) != reproduce.deterministic_part(c)
 
 
-def test_local_cluster_gives_the_in_process_result():
+def test_local_clusters_of_1_and_2_workers_give_the_in_process_result():
     pytest.importorskip("distributed")
     serial = reproduce.run("exp4", trials=2, quick=True, seed=3)
-    dask = reproduce.run("exp4", trials=2, quick=True, seed=3, jobs=2)
-    assert dask["run"]["jobs"] == 2
-    assert reproduce.deterministic_part(dask) == reproduce.deterministic_part(serial)
+    for jobs in (1, 2):
+        dask = reproduce.run("exp4", trials=2, quick=True, seed=3, jobs=jobs)
+        assert dask["run"]["jobs"] == jobs
+        assert reproduce.deterministic_part(dask) == reproduce.deterministic_part(serial)
 
 
 def test_match_pairs_close_targets_and_ignores_missing_v_r():

@@ -108,9 +108,9 @@ class Exp4(Experiment):
             ax.grid(alpha=0.3)
         paper = payload["paper"]
         axes[0].axvline(paper["rayleigh_deg"], color="k", ls=":", lw=1, label="Rayleigh proxy 6.4 deg")
-        axes[0].plot([paper["cbf"]["zero_until_deg"], paper["cbf"]["full_from_deg"]], [0, 100], "C1*", ms=10,
+        axes[0].plot([paper["cbf"]["zero_until_deg"], paper["cbf"]["full_from_deg"]], [0, 100], "C2*", ms=10,
                      label="paper: CBF 0 % to 6 deg, 100 % at 8 deg")
-        axes[0].plot([paper["music"]["rises_from_deg"], paper["music"]["full_from_deg"]], [0, 100], "C2*", ms=10,
+        axes[0].plot([paper["music"]["rises_from_deg"], paper["music"]["full_from_deg"]], [0, 100], "C3*", ms=10,
                      label="paper: MUSIC rises at 3, 100 % at 4 deg")
         axes[0].plot([paper["dsrsic"]["full_from_deg"]], [100], "C0*", ms=10, label="paper: D-SR-SIC 100 % from 0.5")
         axes[0].set_title(f"(a) dv_r = {DV_A:g} m/s, {SNR_DB:g} dB", fontsize=9)
