@@ -40,6 +40,13 @@ def test_bad_arguments_are_named():
         reproduce.run("exp2", trials=1, quick=True, jobs=0)
 
 
+def test_out_must_be_a_directory(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("")
+    with pytest.raises(ValueError, match="out: .* exists and is not a directory"):
+        reproduce.run("exp2", trials=1, quick=True, out=f)
+
+
 @pytest.mark.parametrize("name", ALL)
 def test_every_experiment_writes_json_and_png(name, tmp_path):
     payload = reproduce.run(name, trials=1, quick=True, out=tmp_path, seed=5)

@@ -206,6 +206,8 @@ def run(name: str, *, trials: int | None = None, seed: int = 2026, out: Path | s
         raise ValueError(f"trials: expected an integer >= 1, got {trials!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+    if out is not None and Path(out).exists() and not Path(out).is_dir():
+        raise ValueError(f"out: {out} exists and is not a directory")
     points = exp.points(quick)
     tasks = [Task(name, p, s, min(s + exp.chunk, n), int(seed), bool(quick))
              for p in range(len(points)) for s in range(0, n, exp.chunk)]
