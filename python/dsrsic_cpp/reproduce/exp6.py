@@ -8,8 +8,9 @@ grid of Sec. 4: theta0 every 2 deg over [-90, 90] (91 points), v_r every 400 m/s
 grid: Joint-OMP and Joint-SPICE as their dictionary on the uniformly decimated snapshots (the paper's
 runtime measure; ``DECIMATION``), D-SR-SIC as its coarse search grid followed by its refinement and LS-SIC.
 Reported: the weak target's theta0 and v_r RMSE (Fig. 10 plots the off-grid target) and success rate, and
-the strong target's for information. Joint-SPICE (~30 s per CPI here, 32 s in the paper) runs on the first
-``SPICE_TRIALS`` trials of each point only; its statistics say over how many (``n_trials``).
+the strong target's for information. Joint-SPICE (2 s per CPI on an idle core here, 30-200 s under load, 32 s
+in the paper) runs on the first ``SPICE_TRIALS`` trials of each point only; its statistics say over how many
+(``n_trials``).
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from .engine import Experiment, register, sim_seed
 #: Uniform decimation of the snapshots for the joint baselines (paper: "to keep runtime manageable while
 #: preserving T_CPI"): K' = 25000 / 125 = 200 at fs' = 200 kHz, above the 80 kHz Doppler band of the grid.
 DECIMATION = 125
-#: Joint-SPICE costs ~30 s per CPI here (paper: 32 s): it runs on the first SPICE_TRIALS trials of a point.
-SPICE_TRIALS = 3
+#: Joint-SPICE costs 2 s per CPI on an idle core here (30-200 s under load; paper: 32 s): it runs on the first
+#: SPICE_TRIALS trials of a point.
+SPICE_TRIALS = 20
 #: --quick (a smoke test of the pipeline): Joint-SPICE stopped after 3 iterations.
 QUICK_SPICE = {"spice_max_iterations": 3}
 METHODS = {"dsrsic": ("dsrsic", {}), "joint_omp": ("joint_omp", {"decimation": DECIMATION}),
