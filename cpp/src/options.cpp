@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/openmp.hpp"
 
 namespace dsrsic {
 
@@ -75,8 +76,7 @@ void Options::validate() const {
   DSRSIC_CHECK(std::isfinite(false_alarm) && false_alarm > 0 && false_alarm <= 0.5,
                "false_alarm: expected a probability in (0, 0.5], got ", false_alarm);
   DSRSIC_CHECK(max_targets >= 1, "max_targets: expected an integer >= 1, got ", max_targets);
-  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ",
-               n_threads);
+  detail::check_threads(n_threads);
   DSRSIC_CHECK(std::isfinite(reference_epoch),
                "reference_epoch: expected a finite time [s] (0 = start of the CPI), got ", reference_epoch);
   DSRSIC_CHECK(std::isfinite(reference_element) && reference_element >= 0,

@@ -29,7 +29,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
                  double noise_power, std::uint64_t seed, int n_threads) {
   DSRSIC_CHECK(std::isfinite(noise_power) && noise_power >= 0,
                "noise_power: expected a finite value >= 0, got ", noise_power);
-  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0, got ", n_threads);
+  detail::check_threads(n_threads);
   for (const Target& t : targets) t.validate("targets[i]");
   const int M = ula.n_sensors, K = sampling.n_snapshots;
   const double k0 = ula.wavenumber(), dt = 1.0 / sampling.fs;

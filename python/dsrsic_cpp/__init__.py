@@ -305,7 +305,7 @@ class Estimator:
             Targets in extraction order (strongest matched-filter peak first).
         """
         if n_targets is not None:
-            n_targets = as_int(n_targets, "n_targets", lo=0)
+            n_targets = as_int(n_targets, "n_targets", lo=0, hi=_MAX_INT32)
         if not isinstance(X, np.ndarray):
             X = np.asarray(X)
         res = _convert(self._impl.estimate(X, n_targets))
@@ -333,11 +333,15 @@ class Estimator:
             ``results[b]`` is identical to ``estimate(X[b], n_targets)``, for any thread count.
         """
         if n_targets is not None:
-            n_targets = as_int(n_targets, "n_targets", lo=0)
+            n_targets = as_int(n_targets, "n_targets", lo=0, hi=_MAX_INT32)
         if not isinstance(X, np.ndarray):
             X = np.asarray(X)
         return [_convert(r) for r in self._impl.estimate_batch(X, n_targets)]
 
+
+
+#: n_targets crosses into C++ as an int (the estimator refuses more than M K' anyway).
+_MAX_INT32 = 2**31 - 1
 
 
 def _rebuild_estimator(ula, sampling, grid, profile, options):

@@ -156,9 +156,6 @@ n_targets = st.one_of(st.none(), st.integers(-1, 3), scalars).filter(
     lambda n: not (isinstance(n, (int, np.integer)) and not isinstance(n, (bool, np.bool_)) and abs(int(n)) >= 2**31))
 
 
-@pytest.mark.xfail(reason="estimator side (later session): ds.Estimator.estimate passes n_targets >= 2^31 to "
-                          "_core unchecked and gets pybind11's generic 'incompatible function arguments'",
-                   raises=AssertionError, strict=True)
 def test_n_targets_int32_overflow():
     with pytest.raises(ALLOWED) as info:
         ESTIMATOR.estimate(np.zeros((4, 64), complex), n_targets=2**31)

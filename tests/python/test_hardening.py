@@ -337,3 +337,23 @@ def test_members_returned_by_reference_are_initialised_objects():
     g = ds.SearchGrid()
     s = ds.SearchGrid(ds.Grid(-60.0, 60.0, 241), g.omega_e, g.v_r, g.a_r)
     assert (s.theta0_deg.n, s.omega_e.n, s.v_r.n, s.a_r.n) == (241, g.omega_e.n, g.v_r.n, g.a_r.n)
+
+
+@pytest.mark.parametrize("n", [10**3, 10**6, 2**31 - 1])
+def test_absurd_thread_counts_are_refused_before_any_thread_starts(n):
+    # at most 4 OpenMP threads per processor: results do not depend on the count, and libgomp ends the process
+    # when it cannot create the threads (issue 12)
+    ula, sampling = ds.ULA(4, 0.1, 0.2), ds.Sampling(1e6, 1000)
+    cap = 4 * (os.cpu_count() or 1)
+    msg = r"n_threads: expected an integer in \[0, \d+\]"
+    if n <= cap:
+        pytest.skip("a machine with this many processors accepts the count")
+    with pytest.raises(ValueError, match=msg):
+        ds.Estimator(ula, sampling, n_threads=n)
+    with pytest.raises(ValueError, match=msg):
+        ds.simulate(ula, sampling, [], n_threads=n)
+    with pytest.raises(ValueError, match=msg):
+        ds.methods.create("music", ula, sampling, n_threads=n)
+    with pytest.raises(ValueError, match=msg):
+        ds.methods.create("joint_omp", ula, sampling, n_threads=n)
+    ds.Estimator(ula, sampling, n_threads=4)  # always within the cap (4 per processor)

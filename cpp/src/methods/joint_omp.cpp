@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
 #include "joint_fit.hpp"
 
@@ -13,7 +14,7 @@ namespace dsrsic {
 
 void JointOmpOptions::validate() const {
   DSRSIC_CHECK(decimation >= 1, "decimation: expected an integer >= 1, got ", decimation);
-  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ", n_threads);
+  detail::check_threads(n_threads);
 }
 
 JointOmp::JointOmp(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, const JointOmpOptions& options)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
 #include "joint_fit.hpp"
 
@@ -22,7 +23,7 @@ void JointSpiceOptions::validate() const {
                cg_tol);
   DSRSIC_CHECK(max_cg_iterations >= 1 && max_cg_iterations <= 1000000,
                "max_cg_iterations: expected an integer in [1, 1000000], got ", max_cg_iterations);
-  DSRSIC_CHECK(n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ", n_threads);
+  detail::check_threads(n_threads);
 }
 
 // Work vectors: p, p_new, beta, t (coefficients) and y, x, r, z, q, Rq, sigma (data).

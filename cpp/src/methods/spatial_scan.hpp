@@ -28,7 +28,7 @@ void validate_spectral_options(const SpectralOptions& o) {
   DSRSIC_CHECK(o.decimation >= 1, "decimation: expected an integer >= 1, got ", o.decimation);
   DSRSIC_CHECK(o.peak_refinements >= 0 && o.peak_refinements <= 20,
                "peak_refinements: expected an integer in [0, 20], got ", o.peak_refinements);
-  DSRSIC_CHECK(o.n_threads >= 0, "n_threads: expected an integer >= 0 (0 = OpenMP default), got ", o.n_threads);
+  detail::check_threads(o.n_threads);
 }
 
 /// A spectral method's construction checks: its options, a theta grid within [-90, 90] deg, and a snapshot

@@ -12,6 +12,8 @@
 
 #include <atomic>
 
+#include "dsrsic/detail/check.hpp"
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -50,6 +52,24 @@ inline bool register_fork_handler() {
 
 /// One registration per process: an inline variable is initialised once across all translation units.
 inline const bool kForkHandlerRegistered = register_fork_handler();
+
+/// Largest n_threads any option accepts: 4 per processor. Results never depend on the thread count, and far
+/// more threads than processors only invite thread-creation failures, which libgomp answers by ending the
+/// process (issue 12: n_threads = 1000 under a memory limit, 10^5 segfaulted).
+inline int max_threads() {
+#ifdef _OPENMP
+  const int procs = omp_get_num_procs();
+  return 4 * (procs > 0 ? procs : 1);
+#else
+  return 4;
+#endif
+}
+
+/// Throws std::invalid_argument unless 0 <= n <= max_threads() (0 = the OpenMP default).
+inline void check_threads(int n) {
+  DSRSIC_CHECK(n >= 0 && n <= max_threads(), "n_threads: expected an integer in [0, ", max_threads(),
+               "] (0 = OpenMP default; at most 4 per processor, results do not depend on it), got ", n);
+}
 
 /// Number of threads for a parallel region: n > 0 as given, 0 = the OpenMP default (1 without OpenMP);
 /// 1 in a forked child (see above).
