@@ -189,7 +189,7 @@ class Estimator:
     max_targets : int
         Automatic target count: at most this many targets, >= 1.
     n_threads : int
-        OpenMP threads (0: OpenMP default). Results are identical for any value.
+        OpenMP threads, in [0, 4 x processors] (0: OpenMP default). Results are identical for any value.
     reference_epoch : float or "centre"
         Epoch ``t_ref`` [s] at which the estimates (and their ``crb``) are reported, any finite value; 0 (default)
         is the paper convention (start of the CPI), ``"centre"`` the mean sample time ``(K-1)/(2 fs)``.

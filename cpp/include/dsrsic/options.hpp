@@ -95,7 +95,8 @@ struct Options {
   double false_alarm = 1e-3;
   /// Automatic target count: at most this many targets, >= 1.
   int max_targets = 8;
-  /// OpenMP threads, >= 0 (0 = the OpenMP default). Results do not depend on it.
+  /// OpenMP threads, in [0, 4 x processors] (0 = the OpenMP default; detail::check_threads). Results do not
+  /// depend on it.
   int n_threads = 0;
   /// Epoch t_ref [s] at which the estimates are reported, any finite value (0 = paper convention, the start
   /// of the CPI; cpi_centre(sampling) = (K-1)/(2 fs) is the CPI centre). The estimator works in the paper
