@@ -30,7 +30,6 @@ No acceptance threshold: this script reports (Table 2 is a measurement); it fail
 from __future__ import annotations
 
 import argparse
-import itertools
 import math
 import sys
 import time
@@ -84,20 +83,11 @@ def configs(ula, sampling, args):
 
 
 def match_errors(truth, estimates):
-    """Per true target (theta0 error, v_r error), by the assignment minimising |dtheta| + |dv| / 100."""
-    best, best_cost = None, math.inf
-    for perm in itertools.permutations(range(len(estimates)), len(truth)):
-        cost = 0.0
-        for t, j in zip(truth, perm):
-            e = estimates[j]
-            cost += abs(e.theta0_deg - t.theta0_deg)
-            if not math.isnan(e.v_r):
-                cost += abs(e.v_r - t.v_r) / 100.0
-        if cost < best_cost:
-            best, best_cost = perm, cost
-    if best is None:
-        return [(math.nan, math.nan)] * len(truth)
-    return [(estimates[j].theta0_deg - t.theta0_deg, estimates[j].v_r - t.v_r) for t, j in zip(truth, best)]
+    """Per true target (theta0 error, v_r error) under the engine's minimum-cost matching
+    (|dtheta| + |dv| / 100, v_r ignored for methods that do not estimate it; NaN when unmatched)."""
+    from dsrsic_cpp.reproduce.metrics import matched_errors
+
+    return [(e["theta0_deg"], e["v_r"]) for e in matched_errors(truth, estimates)]
 
 
 def main(argv=None) -> int:
