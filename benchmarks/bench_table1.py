@@ -131,6 +131,9 @@ def same_settings(ds, ref, opts: dict):
     """
     comp = {k: q.default for k, q in inspect.signature(ds.Estimator.__init__).parameters.items()
             if q.kind is inspect.Parameter.KEYWORD_ONLY and k != "n_threads"}
+    # the facade takes its options as ``**options``: their names and defaults are the shared option table
+    from dsrsic_cpp import _validate
+    comp |= {k: v for k, v in _validate.OPTION_DEFAULTS.items() if k != "n_threads"}
     ref_params = inspect.signature(ref.Estimator.__init__).parameters
     any_kw = any(q.kind is inspect.Parameter.VAR_KEYWORD for q in ref_params.values())
     ref_kw, compiled_kw, notes = {}, dict(opts), []
