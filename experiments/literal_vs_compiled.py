@@ -14,16 +14,28 @@ rather than to its own transcription.
       ``--crb-fraction`` (0.05) of the target's CRB (all four parameters unknown, at the true parameters;
       targets paired in extraction order, which the equal grid peaks fix).
 (b) Statistical link, Exp. 2 off-grid at ``--snr`` (broadside sum as ``exp2_rmse.py``), ``--trials`` (50)
-    seeded trials per SNR: theta0 and v_r RMSE per target of the default compiled estimator and of the
-    literal oracle (refinement on) on the same CPIs, estimates matched to the truth (``_common.match``);
-    acceptance ``|RMSE_default / RMSE_literal - 1| <= --rmse-tol`` (0.03). The refined exact paper path is
-    also run on these CPIs and its distance to the oracle in CRB units is added to (a)'s statistics. As a
-    diagnostic (no check) the exact paper path with one RELAX backfitting cycle runs on the same CPIs: the
-    paper's fixed-P SIC has no backfitting, so at high SNR the not-yet-cancelled target biases the first
-    one's estimate, which the default estimator's backfitting removes.
+    seeded trials per SNR: theta0 and v_r RMSE per target of the literal oracle (refinement on), of the
+    *fast path* (the default compiled estimator's stages: automatic decimation, grid thinning, the search
+    stream, the Step-1 map series, with the paper's SIC, i.e. ``backfit_cycles=0, joint_refine="off"``) and
+    of the default compiled estimator (the fast path plus one RELAX backfitting cycle and the joint
+    refinement), on the same CPIs, estimates matched to the truth (``_common.match``). Acceptance:
+    ``|RMSE_fast / RMSE_literal - 1| <= --rmse-tol`` (0.03): the engineered approximations change the paper's
+    statistics by less than the tolerance (the two estimators' errors are correlated > 0.99 trial by trial,
+    so 50 trials resolve the ratio to a few tenths of a percent). The ratio default / literal is printed with
+    a paired bootstrap 95 % interval but is not a check: the paper's fixed-P SIC refines target 1 while
+    target 2 is still in the data and never revisits it, so target 1's v_r is biased (RMSE ~2.5 m/s at every
+    SNR), which backfitting removes (default / literal ~0.5 in theta0 and ~0.1 in v_r at 0 dB;
+    ``experiments/backfit_effect.py``); because backfitting changes target 1's errors, 50 trials resolve that
+    ratio only to ~6 % (one standard deviation), less than the tolerance. The refined exact paper path is also
+    run on these CPIs and its distance to the oracle in CRB units is added to (a)'s statistics; as a
+    diagnostic the exact paper path with one RELAX backfitting cycle runs too.
+(c) Backfitting never worse, at a sample size that resolves 3 %: ``--large-trials`` (1000) further Exp-2 CPIs
+    per SNR, default vs fast path only (milliseconds per CPI; the fast path stands in for the literal oracle,
+    to which (b) ties it): acceptance ``RMSE_default / RMSE_fast <= 1 + --rmse-tol`` for theta0 and v_r of
+    both targets.
 
-Command: ``.venv/bin/python experiments/literal_vs_compiled.py [--trials 50 --snr -20 0 --cpis-table1 3
---cpis-exp2 5 --seed 2026]``; JSON ``results/literal_vs_compiled.json``.
+Command: ``.venv/bin/python experiments/literal_vs_compiled.py [--trials 50 --large-trials 1000 --snr -20 0
+--cpis-table1 3 --cpis-exp2 5 --seed 2026]``; JSON ``results/literal_vs_compiled.json``.
 """
 
 from __future__ import annotations
@@ -48,9 +60,19 @@ PAPER = dict(profile="paper", refine=False)
 PAPER_PLUS_BACKFIT = dict(decimation=1, max_thinning_loss_db=0, search_decimation=1, map_series=False,
                           joint_refine="off", backfit_cycles=1, refine=True)
 REPORTED = ("theta0_deg", "v_r")
-#: (b)'s estimators: the default compiled one, the literal oracle, and (diagnostic) the exact paper path
-#: with one backfitting cycle.
-KINDS = ("default", "literal", "paper+backfit")
+#: The default estimator's stages with the paper's SIC: no backfitting, no joint refinement.
+FAST_PATH = dict(backfit_cycles=0, joint_refine="off")
+#: (b)'s estimators: the default compiled one, its fast path with the paper's SIC, the literal oracle, and
+#: (diagnostic) the exact paper path with one backfitting cycle.
+KINDS = ("default", "fast", "literal", "paper+backfit")
+
+
+def _ratio_interval(e_num, e_den, rng, n_boot: int = 4000) -> list[float]:
+    """Paired bootstrap 95 % interval of ``RMSE(e_num) / RMSE(e_den)`` (trials resampled together)."""
+    a, b = np.asarray(e_num, dtype=float), np.asarray(e_den, dtype=float)
+    idx = rng.integers(0, a.size, size=(n_boot, a.size))
+    r = np.sqrt((a[idx] ** 2).mean(axis=1) / (b[idx] ** 2).mean(axis=1))
+    return [float(x) for x in np.percentile(r, [2.5, 97.5])]
 
 
 def compare_cpi(ula, sampling, X, truth, beam, n_targets, threads, refined_only=False):
@@ -90,10 +112,14 @@ def main(argv=None) -> int:
     p.add_argument("--cpis-exp2", type=int, default=5, help="Exp-2 CPIs per SNR for (a)'s grid peaks (default 5)")
     p.add_argument("--crb-fraction", type=float, default=0.05, help="(a) refined agreement bound [CRB]")
     p.add_argument("--rmse-tol", type=float, default=0.03, help="(b) |RMSE ratio - 1| bound (default 0.03)")
+    p.add_argument("--large-trials", type=int, default=1000,
+                   help="(c) Exp-2 CPIs per SNR for default vs fast path (default 1000; 0 skips (c))")
     args = p.parse_args(argv)
 
     ula, sampling = scenarios.reference_array(args.snapshots)
     default = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads)
+    fast = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads,
+                        **FAST_PATH)
     # diagnostic: the exact paper path plus one RELAX backfitting cycle (the paper's "useful extension")
     backfit = ds.Estimator(ula, sampling, beam_spacing_deg=args.beam_spacing or None, n_threads=args.threads,
                            **PAPER_PLUS_BACKFIT)
@@ -131,6 +157,7 @@ def main(argv=None) -> int:
             seed = C.new_seed(rng)
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
             C.estimate_trial(default, X, truth, 2, err["default"], trial, times["default"])
+            C.estimate_trial(fast, X, truth, 2, err["fast"], trial, times["fast"])
             C.estimate_trial(backfit, X, truth, 2, err["paper+backfit"], trial, times["paper+backfit"])
             t0 = time.perf_counter()
             rec, lit = compare_cpi(ula, sampling, X, truth, args.beam_spacing or None, 2, args.threads,
@@ -147,8 +174,9 @@ def main(argv=None) -> int:
             t = {}
             for p_ in REPORTED:
                 ed, el = err["default"][p_][:, i], err["literal"][p_][:, i]
-                d, lt = C.rmse(ed), C.rmse(el)
+                d, lt, f = C.rmse(ed), C.rmse(el), C.rmse(err["fast"][p_][:, i])
                 t[p_] = {"rmse_default": d, "rmse_literal": lt, "ratio": d / lt,
+                         "rmse_fast": f, "ratio_fast": f / lt,
                          "rmse_paper_backfit": C.rmse(err["paper+backfit"][p_][:, i]),
                          "mean_error_default": float(np.mean(ed)), "mean_error_literal": float(np.mean(el)),
                          "errors_default": ed, "errors_literal": el}
@@ -178,38 +206,78 @@ def main(argv=None) -> int:
                    all(r["refined_grid_equal"] for r in rs) and max(mth, mv) <= args.crb_fraction,
                    f"max {max(mth, mv):.2e} CRB over {len(rs)} CPIs")
     # report (b)
-    print(f"\n(b) Exp. 2 off-grid, {args.trials} trials per SNR: RMSE of the default compiled estimator vs the"
-          " literal oracle (same CPIs)")
-    hdr = (f"{'SNR dB':>6} | {'target':>6} | {'th RMSE dflt':>12} {'th RMSE lit':>11} {'ratio':>6} |"
-           f" {'v RMSE dflt':>11} {'v RMSE lit':>10} {'ratio':>6} | {'v bias dflt':>11} {'v bias lit':>10} |"
-           f" {'s/CPI lit':>9}")
+    print(f"\n(b) Exp. 2 off-grid, {args.trials} trials per SNR: RMSE of the literal oracle, the fast path"
+          f" ({FAST_PATH}) and the default compiled estimator (same CPIs)")
+    hdr = (f"{'SNR dB':>6} | {'target':>6} | {'th lit':>8} {'th fast':>8} {'ratio':>6} {'th dflt':>8} {'ratio':>6} |"
+           f" {'v lit':>7} {'v fast':>7} {'ratio':>6} {'v dflt':>7} {'ratio':>6} | {'v bias dflt':>11}"
+           f" {'v bias lit':>10} | {'s/CPI lit':>9}")
     print(hdr)
     print("-" * len(hdr))
     for r in per_snr:
         for i, t in enumerate(r["targets"]):
             th, v = t["theta0_deg"], t["v_r"]
-            print(f"{r['snr_db']:6.1f} | {i + 1:6d} | {th['rmse_default']:12.5f} {th['rmse_literal']:11.5f}"
-                  f" {th['ratio']:6.3f} | {v['rmse_default']:11.4f} {v['rmse_literal']:10.4f} {v['ratio']:6.3f} |"
+            print(f"{r['snr_db']:6.1f} | {i + 1:6d} | {th['rmse_literal']:8.5f} {th['rmse_fast']:8.5f}"
+                  f" {th['ratio_fast']:6.3f} {th['rmse_default']:8.5f} {th['ratio']:6.3f} |"
+                  f" {v['rmse_literal']:7.4f} {v['rmse_fast']:7.4f} {v['ratio_fast']:6.3f}"
+                  f" {v['rmse_default']:7.4f} {v['ratio']:6.3f} |"
                   f" {v['mean_error_default']:11.4f} {v['mean_error_literal']:10.4f} |"
                   f" {r['time_per_cpi_median_s']['literal']:9.2f}")
             for p_, q in (("theta0", th), ("v_r", v)):
-                checks.add(f"{r['snr_db']:g} dB target {i + 1} {p_} RMSE default/literal within"
-                           f" {args.rmse_tol:.0%}", abs(q["ratio"] - 1.0) <= args.rmse_tol, f"ratio {q['ratio']:.4f}")
+                checks.add(f"{r['snr_db']:g} dB target {i + 1} {p_} RMSE fast path/literal within"
+                           f" {args.rmse_tol:.0%}", abs(q["ratio_fast"] - 1.0) <= args.rmse_tol,
+                           f"ratio {q['ratio_fast']:.4f}")
     print("units: theta0 deg, v_r m/s; bias = mean error over the trials; target 1 = 10 deg / 1500 m/s,"
           " target 2 = 8 deg / 4500 m/s")
-    print("diagnostic (not an acceptance check): RMSE of the exact paper path + 1 backfitting cycle, and the"
-          " one-sided ratio default/literal <= 1 + tol")
+    print("diagnostic (not an acceptance check): RMSE of the exact paper path + 1 backfitting cycle (it should"
+          " match the default) and default/literal with its paired bootstrap 95 % interval")
+    boot = np.random.default_rng(args.seed + 1)
     for r in per_snr:
         for i, t in enumerate(r["targets"]):
             th, v = t["theta0_deg"], t["v_r"]
+            ci = {p_: _ratio_interval(t[p_]["errors_default"], t[p_]["errors_literal"], boot) for p_ in REPORTED}
+            for p_ in REPORTED:
+                t[p_]["ratio_default_ci95"] = ci[p_]
             print(f"  {r['snr_db']:6.1f} dB target {i + 1}: theta0 {th['rmse_paper_backfit']:.5f} deg, v_r"
-                  f" {v['rmse_paper_backfit']:.4f} m/s; default not worse than literal by > {args.rmse_tol:.0%}:"
-                  f" {'yes' if max(th['ratio'], v['ratio']) <= 1 + args.rmse_tol else 'no'}")
+                  f" {v['rmse_paper_backfit']:.4f} m/s; default/literal theta0 {th['ratio']:.3f}"
+                  f" [{ci['theta0_deg'][0]:.3f}, {ci['theta0_deg'][1]:.3f}], v_r {v['ratio']:.3f}"
+                  f" [{ci['v_r'][0]:.3f}, {ci['v_r'][1]:.3f}]")
+
+    # (c) default vs fast path on many more CPIs
+    large = []
+    for snr in args.snr if args.large_trials > 0 else []:
+        err = {k: {p_: np.full((args.large_trials, 2), np.nan) for p_ in C.PARAMS} for k in ("default", "fast")}
+        for trial in range(args.large_trials):
+            truth = scenarios.exp2(snr, rng=rng, offgrid=True)
+            X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=C.new_seed(rng))
+            C.estimate_trial(default, X, truth, 2, err["default"], trial)
+            C.estimate_trial(fast, X, truth, 2, err["fast"], trial)
+        row = {"snr_db": snr, "trials": args.large_trials, "targets": []}
+        for i in range(2):
+            t = {}
+            for p_ in REPORTED:
+                ed, ef = err["default"][p_][:, i], err["fast"][p_][:, i]
+                t[p_] = {"rmse_default": C.rmse(ed), "rmse_fast": C.rmse(ef), "ratio": C.rmse(ed) / C.rmse(ef),
+                         "ratio_ci95": _ratio_interval(ed, ef, boot)}
+            row["targets"].append(t)
+        large.append(row)
+    if large:
+        print(f"\n(c) Exp. 2 off-grid, {args.large_trials} further trials per SNR: RMSE default / fast path"
+              " (paired bootstrap 95 % interval)")
+        for r in large:
+            for i, t in enumerate(r["targets"]):
+                line = "  ".join(f"{p_} {q['rmse_default']:.5g} / {q['rmse_fast']:.5g} = {q['ratio']:.3f}"
+                                 f" [{q['ratio_ci95'][0]:.3f}, {q['ratio_ci95'][1]:.3f}]" for p_, q in t.items())
+                print(f"  {r['snr_db']:6.1f} dB target {i + 1}: {line}")
+                for p_, q in t.items():
+                    checks.add(f"(c) {r['snr_db']:g} dB target {i + 1} {p_} RMSE default/fast path <= 1 +"
+                               f" {args.rmse_tol:g} ({args.large_trials} trials)", q["ratio"] <= 1 + args.rmse_tol,
+                               f"ratio {q['ratio']:.4f}")
     print(f"loop wall time {wall:.1f} s\n")
     rc = checks.report()
     C.write_json(args.out, {"name": "literal_vs_compiled", "args": {k: str(v) if isinstance(v, Path) else v
                                                                    for k, v in vars(args).items()},
-                            "environment": env, "paper_path": PAPER, "per_snr": per_snr, "cpis": cpis,
+                            "environment": env, "paper_path": PAPER, "fast_path": FAST_PATH,
+                            "per_snr": per_snr, "large_sample": large, "cpis": cpis,
                             "checks": checks.items, "passed": checks.passed, "trials": raw})
     return rc
 

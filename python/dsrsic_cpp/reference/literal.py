@@ -42,6 +42,8 @@ FOV_STEP_DEG = 0.01
 _CHUNK_BYTES = 64 * 2**20
 #: Iteration limit of the refinement (L-BFGS-B).
 _MAX_ITER = 200
+#: Restarts of L-BFGS-B from its own result while ``J`` still increases (see ``_refine``).
+_MAX_RESTARTS = 20
 _AXES = ("theta0_deg", "omega_e", "v_r", "a_r")
 _NAN_CRB = TargetCrb(math.nan, math.nan, math.nan, math.nan)
 
@@ -230,7 +232,8 @@ class Estimator:
         not depend on (theta0 and omega_e for M = 1) stay at ``u0``. The bounds are the whole box, as in the
         compiled refinement: a 1 ms CPI does not resolve omega_e and a_r, their maxima often lie on the box
         edges, and a one-step window around the grid peak gives another constrained maximum (up to 2.5 CRB
-        apart in theta0 on Exp. 2 at 0 dB). Returns ``(u, status, iterations)``."""
+        apart in theta0 on Exp. 2 at 0 dB). L-BFGS-B is restarted from its result while ``J`` increases.
+        Returns ``(u, status, iterations)`` (iterations summed over the restarts)."""
         M, K, d, k0, t = self._M, self._K, self._d, self._k0, self._t
         m = np.arange(M, dtype=np.float64)
         lo = np.array([p[0] for p in self._pts])
@@ -255,9 +258,23 @@ class Estimator:
             return -abs(c) ** 2 / (M * K) / J0, -(grad * scale)[free] / J0
 
         bounds = list(zip((lo - u0)[free] / scale[free], (hi - u0)[free] / scale[free]))
+        opts = {"maxiter": _MAX_ITER, "ftol": 1e-15, "gtol": 1e-12}
         res = scipy.optimize.minimize(cost, np.zeros(int(free.sum())), jac=True, method="L-BFGS-B",
-                                      bounds=bounds, options={"maxiter": _MAX_ITER, "ftol": 1e-15, "gtol": 1e-12})
+                                      bounds=bounds, options=opts)
+        nit = int(res.nit)
+        # theta0 and omega_e are nearly collinear over a short CPI, and in that valley L-BFGS-B can stop on
+        # its relative-reduction test with J still rising towards the box edge (seen on Exp. 2 at 0 dB:
+        # 9e-6 of J, 0.6 CRB in theta0). Restarting from the result (fresh curvature memory) until J stops
+        # increasing reaches the box maximum.
+        for _ in range(_MAX_RESTARTS):
+            if nit >= _MAX_ITER:
+                break
+            again = scipy.optimize.minimize(cost, res.x, jac=True, method="L-BFGS-B", bounds=bounds, options=opts)
+            nit += int(again.nit)
+            if not again.fun < res.fun:
+                break
+            res = again
         u = u0.copy()
         u[free] = np.clip(u0[free] + res.x * scale[free], lo[free], hi[free])
         # a line search that cannot improve J any more (rounding) also ends at the maximum: "converged"
-        return u, ("max_iterations" if res.nit >= _MAX_ITER else "converged"), int(res.nit)
+        return u, ("max_iterations" if nit >= _MAX_ITER else "converged"), nit
