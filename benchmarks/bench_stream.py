@@ -1,24 +1,38 @@
-"""Stream a long ci16 SigMF recording through ``dsrsic_cpp.stream``: CPIs/s, real-time factor, peak RSS.
+"""Stream a long recording of Table-1 CPIs from disk: CPIs/s, real-time factor, peak RSS, 1 and 2 threads.
 
-Writes a recording of ``--n-cpis`` (default 2000) Table-1 CPIs (M = 16, K = 25000, fs = 25 MHz, 1 ms each;
-fresh noise and amplitude phases per CPI), scaled by ``--scale`` (default 100) and rounded to ``ci16_le``
-(16 x 25000 x 4 bytes = 1.6 MB per CPI: 3.2 GB for 2000 CPIs) into a temporary directory under ``--dir``
-(default ``build/`` of this repository, i.e. on /work; the free space is checked first and the script
-refuses when short), then streams it in a fresh child process per configuration (so ``ru_maxrss`` is that
-run's peak): ``--batch`` (default 8) CPIs per ``estimate_batch`` call, complex64 path (ci16 is converted to
-complex64 per batch), default estimator with multi-beam 10 deg and ``n_targets=4``, at 1 and 2 OpenMP
-threads, plus a read-only pass (same reads and conversion, no estimation: the I/O floor). The directory is
-deleted afterwards.
+The recording holds ``--n-cpis`` (default 1000) Table-1 CPIs (M = 16, K = 25000, fs = 25 MHz, T = 1 ms each:
+the recorded duration is n_cpis x T; fresh noise and amplitude phases per CPI) and is written, one format at
+a time, into a temporary directory under ``--dir`` (default ``build/`` of this repository, i.e. on /work; the
+free space is checked first and the script refuses when short). Formats (``--formats``, default
+``npy64 npy128``):
 
-Printed and written to ``results/bench_stream.json``: per configuration wall time, CPIs/s, real-time factor
-(recorded duration / wall time), peak RSS, the ratio to the read-only pass, and the fraction of CPIs in which
-all four targets are found within 0.2 deg and 10 m/s. Acceptance (issue 11): peak RSS < 500 MB while
-streaming; 1 and 2 threads give identical estimates (compared by a digest of every estimate).
+* ``npy64`` / ``npy128``: one raw ``.npy`` array of shape (n_cpis, M, K), complex64 (3.2 GB for 1000 CPIs)
+  or complex128 (6.4 GB). Read by memory map: each ``estimate_batch`` call gets a window of ``--batch`` CPIs
+  mapped with ``numpy.memmap`` (C-contiguous, so the compiled estimator reads the mapped pages directly,
+  without a copy); the window is unmapped after its batch, so the resident mapped pages, and with them the
+  peak RSS, are bounded by the batch.
+* ``sigmf16`` / ``sigmf32``: a SigMF recording (``ci16_le`` scaled by ``--scale`` and rounded, 1.6 MB per
+  CPI; or ``cf32_le``, 3.2 MB per CPI) streamed through ``dsrsic_cpp.stream`` (``dsrsic_cpp.io``: ``pread``
+  per batch, interleaved channels converted to the (M, K) complex64 layout).
+
+Each configuration runs in a fresh child process (so ``ru_maxrss`` is that run's peak): a read-only pass
+(the same reads, no estimation: the I/O floor; for npy a touch of every page), then the default estimator
+with multi-beam 10 deg and ``n_targets=4`` at each of ``--threads`` (default 1 2), built and warmed up on
+one simulated CPI before the timed loop. The file is deleted after
+its format. The page cache is not dropped (no root): right after writing, the file is usually cached, so the
+numbers are those of a warm cache unless the recording exceeds the free memory.
+
+Printed and written to ``results/bench_stream.json``: per format and configuration the wall time, CPIs/s,
+real-time factor (recorded duration / wall time), peak RSS, the ratio to the read-only pass, and the
+fraction of CPIs in which all four targets are found within 0.2 deg and 10 m/s. Acceptance: peak RSS below
+``--max-rss-mb`` (default 500 MB) while streaming; every thread count gives identical estimates (compared
+by a digest of every estimate); every CPI streamed. The real-time factors are printed (INFO lines against
+the issue's goals 1.0 at 1 thread and 1.8 at 2 threads), not asserted.
 
 The machine is shared (2 logical cores, other engineers' jobs): read the load average printed with the
 results before the 2-thread numbers.
 
-    .venv/bin/python benchmarks/bench_stream.py [--n-cpis 2000 --batch 8 --dir /work/tmp]
+    .venv/bin/python benchmarks/bench_stream.py [--n-cpis 1000 --batch 8 --formats npy64 npy128 --dir /work/tmp]
 """
 
 from __future__ import annotations
@@ -44,44 +58,110 @@ import _common as C  # noqa: E402
 import dsrsic_cpp as ds  # noqa: E402
 from dsrsic_cpp import io, scenarios, stream  # noqa: E402
 
-BYTES_PER_CPI = 16 * 25000 * 4  # ci16_le: 2 x int16 per complex sample
+#: format -> (bytes per complex sample on disk, description)
+FORMATS = {
+    "npy64": (8, ".npy complex64, memory-mapped windows"),
+    "npy128": (16, ".npy complex128, memory-mapped windows"),
+    "sigmf16": (4, "SigMF ci16_le via dsrsic_cpp.stream"),
+    "sigmf32": (8, "SigMF cf32_le via dsrsic_cpp.stream"),
+}
+SAMPLES_PER_CPI = 16 * 25000
 
 
-def _write(path: Path, n_cpis: int, scale: float, seed: int) -> float:
+def _cpis(n_cpis: int, seed: int):
+    """The recording's CPIs, one (M, K) complex128 array at a time (same sequence for every format)."""
     ula, sampling = scenarios.reference_array()
     rng = np.random.default_rng(seed)
+    for _ in range(n_cpis):
+        yield ds.simulate(ula, sampling, scenarios.table1(rng=rng), noise_power=1.0, seed=C.new_seed(rng))
+
+
+def _write(tmp: Path, fmt: str, n_cpis: int, scale: float, seed: int) -> tuple[Path, float]:
+    ula, sampling = scenarios.reference_array()
     t0 = time.perf_counter()
-    with io.SigMFWriter(path, ula.n_sensors, sampling.fs, ula.spacing, ula.wavelength, datatype="ci16_le",
-                        description=f"bench_stream: {n_cpis} Table-1 CPIs x {scale:g}, seed {seed}",
+    if fmt.startswith("npy"):
+        path = tmp / "long.npy"
+        dtype = np.complex64 if fmt == "npy64" else np.complex128
+        out = np.lib.format.open_memmap(path, mode="w+", dtype=dtype,
+                                        shape=(n_cpis, ula.n_sensors, sampling.n_snapshots))
+        for i, X in enumerate(_cpis(n_cpis, seed)):
+            out[i] = X
+            if i % 64 == 63:  # write back and release the written pages as we go
+                out.flush()
+        out.flush()
+        del out
+        return path, time.perf_counter() - t0
+    path = tmp / "long.sigmf-meta"
+    datatype = "ci16_le" if fmt == "sigmf16" else "cf32_le"
+    with io.SigMFWriter(path, ula.n_sensors, sampling.fs, ula.spacing, ula.wavelength, datatype=datatype,
+                        description=f"bench_stream: {n_cpis} Table-1 CPIs, seed {seed}",
                         extra={"dsrsic:cpi_snapshots": sampling.n_snapshots}) as w:
-        for _ in range(n_cpis):
-            X = ds.simulate(ula, sampling, scenarios.table1(rng=rng), noise_power=1.0, seed=C.new_seed(rng))
-            w.write(np.round(X * scale))
-    return time.perf_counter() - t0
+        for X in _cpis(n_cpis, seed):
+            w.write(np.round(X * scale) if datatype == "ci16_le" else X)
+    return path, time.perf_counter() - t0
+
+
+def _npy_batches(path: str, batch: int):
+    """(first CPI index, mapped window of <= batch CPIs) over a (n_cpis, M, K) .npy file; each window is
+    unmapped when the next one is made."""
+    with open(path, "rb") as f:
+        version = np.lib.format.read_magic(f)
+        shape, fortran, dtype = (np.lib.format.read_array_header_1_0(f) if version == (1, 0)
+                                 else np.lib.format.read_array_header_2_0(f))
+        offset = f.tell()
+    assert not fortran and len(shape) == 3
+    n, M, K = shape
+    cpi_bytes = M * K * np.dtype(dtype).itemsize
+    for b0 in range(0, n, batch):
+        nb = min(batch, n - b0)
+        window = np.memmap(path, dtype=dtype, mode="r", offset=offset + b0 * cpi_bytes, shape=(nb, M, K))
+        yield b0, window
+        del window
 
 
 def _child(path: str, threads: int, batch: int, mode: str) -> None:
     """One configuration in this (fresh) process; prints a JSON line."""
     ula, sampling = scenarios.reference_array()
-    rec = io.read(path)
     K = sampling.n_snapshots
     truth = scenarios.table1()
+    npy = path.endswith(".npy")
+    rec = None if npy else io.read(path)
+    est = None
+    if mode != "read":  # built and warmed up (one CPI not from the file) outside the timed loop
+        est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=threads)
+        est.estimate_batch(ds.simulate(ula, sampling, truth, noise_power=1.0, seed=1)[None], n_targets=4)
     t0 = time.perf_counter()
     n = ok = 0
     digest = hashlib.sha256()
+
+    def record(r):
+        nonlocal n, ok
+        n += 1
+        idx = C.match(truth, r.targets)
+        ok += all(j is not None and abs(r.targets[j].theta0_deg - t.theta0_deg) <= 0.2
+                  and abs(r.targets[j].v_r - t.v_r) <= 10.0 for t, j in zip(truth, idx))
+        digest.update(np.array([[e.theta0_deg, e.omega_e, e.v_r, e.a_r] for e in r.targets]).tobytes())
+
     if mode == "read":
-        buf = np.empty((ula.n_sensors, K), np.complex64)
-        for s in stream.cpi_starts(rec.n_snapshots, K, K):
-            rec.block(s, s + K, out=buf)
-            n += 1
+        if npy:
+            page = 4096
+            for _, w in _npy_batches(path, batch):  # touch one byte per page of every CPI (the floor)
+                flat = w.reshape(-1).view(np.uint8)
+                int(flat[::page].sum())
+                n += w.shape[0]
+        else:
+            buf = np.empty((ula.n_sensors, K), rec.dtype)
+            for s in stream.cpi_starts(rec.n_snapshots, K, K):
+                rec.block(s, s + K, out=buf)
+                n += 1
     else:
-        est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=threads)
-        for _, r in stream.stream(rec, est, n_targets=4, batch=batch):
-            n += 1
-            idx = C.match(truth, r.targets)
-            ok += all(j is not None and abs(r.targets[j].theta0_deg - t.theta0_deg) <= 0.2
-                      and abs(r.targets[j].v_r - t.v_r) <= 10.0 for t, j in zip(truth, idx))
-            digest.update(np.array([[e.theta0_deg, e.omega_e, e.v_r, e.a_r] for e in r.targets]).tobytes())
+        if npy:
+            for _, w in _npy_batches(path, batch):
+                for r in est.estimate_batch(w, n_targets=4):
+                    record(r)
+        else:
+            for _, r in stream.stream(rec, est, n_targets=4, batch=batch):
+                record(r)
     wall = time.perf_counter() - t0
     print(json.dumps({"mode": mode, "threads": threads, "n_cpis": n, "wall_s": wall, "found_all": ok,
                       "digest": digest.hexdigest() if mode != "read" else None,
@@ -90,7 +170,9 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--n-cpis", type=int, default=2000, help="CPIs in the recording (default 2000, ~3.2 GB)")
+    p.add_argument("--n-cpis", type=int, default=1000, help="CPIs in the recording (default 1000)")
+    p.add_argument("--formats", nargs="+", default=["npy64", "npy128"], choices=list(FORMATS),
+                   help="recording formats, one after the other (default npy64 npy128)")
     p.add_argument("--batch", type=int, default=8, help="CPIs per estimate_batch call (default 8)")
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="thread counts (default 1 2)")
     p.add_argument("--scale", type=float, default=100.0, help="ci16 scale of the unit-noise data (default 100)")
@@ -103,57 +185,68 @@ def main() -> int:
     if args.child:
         _child(args.child[0], int(args.child[1]), int(args.child[2]), args.child[3])
         return 0
+    if args.n_cpis < 1 or args.batch < 1:
+        p.error("--n-cpis and --batch must be >= 1")
 
-    env = C.environment("1 and 2", n_cpis=args.n_cpis, batch=args.batch)
+    env = C.environment("1 and 2", n_cpis=args.n_cpis, batch=args.batch, formats=args.formats)
     C.print_environment(env)
-    need = args.n_cpis * BYTES_PER_CPI
+    ula, sampling = scenarios.reference_array()
+    duration = args.n_cpis * sampling.n_snapshots / sampling.fs  # recorded time: n_cpis x T
     base = Path(args.dir)
     base.mkdir(parents=True, exist_ok=True)
-    free = shutil.disk_usage(base).free
-    if need > 0.8 * free:
-        print(f"refusing: the recording needs {need / 1e9:.2f} GB, {free / 1e9:.2f} GB free in {base} "
-              "(keep 20% spare); pass --n-cpis or --dir")
-        return 2
-    tmp = Path(tempfile.mkdtemp(prefix="bench_stream_", dir=base))
-    rows = []
-    try:
-        path = tmp / "long.sigmf-meta"
-        t_write = _write(path, args.n_cpis, args.scale, args.seed)
-        size = (tmp / "long.sigmf-data").stat().st_size
-        rec = io.read(path)
-        print(f"recording   : {path} ({size / 1e9:.2f} GB ci16_le, {rec.n_sensors} channels, "
-              f"{rec.duration:.3f} s recorded), written in {t_write:.1f} s")
-        configs = [("read", 1)] + [("estimate", t) for t in args.threads]
-        for mode, threads in configs:
-            out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads), str(args.batch),
-                                  mode], capture_output=True, text=True, check=True)
-            r = json.loads(out.stdout.strip().splitlines()[-1])
-            r["cpis_per_s"] = r["n_cpis"] / r["wall_s"]
-            r["realtime_factor"] = rec.duration * r["n_cpis"] / (args.n_cpis * r["wall_s"])
-            rows.append(r)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    floor = rows[0]["wall_s"]
-    print(f"\n{'configuration':<26} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} {'/ read-only':>11} "
-          f"{'peak RSS MB':>11} {'all 4 found':>11}")
+    rows, sizes, writes = [], {}, {}
+    for fmt in args.formats:
+        need = args.n_cpis * SAMPLES_PER_CPI * FORMATS[fmt][0]
+        free = shutil.disk_usage(base).free
+        if need > 0.8 * free:
+            print(f"refusing: the {fmt} recording needs {need / 1e9:.2f} GB, {free / 1e9:.2f} GB free in {base}"
+                  " (keep 20% spare); pass --n-cpis or --dir")
+            return 2
+        tmp = Path(tempfile.mkdtemp(prefix="bench_stream_", dir=base))
+        try:
+            path, writes[fmt] = _write(tmp, fmt, args.n_cpis, args.scale, args.seed)
+            sizes[fmt] = sum(f.stat().st_size for f in tmp.iterdir())
+            print(f"recording {fmt:<8}: {FORMATS[fmt][1]}, {sizes[fmt] / 1e9:.2f} GB, {args.n_cpis} CPIs ="
+                  f" {duration:.3f} s recorded, written in {writes[fmt]:.1f} s")
+            for mode, threads in [("read", 1)] + [("estimate", t) for t in args.threads]:
+                out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
+                                      str(args.batch), mode], capture_output=True, text=True, check=True)
+                r = json.loads(out.stdout.strip().splitlines()[-1])
+                r["format"] = fmt
+                r["cpis_per_s"] = r["n_cpis"] / r["wall_s"]
+                r["realtime_factor"] = duration * r["n_cpis"] / (args.n_cpis * r["wall_s"])
+                rows.append(r)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    print(f"\n{'format':<8} {'configuration':<22} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} "
+          f"{'/ read-only':>11} {'peak RSS MB':>11} {'all 4 found':>11}")
     for r in rows:
-        name = "read + convert only" if r["mode"] == "read" else f"stream, {r['threads']} thread(s)"
+        floor = next(x["wall_s"] for x in rows if x["format"] == r["format"] and x["mode"] == "read")
+        name = "read only" if r["mode"] == "read" else f"estimate, {r['threads']} thread(s)"
         found = "-" if r["mode"] == "read" else f"{r['found_all']}/{r['n_cpis']}"
-        print(f"{name:<26} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
+        print(f"{r['format']:<8} {name:<22} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
               f"{r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {found:>11}")
     print(f"load average after: {C._loadavg()}")
     est_rows = [r for r in rows if r["mode"] == "estimate"]
     checks = C.Checks()
     for r in est_rows:
-        checks.add(f"peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB", r["peak_rss_mb"] < args.max_rss_mb,
-                   f"{r['peak_rss_mb']:.1f} MB for a {size / 1e9:.2f} GB recording")
+        checks.add(f"{r['format']}: peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB",
+                   r["peak_rss_mb"] < args.max_rss_mb,
+                   f"{r['peak_rss_mb']:.1f} MB for a {sizes[r['format']] / 1e9:.2f} GB recording")
     checks.add("every CPI streamed", all(r["n_cpis"] == args.n_cpis for r in rows))
-    if len(est_rows) > 1:
-        checks.add("identical estimates for every thread count", len({r["digest"] for r in est_rows}) == 1)
+    for fmt in args.formats:
+        digests = {r["digest"] for r in est_rows if r["format"] == fmt}
+        if len(args.threads) > 1:
+            checks.add(f"{fmt}: identical estimates for every thread count", len(digests) == 1)
+    for r in est_rows:
+        goal = {1: 1.0, 2: 1.8}.get(r["threads"])
+        if goal is not None:
+            print(f"INFO: {r['format']} {r['threads']} thread(s): {r['realtime_factor']:.2f} x real time"
+                  f" (issue goal >= {goal:g}): {'met' if r['realtime_factor'] >= goal else 'not met'}")
     C.write_json(Path(args.out), {"name": "bench_stream", "args": {k: v for k, v in vars(args).items()
                                                                   if k != "child"},
-                                  "environment": env, "recording_bytes": size, "write_s": t_write,
-                                  "results": rows, "checks": checks.items})
+                                  "environment": env, "recorded_s": duration, "recording_bytes": sizes,
+                                  "write_s": writes, "results": rows, "checks": checks.items})
     return checks.report()
 
 

@@ -15,6 +15,10 @@ untimed warm-up call per configuration. Reported: median over the repeats.
 * ``--full-rate``: also the literal path on both sides, ``decimation=1, max_thinning_loss_db=0,
   search_decimation=1`` (compiled additionally ``use_fft=False``: "compiled exact path"), a few seconds per
   reference call.
+* compiled complex64 1 thread / 2 threads: the compiled 1- and 2-thread estimators on the same CPI
+  converted to complex64 (``X.astype(np.complex64)``, outside the timed region): the front end reads half
+  the bytes. Printed: the time ratio to complex128 and the largest estimate difference between the two
+  precisions on the same CPI.
 * MUSIC     : sample covariance ``X X^H / K``, ``np.linalg.eigh``, 181-point spectrum over [-90, 90] deg with
   a P = 4 signal subspace (for context: the classical subspace method's cost on the same CPI).
 * X.sum()   : one streaming pass over the CPI (memory-bandwidth floor).
@@ -172,6 +176,9 @@ def main(args) -> int:
         "compiled 1 thread, no CRB": (ds.Estimator(ula, sampling, **base, n_threads=1, uncertainty=False),
                                       args.repeats),
     }
+    # complex64 input (converted outside the timer): the same estimators as "compiled 1/2 thread(s)"
+    configs["compiled complex64 1 thread"] = (configs["compiled 1 thread"][0], args.repeats)
+    configs["compiled complex64 2 threads"] = (configs["compiled 2 threads"][0], args.repeats)
     key_c1 = "compiled 1 thread"
     if matched != base:
         key_c1 = "compiled matched 1 thread"
@@ -239,6 +246,8 @@ def main(args) -> int:
             if i > reps:
                 continue
             X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)  # fresh, outside the timer
+            if "complex64" in name:
+                X = X.astype(np.complex64)
             f = est.estimate if hasattr(est, "estimate") else est
             with meter.section(name if i > 0 else "warm-up"):
                 t0 = time.perf_counter()
@@ -283,6 +292,10 @@ def main(args) -> int:
         "compiled 1 thread / compiled 2 threads (speed-up)": cd / c2,
         "compiled 1 thread / MUSIC": cd / med["MUSIC (numpy)"],
         "compiled 1 thread / X.sum()": cd / med["X.sum() (numpy)"],
+        "compiled complex64 / complex128, 1 thread": med["compiled complex64 1 thread"] / cd,
+        "compiled complex64 / complex128, 2 threads": med["compiled complex64 2 threads"] / c2,
+        "compiled complex64 1 thread / 2 threads (speed-up)": (med["compiled complex64 1 thread"]
+                                                               / med["compiled complex64 2 threads"]),
         "MUSIC / X.sum()": med["MUSIC (numpy)"] / med["X.sum() (numpy)"],
     }
     if key_c1 != "compiled 1 thread":
@@ -325,6 +338,16 @@ def main(args) -> int:
                                                        results["compiled 2 threads"]))
     print(f"compiled 1 thread vs 2 threads bit-identical on all {len(results['compiled 2 threads'])} CPIs:"
           f" {'yes' if same else 'NO'}")
+    same64 = all(a.targets == b.targets for a, b in zip(results["compiled complex64 1 thread"],
+                                                         results["compiled complex64 2 threads"]))
+    # same CPI index -> same data: complex64 against complex128, target by target (extraction order)
+    d64 = [(abs(a.theta0_deg - b.theta0_deg), abs(a.v_r - b.v_r))
+           for r64, r128 in zip(results["compiled complex64 1 thread"], results["compiled 1 thread"])
+           for a, b in zip(r64.targets, r128.targets)]
+    d64_theta, d64_v = max(x[0] for x in d64), max(x[1] for x in d64)
+    print(f"compiled complex64 vs complex128 on the same {len(results['compiled complex64 1 thread'])} CPIs:"
+          f" max |dtheta0| = {d64_theta:.2e} deg, max |dv_r| = {d64_v:.2e} m/s; complex64 1 vs 2 threads"
+          f" bit-identical: {'yes' if same64 else 'NO'}")
     print(f"detection vs truth (all {P} targets within {args.theta_tol:g} deg and {args.v_tol:g} m/s), per"
           " timed call:")
     for k in estimator_keys:
@@ -351,6 +374,9 @@ def main(args) -> int:
                f"{n_ok}/{n_calls} calls; worst |dtheta| {max(worst[k][0] for k in compiled_keys):.4f} deg,"
                f" worst |dv_r| {max(worst[k][1] for k in compiled_keys):.3f} m/s")
     checks.add("compiled 1 thread and 2 threads bit-identical", same)
+    checks.add("compiled complex64 1 thread and 2 threads bit-identical", same64)
+    checks.add("compiled complex64 within 1e-6 deg and 1e-4 m/s of complex128 (same CPI)",
+               d64_theta <= 1e-6 and d64_v <= 1e-4, f"max |dtheta0| {d64_theta:.2e} deg, max |dv_r| {d64_v:.2e} m/s")
     rc = checks.report()
     stretch = rm <= args.stretch_music_ratio
     print(f"INFO: stretch goal compiled 1 thread <= {args.stretch_music_ratio:g} x NumPy MUSIC:"
@@ -367,7 +393,8 @@ def main(args) -> int:
         "decimation": configs[key_c1][0].decimation, "compiled_options": base, "matched_options": matched,
         "reference_options": ref_kw, "reference_literal_options": ref_full_kw,
         "times_s": times, "median_s": med, "cpu": cpu, "ratios": ratios, "crb_cost_s": {"median_paired": crb_cost, "min_difference": crb_cost_min},
-        "agreement": agree, "threads_bit_identical": same,
+        "agreement": agree, "threads_bit_identical": same, "complex64_threads_bit_identical": same64,
+        "complex64_vs_complex128": {"max_abs_dtheta_deg": d64_theta, "max_abs_dv_r": d64_v},
         "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
                           "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},
         "stretch_music": {"bound": args.stretch_music_ratio, "met": stretch},

@@ -15,8 +15,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include <unsupported/Eigen/FFT>
-
+#include "dsrsic/detail/order_statistic.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -26,17 +25,8 @@ namespace {
 constexpr int kVBlock = 32;       // v_r columns per matrix-product task
 constexpr int kTimeChunk = 1024;  // time samples per on-the-fly Doppler block
 
-// One FFT plan cache per thread (Eigen::FFT keeps mutable twiddle tables).
-Eigen::FFT<double>& thread_fft() {
-  thread_local Eigen::FFT<double> fft = [] {
-    Eigen::FFT<double> f;
-    f.SetFlag(Eigen::FFT<double>::Unscaled);
-    return f;
-  }();
-  return fft;
-}
-
-// out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT.
+// out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT
+// (the plan's FftPlan, immutable and shared; its scratch is the calling thread's buffer).
 template <class Out>
 void transform(const RadialView& plan, const std::complex<double>* z, Out&& out) {
   const int Ks = plan.tables.stream.n_out, L = plan.tables.fft_len, Nv = static_cast<int>(plan.tables.v_grid.size());
@@ -50,14 +40,17 @@ void transform(const RadialView& plan, const std::complex<double>* z, Out&& out)
   for (int n = 0; n < Ks; ++n) in[n] = z[n] * plan.tables.fft_pre(n);
   if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
   zero_from = Ks;
-  thread_fft().inv(res, in);  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
+  plan.tables.fft_plan->inverse(in.data(), res.data());  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
   for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.tables.fft_post(i);
 }
 
-// The search stream of every row of `rows` (K' columns -> K'' columns).
+// The search stream of every row of `rows` (K' columns -> K'' columns), one row per task (each row is a
+// filter pass of its own, so the result does not depend on the thread count).
 CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
-  CMatrix out(rows.rows(), plan.tables.stream.n_out);
-  for (Eigen::Index r = 0; r < rows.rows(); ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
+  const int R = static_cast<int>(rows.rows());
+  CMatrix out(R, plan.tables.stream.n_out);
+#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
+  for (int r = 0; r < R; ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
   return out;
 }
 
@@ -157,39 +150,60 @@ std::vector<Eigen::MatrixXcd> beam_map(const RadialView& plan, const CMatrix& r)
 }
 
 // Global maximum of |B|^2 / ||g_v||^2 (ties: smallest b, then a_r, then v_r) and the parabolic v_r offset.
+// One pass in the storage order of B (column-major N_b x N_v per kept a_r) forms the cells and their
+// maximum; a second pass over the cells finds the smallest (b, a_r, v_r) index holding that maximum, which
+// is the cell a scan in (b, a_r, v_r) order with a strict '>' would keep. The median of the cells (the
+// noise estimate) does not depend on their order.
 RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>& b) {
   const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
-  const Eigen::VectorXd& cell_norm = plan.tables.stream.cell_norm;
-  RadialPeak best;
-  best.value = -1.0;
-  int kbest = 0;
+  const double* cell_norm = plan.tables.stream.cell_norm.data();
+  const std::size_t per_a = static_cast<std::size_t>(Nb) * Nv;
   thread_local std::vector<double> cells;
-  cells.resize(static_cast<std::size_t>(Nb) * Na * Nv);
-  std::size_t k = 0;
-  for (int ib = 0; ib < Nb; ++ib)
-    for (int ka = 0; ka < Na; ++ka) {
-      const Eigen::MatrixXcd& bk = b[ka];
-      for (int iv = 0; iv < Nv; ++iv) cells[k + iv] = std::norm(bk(ib, iv)) / cell_norm(iv);
-      for (int iv = 0; iv < Nv; ++iv)
-        if (cells[k + iv] > best.value) {
+  cells.resize(per_a * Na);
+  double top = -1.0;
+  for (int ka = 0; ka < Na; ++ka) {
+    const double* z = reinterpret_cast<const double*>(b[ka].data());  // interleaved (re, im)
+    double* c = cells.data() + ka * per_a;
+    for (int iv = 0; iv < Nv; ++iv) {
+      const double g = cell_norm[iv];
+      for (int ib = 0; ib < Nb; ++ib) {
+        const std::size_t k = static_cast<std::size_t>(iv) * Nb + ib;
+        const double re = z[2 * k], im = z[2 * k + 1];
+        const double x = (re * re + im * im) / g;  // = std::norm(B(ib, iv)) / ||g_v||^2
+        c[k] = x;
+        top = top < x ? x : top;
+      }
+    }
+  }
+  RadialPeak best;
+  best.value = top;
+  int kbest = 0;
+  bool found = false;
+  for (int ka = 0; ka < Na; ++ka) {
+    const double* c = cells.data() + ka * per_a;
+    for (int iv = 0; iv < Nv; ++iv)
+      for (int ib = 0; ib < Nb; ++ib)
+        if (c[static_cast<std::size_t>(iv) * Nb + ib] == top &&
+            (!found || ib < best.beam || (ib == best.beam && (ka < kbest || (ka == kbest && iv < best.i_v))))) {
           best.beam = ib;
           best.i_v = iv;
-          best.value = cells[k + iv];
           kbest = ka;
+          found = true;
         }
-      k += Nv;
-    }
+  }
+  if (!found) {  // no cell compares >= -1 (NaN map): the first cell, as the ordered scan reports it
+    best.beam = best.i_v = kbest = 0;
+    best.value = -1.0;
+  }
   double off = 0.0;
   if (best.i_v > 0 && best.i_v + 1 < Nv) {
-    auto amp = [&](int iv) { return std::sqrt(std::norm(b[kbest](best.beam, iv)) / cell_norm(iv)); };
+    auto amp = [&](int iv) { return std::sqrt(std::norm(b[kbest](best.beam, iv)) / cell_norm[iv]); };
     off = parabolic_offset(amp(best.i_v - 1), amp(best.i_v), amp(best.i_v + 1));
   }
   best.v_interp = plan.tables.v_grid[best.i_v] + off * plan.tables.v_step;
   best.i_a = plan.tables.a_search[kbest];
-  auto mid = cells.begin() + static_cast<std::ptrdiff_t>(cells.size() / 2);
-  std::nth_element(cells.begin(), mid, cells.end());
-  best.noise_work = plan.axis.n_sensors * *mid / std::log(2.0);
+  best.noise_work = plan.axis.n_sensors * kth_smallest(cells, cells.size() / 2) / std::log(2.0);
   return best;
 }
 

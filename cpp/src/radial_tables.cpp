@@ -50,6 +50,7 @@ RadialTables::RadialTables(const TimeAxis& axis, const Grid& v_r, const Grid& a_
   const int Ks = stream.n_out;
   if (fft_work > 0 && fft_work % stream.factor == 0) {
     fft_len = fft_work / stream.factor;
+    fft_plan = std::make_shared<const FftPlan<double>>(fft_len);
     fft_pre.resize(Ks);
     for (int n = 0; n < Ks; ++n) fft_pre(n) = std::polar(1.0, k0 * v_r.lo * stream.dt * n);
     fft_post.resize(v_r.n);

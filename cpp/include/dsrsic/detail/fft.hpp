@@ -1,6 +1,7 @@
 // Discrete Fourier transform of any length n >= 1 (FftPlan) and the chirp-z / zoom DFT built on it (ChirpZ).
 // Self-contained replacement for Eigen's unsupported Eigen::FFT (kissfft) on the Step-1 v_r search
-// (docs/algorithm.md section 3; the Eq. 26 map over a v_r grid), not yet wired into the estimator.
+// (docs/algorithm.md section 4; the Eq. 26 map over a v_r grid): RadialTables::fft_plan, used by
+// radial_search.cpp for the Step-1 map and its series update.
 //
 // Convention (identical to Eigen::FFT, so a call can replace it one-for-one):
 //   forward:  X[k] = sum_{j=0}^{n-1} x[j] exp(-2 pi i j k / n),   k = 0 .. n-1   (unscaled)

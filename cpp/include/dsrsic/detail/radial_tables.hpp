@@ -4,6 +4,7 @@
 // (and, grid points only, the Direct-4D search).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -11,6 +12,7 @@
 #include "dsrsic/grid.hpp"
 #include "dsrsic/options.hpp"
 #include "dsrsic/types.hpp"
+#include "dsrsic/detail/fft.hpp"
 #include "dsrsic/detail/search_stream.hpp"
 #include "dsrsic/detail/time_axis.hpp"
 
@@ -26,6 +28,9 @@ struct RadialTables {
   // Step 1 by FFT: v_i = v_0 + i dv maps onto bin i of an L-point DFT when k0 dv dtau L = 2 pi exactly.
   // Z(v_i) = post[i] * sum_n (z_n pre[n]) exp(+2 pi i i n / L);  fft_len = 0: direct correlation.
   int fft_len = 0;
+  // The L-point plan of those transforms (detail/fft.hpp: Stockham radix 4/2/3/5, Bluestein otherwise),
+  // immutable and shared by every thread; null when fft_len == 0.
+  std::shared_ptr<const FftPlan<double>> fft_plan;
   // FFT path: beamform on the stream's time axis and transform the N_b beams (true), or transform the M
   // sensors and beamform the spectra (false), whichever the operation count favours (same sums).
   bool beams_first = false;

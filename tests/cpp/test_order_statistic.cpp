@@ -1,0 +1,87 @@
+// kth_smallest (dsrsic/detail/order_statistic.hpp), the selection behind the Step-1 map median of the
+// noise estimate (docs/algorithm.md section 5): it must return exactly the value std::nth_element places
+// at rank k, for every rank, on sets that take the bracketed path (n >= 2048) and on those that do not,
+// including ties, zeros of both signs, infinities and samples that do not represent the set (the fallback).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "dsrsic/detail/order_statistic.hpp"
+#include "support.hpp"
+
+namespace {
+
+using dsrsic::detail::kth_smallest;
+
+double expected(std::vector<double> v, std::size_t k) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// Exponential map-like values (the noise cells of a Step-1 map), with a few large "target" cells.
+std::vector<double> map_like(std::mt19937_64& rng, std::size_t n) {
+  std::exponential_distribution<double> e(1.0);
+  std::vector<double> v(n);
+  for (double& x : v) x = e(rng);
+  for (std::size_t i = 0; i < n; i += 997) v[i] = 1e6;
+  return v;
+}
+
+TEST(OrderStatistic, EqualsNthElementOnMapLikeSets) {
+  std::mt19937_64 rng(2026);
+  for (std::size_t n : {1u, 2u, 3u, 63u, 2047u, 2048u, 2049u, 6099u, 20000u})
+    for (double q : {0.0, 0.01, 0.5, 0.99, 1.0}) {
+      const std::vector<double> v = map_like(rng, n);
+      const std::size_t k = std::min(n - 1, static_cast<std::size_t>(q * static_cast<double>(n)));
+      std::vector<double> work = v;
+      EXPECT_EQ(kth_smallest(work, k), expected(v, k)) << "n = " << n << ", k = " << k;
+    }
+}
+
+TEST(OrderStatistic, EqualsNthElementWithTiesZerosAndInfinities) {
+  std::mt19937_64 rng(7);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::size_t n = 1 + rng() % 8000;
+    std::vector<double> v(n);
+    for (double& x : v) {
+      switch (rng() % 5) {
+        case 0: x = 0.0; break;
+        case 1: x = -0.0; break;
+        case 2: x = static_cast<double>(rng() % 4); break;  // heavy ties
+        case 3: x = trial % 7 == 0 ? inf : 1.5; break;
+        default: x = std::ldexp(1.0 + static_cast<double>(rng() % 1000) / 1000.0, static_cast<int>(rng() % 80) - 40);
+      }
+    }
+    const std::size_t k = rng() % n;
+    std::vector<double> work = v;
+    const double got = kth_smallest(work, k), want = expected(v, k);
+    EXPECT_EQ(got, want) << "trial " << trial << ", n = " << n << ", k = " << k;
+  }
+}
+
+TEST(OrderStatistic, UnrepresentativeSampleFallsBackToTheExactSelection) {
+  // The regular sample reads positions i * (n / 256) + (n / 512): put the largest values exactly there,
+  // so the bracket misses rank k and the full selection must give the answer.
+  const std::size_t n = 256 * 40;
+  std::vector<double> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<double>(i % 1000) * 1e-3;
+  for (std::size_t i = 0; i < 256; ++i) v[i * 40 + 20] = 1e9 + static_cast<double>(i);
+  for (std::size_t k : {std::size_t{0}, n / 2, n - 300, n - 1}) {
+    std::vector<double> work = v;
+    EXPECT_EQ(kth_smallest(work, k), expected(v, k)) << "k = " << k;
+  }
+}
+
+TEST(OrderStatistic, RankOutOfRangeThrows) {
+  std::vector<double> empty;
+  EXPECT_INVALID(kth_smallest(empty, 0), "out of range");
+  std::vector<double> three{1.0, 2.0, 3.0};
+  EXPECT_INVALID(kth_smallest(three, 3), "out of range for 3 values");
+}
+
+}  // namespace
