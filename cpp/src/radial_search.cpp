@@ -24,6 +24,7 @@ namespace {
 
 constexpr int kVBlock = 32;       // v_r columns per matrix-product task
 constexpr int kTimeChunk = 1024;  // time samples per on-the-fly Doppler block
+constexpr double kParallelFirWork = 65536.0;  // search-stream multiply-adds from which to_stream is threaded
 
 // out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT
 // (the plan's FftPlan, immutable and shared; its scratch is the calling thread's buffer).
@@ -45,11 +46,14 @@ void transform(const RadialView& plan, const std::complex<double>* z, Out&& out)
 }
 
 // The search stream of every row of `rows` (K' columns -> K'' columns), one row per task (each row is a
-// filter pass of its own, so the result does not depend on the thread count).
+// filter pass of its own, so the result does not depend on the thread count). Threads only when the filter
+// work (rows x K'' x taps multiply-adds) outweighs the cost of a parallel region: the data rows of the
+// first map, not the few term rows of a map update.
 CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   const int R = static_cast<int>(rows.rows());
   CMatrix out(R, plan.tables.stream.n_out);
-#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
+  const double work = static_cast<double>(R) * plan.tables.stream.n_out * plan.tables.stream.taps.size();
+#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads) if (work >= kParallelFirWork)
   for (int r = 0; r < R; ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
   return out;
 }
