@@ -80,16 +80,16 @@ def _write(tmp: Path, fmt: str, n_cpis: int, scale: float, seed: int) -> tuple[P
     ula, sampling = scenarios.reference_array()
     t0 = time.perf_counter()
     if fmt.startswith("npy"):
+        # header, then one CPI at a time by plain writes: writing through a memory map would make this
+        # process's resident set (and, inherited across fork, the children's ru_maxrss) the file size
         path = tmp / "long.npy"
-        dtype = np.complex64 if fmt == "npy64" else np.complex128
-        out = np.lib.format.open_memmap(path, mode="w+", dtype=dtype,
-                                        shape=(n_cpis, ula.n_sensors, sampling.n_snapshots))
-        for i, X in enumerate(_cpis(n_cpis, seed)):
-            out[i] = X
-            if i % 64 == 63:  # write back and release the written pages as we go
-                out.flush()
-        out.flush()
-        del out
+        dtype = np.dtype(np.complex64 if fmt == "npy64" else np.complex128)
+        with open(path, "wb") as f:
+            np.lib.format.write_array_header_2_0(f, {"descr": np.lib.format.dtype_to_descr(dtype),
+                                                     "fortran_order": False,
+                                                     "shape": (n_cpis, ula.n_sensors, sampling.n_snapshots)})
+            for X in _cpis(n_cpis, seed):
+                f.write(np.ascontiguousarray(X, dtype=dtype).tobytes())
         return path, time.perf_counter() - t0
     path = tmp / "long.sigmf-meta"
     datatype = "ci16_le" if fmt == "sigmf16" else "cf32_le"
