@@ -43,7 +43,9 @@ Acceptance (issue "Fast path"):
 * compiled 1 thread <= 1.0 x NumPy MUSIC (INFO line for the stretch goal 0.5 x);
 * with ``--full-rate``: reference literal (decimation = 1, max_thinning_loss_db = 0) / compiled default at
   1 thread >= 1000;
-* every timed compiled call finds all four Table-1 targets within 0.2 deg and 10 m/s.
+* every timed compiled call finds all four Table-1 targets within 0.2 deg and 10 m/s;
+* compiled 1 and 2 threads bit-identical, for complex128 and for complex64 input;
+* complex64 input: RMS errors against the truth (theta0, v_r) within 3 % of complex128's on the same CPIs.
 """
 
 from __future__ import annotations
