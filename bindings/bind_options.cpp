@@ -41,6 +41,7 @@ void bind_options(py::module_& m) {
       .def_readwrite("map_series", &Options::map_series)
       .def_readwrite("use_fft", &Options::use_fft)
       .def_readwrite("search_decimation", &Options::search_decimation)
+      .def_readwrite("refine_compression", &Options::refine_compression)
       .def_readwrite("max_search_loss_db", &Options::max_search_loss_db)
       .def_readwrite("max_refine_iterations", &Options::max_refine_iterations)
       .def_readwrite("refine_step_tol", &Options::refine_step_tol)

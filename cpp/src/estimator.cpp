@@ -82,17 +82,29 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
   const int cycles = plan.options.refine && n > 1 ? plan.options.backfit_cycles : 0;
   const double norm = static_cast<double>(plan.n_sensors) * plan.n_work, D = plan.decimation;
   out.backfit_cycles += cycles;
+  const int block = detail::compression_block(plan, plan.options.refine_compression);
   for (int cycle = 0; cycle < cycles; ++cycle) {
     for (int p = 0; p < n; ++p) {
-      detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
-      const detail::Refinement rf = detail::refine(plan, r, params[p]);
+      detail::Refinement rf;
+      const detail::Params old_u = params[p];
+      const std::complex<double> old_alpha = alphas[p];
+      if (block > 1) {
+        // target p is added back inside the refinement (never written), and the add-back of the old and the
+        // cancellation of the new estimate are one fused pass
+        rf = detail::refine_compressed(plan, r, old_u, old_alpha, block);
+      } else {
+        detail::cancel(plan, r, old_u, -old_alpha);  // add target p back
+        rf = detail::refine(plan, r, old_u);
+      }
       params[p] = rf.u;
       alphas[p] = rf.c / norm;
       TargetEstimate& est = out.targets[p];
       est.peak = rf.cost;
       est.refine_status = rf.status;
       est.refine_iterations += rf.iterations;
-      out.residual_energy = detail::cancel(plan, r, params[p], alphas[p]) / D;
+      const double e = block > 1 ? detail::atom_add_pair(plan, r, old_u, old_alpha, params[p], -alphas[p])
+                                 : detail::cancel(plan, r, params[p], alphas[p]);
+      out.residual_energy = e / D;
       finish_target(plan, params[p], alphas[p], est);
     }
   }
@@ -177,7 +189,9 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   detail::Params u = plan.grid_params(index);
   std::complex<double> c;
   if (plan.options.refine) {
-    const detail::Refinement rf = detail::refine(plan, r, start, tol);
+    const int block = detail::compression_block(plan, plan.options.refine_compression);
+    const detail::Refinement rf = block > 1 ? detail::refine_compressed(plan, r, start, 0.0, block, tol)
+                                            : detail::refine(plan, r, start, tol);
     u = rf.u;
     c = rf.c;
     est.refine_status = rf.status;
@@ -336,7 +350,12 @@ const Options& checked_reference(const Ula& ula, const Options& options) {
 
 Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                      const Options& options)
-    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, options))) {}
+    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, options))) {
+  const int block = options.refine_compression, kw = plan_->n_work;
+  if (block > 1)
+    DSRSIC_CHECK(kw % block == 0 && kw / block >= 4, "refine_compression: a forced block length must divide the ",
+                 "working length K' = ", kw, " and leave K' / D_c >= 4 blocks, got ", block);
+}
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
   return estimate_one<double>(*plan_, x, n_targets);

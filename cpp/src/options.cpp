@@ -15,6 +15,7 @@ Options paper_options(Options base) {
   base.map_series = false;
   base.backfit_cycles = 0;
   base.joint_refine = JointRefine::Off;
+  base.refine_compression = 1;
   return base;
 }
 
@@ -33,6 +34,9 @@ void Options::validate() const {
                  backfit_cycles);
     DSRSIC_CHECK(joint_refine == JointRefine::Off,
                  "joint_refine: the Paper profile has no joint refinement (Off), got ", static_cast<int>(joint_refine));
+    DSRSIC_CHECK(refine_compression == 1,
+                 "refine_compression: the Paper profile refines on the working data only (1), got ",
+                 refine_compression);
   }
   DSRSIC_CHECK(!(auto_beam_spacing && beam_spacing_deg),
                "beam_spacing_deg: expected no spacing when auto_beam_spacing is set, got ",
@@ -60,6 +64,9 @@ void Options::validate() const {
                "max_search_loss_db: expected a value in (0, 3] dB, got ", max_search_loss_db);
   DSRSIC_CHECK(max_refine_iterations >= 1, "max_refine_iterations: expected an integer >= 1, got ",
                max_refine_iterations);
+  DSRSIC_CHECK(refine_compression >= 0,
+               "refine_compression: expected 0 (automatic), 1 (off) or a block length dividing the working ",
+               "length, got ", refine_compression);
   DSRSIC_CHECK(std::isfinite(refine_step_tol) && refine_step_tol > 0,
                "refine_step_tol: expected a finite value > 0, got ", refine_step_tol);
   DSRSIC_CHECK(joint_refine == JointRefine::Off || joint_refine == JointRefine::Auto ||

@@ -13,27 +13,27 @@
 
 namespace dsrsic::detail {
 
-CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Params& u) {
-  const int M = plan.n_sensors, Kw = plan.n_work;
+CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u, const AddedAtom* add) {
+  const int M = axis.n_sensors, Kw = axis.n_work;
   std::complex<double> mu[3][5];
-  atom_moments(plan, r, u, mu);
-  const double k0 = plan.k0, d = plan.ula.spacing, norm = static_cast<double>(M) * Kw;
+  atom_moments(axis, r, u, mu, add);
+  const double k0 = axis.k0, d = axis.ula.spacing, norm = static_cast<double>(M) * Kw;
   const std::complex<double> I(0.0, 1.0);
   CostDerivatives out;
   out.c = mu[0][0];
   out.cost = std::norm(out.c) / norm;
-  std::complex<double> dc[4];
   for (int p = 0; p < 4; ++p) {
     const PhaseBasis& b = kPhaseBasis[p];
-    dc[p] = I * (k0 * std::pow(d, b.dexp) * b.f) * mu[b.i][b.l];
+    out.dc(p) = I * (k0 * std::pow(d, b.dexp) * b.f) * mu[b.i][b.l];
   }
   for (int p = 0; p < 4; ++p) {
-    out.grad(p) = 2.0 * std::real(std::conj(out.c) * dc[p]) / norm;
+    out.grad(p) = 2.0 * std::real(std::conj(out.c) * out.dc(p)) / norm;
     for (int q = 0; q < 4; ++q) {
       const PhaseBasis &bp = kPhaseBasis[p], &bq = kPhaseBasis[q];
       const std::complex<double> d2c = -(k0 * k0 * std::pow(d, bp.dexp + bq.dexp) * bp.f * bq.f) *
                                        mu[bp.i + bq.i][bp.l + bq.l];
-      out.hess(p, q) = 2.0 * std::real(std::conj(dc[p]) * dc[q] + std::conj(out.c) * d2c) / norm;
+      out.d2c(p, q) = d2c;
+      out.hess(p, q) = 2.0 * std::real(std::conj(out.dc(p)) * out.dc(q) + std::conj(out.c) * d2c) / norm;
     }
   }
   return out;
@@ -45,45 +45,63 @@ namespace {
 // (one data pass), so the normal matrix is N = -Hessian and the width weight of every coordinate is J.
 class SingleTargetCost final : public LmProblem {
  public:
-  SingleTargetCost(const Plan& plan, const CMatrix& r) : plan_(plan), r_(r) {}
+  SingleTargetCost(const TimeAxis& axis, const CMatrix& r, const AddedAtom* add, bool taylor_final)
+      : axis_(axis), r_(r), add_(add), taylor_final_(taylor_final) {}
 
   bool evaluate(const Eigen::VectorXd& x, double& cost) override {
-    trial_ = cost_derivatives(plan_, r_, to_params(x));
+    trial_ = cost_derivatives(axis_, r_, to_params(x), add_);
+    trial_x_ = x;
     cost = trial_.cost;
     return true;
   }
-  void accept() override { current_ = trial_; }
+  void accept() override {
+    current_ = trial_;
+    current_x_ = trial_x_;
+  }
   void linearize(Eigen::VectorXd& grad, Eigen::MatrixXd& normal, Eigen::VectorXd& weight) override {
     grad = current_.grad;
     normal = -current_.hess;
     weight = Eigen::VectorXd::Constant(4, current_.cost);
   }
-  // c is recomputed at the final point so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31)
+  // c at the final point, so that the LS amplitude and the cancellation stay exact (Eqs. 30, 31): recomputed
+  // by a correlation pass, or (taylor_final) from the derivatives of the last evaluation,
+  //   c(x + delta) = c + dc . delta + delta^T d2c delta / 2 + O(|delta|^3),
+  // whose error is third order in a step below the stopping tolerance (~1e-9 relative for 1e-3 widths).
   void accept_unevaluated(const Eigen::VectorXd& x) override {
-    current_.c = correlate(plan_, r_, to_params(x));
-    current_.cost = std::norm(current_.c) / (static_cast<double>(plan_.n_sensors) * plan_.n_work);
+    if (taylor_final_) {
+      std::complex<double> c = current_.c;
+      for (int p = 0; p < 4; ++p) {
+        const double dp = x(p) - current_x_(p);
+        c += current_.dc(p) * dp;
+        for (int q = 0; q < 4; ++q) c += 0.5 * current_.d2c(p, q) * (dp * (x(q) - current_x_(q)));
+      }
+      current_.c = c;
+    } else {
+      current_.c = atom_correlate(axis_, r_, to_params(x));
+    }
+    current_.cost = std::norm(current_.c) / (static_cast<double>(axis_.n_sensors) * axis_.n_work);
+    current_x_ = x;
   }
   const CostDerivatives& current() const { return current_; }
 
   static Params to_params(const Eigen::VectorXd& x) { return {x(0), x(1), x(2), x(3)}; }
 
  private:
-  const Plan& plan_;
+  const TimeAxis& axis_;
   const CMatrix& r_;
+  const AddedAtom* add_;
+  bool taylor_final_;
   CostDerivatives current_, trial_;
+  Eigen::VectorXd current_x_, trial_x_;
 };
 
 }  // namespace
 
-Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
-  LmSettings settings;
-  settings.max_iterations = plan.options.max_refine_iterations;
-  settings.step_tol = step_tol > 0 ? step_tol : plan.options.refine_step_tol;
-  settings.gauss_newton = false;  // exact Hessian: indefinite away from the peak
-  settings.unevaluated_final_step = true;
-  const Eigen::Map<const Eigen::Vector4d> x0(u0.data()), lo(plan.lower.data()), hi(plan.upper.data());
-  SingleTargetCost problem(plan, r);
-  const LmResult lm = lm_maximise(problem, x0, lo, hi, settings);
+Refinement refine_on(const TimeAxis& axis, const CMatrix& r, const Params& u0, const Params& lo, const Params& hi,
+                     const LmSettings& settings, const AddedAtom* add, bool taylor_final) {
+  const Eigen::Map<const Eigen::Vector4d> x0(u0.data()), lo_v(lo.data()), hi_v(hi.data());
+  SingleTargetCost problem(axis, r, add, taylor_final);
+  const LmResult lm = lm_maximise(problem, x0, lo_v, hi_v, settings);
   Refinement res;
   res.u = SingleTargetCost::to_params(lm.x);
   res.c = problem.current().c;
@@ -91,6 +109,19 @@ Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double s
   res.status = lm.status;
   res.iterations = lm.iterations;
   return res;
+}
+
+LmSettings refine_settings(const Options& options, double step_tol) {
+  LmSettings settings;
+  settings.max_iterations = options.max_refine_iterations;
+  settings.step_tol = step_tol > 0 ? step_tol : options.refine_step_tol;
+  settings.gauss_newton = false;  // exact Hessian: indefinite away from the peak
+  settings.unevaluated_final_step = true;
+  return settings;
+}
+
+Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
+  return refine_on(plan, r, u0, plan.lower, plan.upper, refine_settings(plan.options, step_tol), nullptr, false);
 }
 
 }  // namespace dsrsic::detail

@@ -146,6 +146,7 @@ OPTION_DEFAULTS = {
     "max_search_loss_db": 0.01,
     "max_refine_iterations": 30,
     "refine_step_tol": 1e-3,
+    "refine_compression": 0,
     "search": "decomposed",
     "false_alarm": 1e-3,
     "max_targets": 8,
@@ -163,6 +164,7 @@ PAPER_STAGES = {
     "map_series": (False, "Eq. 26 recomputed on every residual"),
     "backfit_cycles": (0, "no backfitting"),
     "joint_refine": ("off", "no joint refinement"),
+    "refine_compression": (1, "the exact refinement on the working data, no compressed iterations"),
 }
 
 
@@ -229,6 +231,7 @@ _CHECKS = {
     "max_search_loss_db": _db(True),
     "max_refine_iterations": _int_from(1),
     "refine_step_tol": _positive("a finite value > 0"),
+    "refine_compression": _int_from(0),
     "search": _choice(SEARCHES),
     "false_alarm": lambda name, v: _real_in(name, v, 0.0, 0.5, lo_open=True, hi_open=False,
                                             what="a probability in (0, 0.5]"),

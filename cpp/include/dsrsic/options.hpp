@@ -87,6 +87,13 @@ struct Options {
   /// Refinement stops when the scaled step max_p |delta_p| sqrt(|N_pp| / J) (the step in units of the
   /// cost's curvature width, dimensionless) drops below this, > 0.
   double refine_step_tol = 1e-3;
+  /// Compressed refinement (docs/algorithm.md section 4): the Levenberg-Marquardt iterations of each
+  /// refinement run on block sums of D_c working samples of the residual de-rotated at the start, then one
+  /// polishing pass on the working data makes the estimate the exact-cost optimum again. 0 = automatic
+  /// (the largest D_c dividing K' that leaves >= 32 blocks, if D_c >= 8; else off), 1 = off (the exact LM
+  /// on the working data throughout, as the paper), D_c > 1 forces that block length: it must divide the
+  /// working length K' and leave K' / D_c >= 4 blocks.
+  int refine_compression = 0;
   /// Coarse search kind.
   Search search = Search::Decomposed;
   /// Automatic target count (estimate() without n_targets): per-CPI false-alarm probability of the stopping
@@ -115,7 +122,8 @@ struct Options {
 
 /// `base` with the Paper profile (Algorithm 1 exactly): profile = Paper, decimation = 1 (full rate),
 /// max_thinning_loss_db = 0 (full grids), search_decimation = 1 (Step 1 on the data), map_series = false
-/// (Eq. 26 recomputed on every residual), backfit_cycles = 0, joint_refine = Off. All other fields
+/// (Eq. 26 recomputed on every residual), backfit_cycles = 0, joint_refine = Off, refine_compression = 1
+/// (the exact LM on the working data). All other fields
 /// (refine, the beams, the tolerances, the count, the reference, ...) are kept.
 Options paper_options(Options base = Options{});
 

@@ -68,6 +68,10 @@ _ROUNDOFF = 1e-12
 #: Refinement tolerance of the SIC pass when backfitting refines every target again (algorithm.md Sec. 4).
 _SIC_STEP_TOL = 1e-2
 _LM_MAX_TRIES = 12
+#: Compressed refinement (algorithm.md Sec. 4): at least this many blocks (a one-cell Doppler offset moves the
+#: phase by <= 2 pi / 32 per block), and blocks of at least this many working samples (else it is off).
+_MIN_COMPRESSED_BLOCKS = 32
+_MIN_COMPRESSION_BLOCK = 8
 
 #: Step of the direction grid of the worst-case beam gain [deg] and the beam cap (C++ dsrsic/beams.hpp).
 BEAM_GAIN_STEP_DEG = 0.01
@@ -465,8 +469,11 @@ def _cost(R: np.ndarray, t: np.ndarray, ula, u) -> float:
     return float(abs(c) ** 2 / (M * Kp))
 
 
-def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.ndarray, np.ndarray]:
-    """``(J, grad, hess)`` of ``J(u) = |c(u)|**2/(M K')`` at ``u = (s0, omega_e, v_r, a_r)``.
+def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u, add=None, taylor: bool = False):
+    """``(J, grad, hess)`` of ``J(u) = |c(u)|**2/(M K')`` at ``u = (s0, omega_e, v_r, a_r)`` on the time axis
+    ``t`` (the working axis, or the block centres of the compressed refinement); with ``add = (u_a, beta)``
+    of the data ``R + beta A(u_a)``; with ``taylor`` also ``(c, dc/du, d2c/du2)`` (``(J, grad, hess, c, dc,
+    d2c)``), the Taylor terms of ``c`` (``dc = 1j c_p``, ``d2c = -c_pq``).
 
     ``psi = sum_p u_p g_p`` with ``g = k0*(m*d, m*d*t, t, t**2/2)``, so ``dc/du_p = 1j*c_p`` and
     ``d2c/du_p du_q = -c_pq`` with ``c_p = sum g_p R e^{j psi}`` and ``c_pq = sum g_p g_q R e^{j psi}``.
@@ -480,6 +487,9 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
     _, d, lam = _check_ula(ula)
     k0 = 2.0 * np.pi / lam
     s0, omega_e, v_r, a_r = (float(x) for x in u)
+    if add is not None:
+        u_a, beta = add
+        R = R + beta * np.exp(-1j * _psi(k0, d, M, *(float(x) for x in u_a), t))
     E = R * np.exp(1j * _psi(k0, d, M, s0, omega_e, v_r, a_r, t))  # R e^{j psi}, shape (M, K')
 
     m = np.arange(M, dtype=np.float64)
@@ -505,7 +515,23 @@ def _cost_derivatives(R: np.ndarray, t: np.ndarray, ula, u) -> tuple[float, np.n
     J = float(abs(c) ** 2 / norm)
     grad = 2.0 * np.real(np.conj(c) * 1j * c_p) / norm
     hess = 2.0 * np.real(c_p[:, None] * np.conj(c_p)[None, :] - np.conj(c) * c_pq) / norm
+    if taylor:
+        return J, grad, hess, c, 1j * c_p, -c_pq
     return J, grad, hess
+
+
+def compression_block(Kp: int, option: int) -> int:
+    """Block length ``D_c`` of the compressed refinement (algorithm.md Sec. 4) for ``refine_compression``:
+    ``1`` off, ``D_c > 1`` as given, ``0`` the largest divisor of ``K'`` leaving at least
+    ``_MIN_COMPRESSED_BLOCKS`` blocks if it is at least ``_MIN_COMPRESSION_BLOCK`` (else 1: off)."""
+    if option == 1:
+        return 1
+    if option > 1:
+        return int(option)
+    for block in range(Kp // _MIN_COMPRESSED_BLOCKS, _MIN_COMPRESSION_BLOCK - 1, -1):
+        if Kp % block == 0:
+            return block
+    return 1
 
 
 def _bounded_step(damped, g, u, lo, hi):
@@ -535,7 +561,7 @@ def _bounded_step(damped, g, u, lo, hi):
 
 
 def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: float, *,
-                 unevaluated_final_step: bool = False):
+                 unevaluated_final_step: bool = False, on_unevaluated=None):
     """Bounded, damped Levenberg-Marquardt maximisation of a cost ``J`` over ``lo <= x <= hi`` (algorithm.md
     Sec. 4), shared by ``Estimator._refine`` and ``Estimator._joint_refine`` (the compiled
     ``detail::lm_maximise``).
@@ -553,8 +579,8 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
     when ``_LM_MAX_TRIES`` tries in a row improve nothing, or (``unevaluated_final_step``) when a proposed step
     with ``mu <= 1e-2`` is already below ``tol`` (taken unevaluated).
 
-    Returns ``(x, state, status, iterations)`` with ``state`` the evaluation at ``x`` (``None`` after an
-    unevaluated final step) and status ``"converged"``, ``"max_iterations"`` or ``"not_refined"`` (``J``
+    Returns ``(x, state, status, iterations)`` with ``state`` the evaluation at ``x`` (after an unevaluated
+    final step ``None``, or ``on_unevaluated(x_last, state_last, x)`` when that is given) and status ``"converged"``, ``"max_iterations"`` or ``"not_refined"`` (``J``
     undefined at the clipped start).
     """
     x = np.clip(np.asarray(x0, dtype=np.float64), lo, hi)
@@ -587,7 +613,8 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
             step = float(np.max(np.abs(trial - x)[free] * inv_width))
             if unevaluated_final_step and step < tol and mu <= 1e-2:
                 # the (nearly undamped) Newton step is already below the tolerance: take it unevaluated
-                return trial, None, "converged", it
+                final = None if on_unevaluated is None else on_unevaluated(x, state, trial)
+                return trial, final, "converged", it
             ev_trial = evaluate(trial)
             if ev_trial is None or ev_trial[0] < J * (1.0 - _ROUNDOFF):  # worse beyond rounding: damp more
                 mu *= 10.0
@@ -722,6 +749,9 @@ class Estimator:
         choice [dB], in (0, 3].
     max_refine_iterations : int
         Levenberg-Marquardt iteration limit (>= 1).
+    refine_compression : int
+        Compressed refinement (algorithm.md Sec. 4): ``0`` automatic block length, ``1`` off (the exact LM
+        on the working data throughout), ``D_c > 1`` a forced block length dividing K' (K' / D_c >= 4).
     refine_step_tol : float
         Convergence threshold on the scaled step ``max_p |delta_p| sqrt(|N_pp|)``.
     search : {"decomposed", "direct4d"}
@@ -847,6 +877,14 @@ class Estimator:
         self.search_decimation = self._stream.factor
         self.search_loss_db = self._stream.loss_db
 
+        # Compressed refinement (algorithm.md Sec. 4): block length D_c (1 = the exact LM only).
+        compression = o["refine_compression"]
+        if compression > 1 and (Kp % compression != 0 or Kp // compression < 4):
+            raise ValueError("refine_compression: a forced block length must divide the working length "
+                             f"K' = {Kp} and leave K' / D_c >= 4 blocks, got {compression}")
+        self.refine_compression = compression
+        self._compression_block = compression_block(Kp, compression)
+
     # ------------------------------------------------------------------------------------------------------
 
     def estimate(self, X, n_targets=None) -> Result:
@@ -891,17 +929,26 @@ class Estimator:
             u = np.array([self._s[ith], self._omega[iw], self._v[iv], self._a[ia]])
             if start is None:
                 start = u
+            compressed = self.refine and self._compression_block > 1
             if self.refine:
                 # backfitting refines every target again with the others cancelled: the SIC pass stops at a
                 # looser tolerance (algorithm.md Sec. 4)
                 refit_later = self.backfit_cycles > 0 and (automatic or cap > 1)
-                u, status, n_iter = self._refine(R, t, start,
-                                                 max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None)
+                tol = max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None
+                if compressed:
+                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol)
+                else:
+                    u, status, n_iter = self._refine(R, t, start, tol)
             else:
                 status, n_iter = "not_refined", 0
 
-            # Step 3: LS amplitude and SIC update on the working data.
-            alpha_work, peak, R = self._cancel(R, t, u)
+            # Step 3: LS amplitude and SIC update on the working data (with the compressed refinement the
+            # amplitude comes from its polishing pass).
+            if compressed:
+                alpha_work, peak = c / R.size, float(abs(c) ** 2 / R.size)
+                R = R - alpha_work * self._atom(u, t)
+            else:
+                alpha_work, peak, R = self._cancel(R, t, u)
             residual_energy = float(np.vdot(R, R).real) / D
             params.append(u)
             alphas.append(alpha_work)
@@ -984,9 +1031,15 @@ class Estimator:
         record["backfit_cycles"] += cycles
         for _cycle in range(cycles):
             for p in range(n):
-                R = R + alphas[p] * self._atom(params[p], t)
-                u, status, n_iter = self._refine(R, t, params[p])
-                alpha_work, peak, R = self._cancel(R, t, u)
+                if self._compression_block > 1:
+                    # target p is added back inside the refinement; add-back and cancellation in one update
+                    u, c, status, n_iter = self._refine_compressed(R, t, params[p], alphas[p], None)
+                    alpha_work, peak = c / R.size, float(abs(c) ** 2 / R.size)
+                    R = R + alphas[p] * self._atom(params[p], t) - alpha_work * self._atom(u, t)
+                else:
+                    R = R + alphas[p] * self._atom(params[p], t)
+                    u, status, n_iter = self._refine(R, t, params[p])
+                    alpha_work, peak, R = self._cancel(R, t, u)
                 params[p], alphas[p] = u, alpha_work
                 old = targets[p]
                 targets[p] = self._target(u, alpha_work, peak, old.residual_energy, old.beam_theta_deg,
@@ -1254,3 +1307,47 @@ class Estimator:
                                         self.max_refine_iterations,
                                         self.refine_step_tol if tol is None else tol, unevaluated_final_step=True)
         return u, status, it
+
+    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None):
+        """Compressed refinement (algorithm.md Sec. 4) of ``Y = R + beta0 A(u0)`` from ``u0``; returns
+        ``(u, c, status, iterations)`` with ``c = <A(u), Y>_F``.
+
+        Blocks of ``D_c`` working samples: ``z[m, b] = sum_{j in b} R[m, j] exp(+1j psi_m(t_j; u0)) + beta0 D_c``,
+        ``R_c[m, b] = z[m, b] exp(-1j psi_m(tau_b; u0))`` on the block centres ``tau_b`` (the time axis of
+        decimation ``D D_c``); the LM of ``_refine`` on ``(R_c, tau)`` from ``u0``, then on ``(Y, t)`` from the
+        compressed optimum. After an unevaluated final step ``c`` is the second-order Taylor expansion of
+        the last evaluation; iterations are those of both runs, the status that of the second.
+        """
+        M, Kp = R.shape
+        block = self._compression_block
+        nb = Kp // block
+        k0, d = self._k0, self._d
+        _, tau = _block_times(self._K, self.decimation * block, self._fs)
+        rot = R * np.exp(1j * _psi(k0, d, M, *(float(x) for x in u0), t))
+        z = rot.reshape(M, nb, block).sum(axis=2) + beta0 * block
+        Rc = z * np.exp(-1j * _psi(k0, d, M, *(float(x) for x in u0), tau))
+        tol = self.refine_step_tol if tol is None else tol
+
+        def lm(data, axis, start, add):
+            def evaluate(u):
+                st = _cost_derivatives(data, axis, self.ula, u, add, taylor=True)
+                return st[0], st
+
+            def linearize(state):
+                J, grad, hess = state[:3]
+                return grad, -hess, np.full(4, J)
+
+            def taylor(x, state, x_new):
+                c, dc, d2c = state[3:]
+                delta = x_new - x
+                return (None, None, None, c + dc @ delta + 0.5 * delta @ d2c @ delta)
+
+            u, state, status, it = _lm_maximise(start, self._box_lo, self._box_hi, evaluate, linearize,
+                                                self.max_refine_iterations, tol, unevaluated_final_step=True,
+                                                on_unevaluated=taylor)
+            return u, state[3], status, it
+
+        u_c, _, _, it_c = lm(Rc, tau, u0, None)
+        u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (u0, beta0))
+        return u, complex(c), status, it + it_c
+

@@ -6,6 +6,8 @@
 
 #include "dsrsic/result.hpp"
 #include "dsrsic/types.hpp"
+#include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/lm_driver.hpp"
 #include "dsrsic/detail/plan.hpp"
 
 namespace dsrsic::detail {
@@ -78,9 +80,14 @@ struct CostDerivatives {
   double cost = 0.0;          // J = |c|^2 / (M K')
   Eigen::Vector4d grad;       // dJ/du
   Eigen::Matrix4d hess;       // d2J/du2
+  Eigen::Vector4cd dc;        // dc/du
+  Eigen::Matrix4cd d2c;       // d2c/du2
 };
-/// Exact value, gradient and Hessian of the single-target cost (from 15 moments, one data pass).
-CostDerivatives cost_derivatives(const Plan& plan, const CMatrix& r, const Params& u);
+/// Exact value, gradient and Hessian of the single-target cost (from 12 moments, one data pass) on the
+/// given time axis (the working axis, or the block centres of the compressed refinement); with `add`, of
+/// the data R + beta A(u_a) without forming it.
+CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u,
+                                 const AddedAtom* add = nullptr);
 
 struct Refinement {
   Params u{};
@@ -89,9 +96,34 @@ struct Refinement {
   RefineStatus status = RefineStatus::NotRefined;
   int iterations = 0;
 };
-/// Bound-constrained Levenberg-Marquardt maximisation of J from u0 (docs/algorithm.md section 4).
+/// Bound-constrained Levenberg-Marquardt maximisation of J from u0 (docs/algorithm.md section 4) on the
+/// working data, c recomputed exactly at the final point.
 /// step_tol: stopping tolerance on the scaled step (Options::refine_step_tol unless given).
 Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol = 0.0);
+
+/// The single-target LM of refine() on any time axis (the working one or the compressed one) and box, of
+/// R + add->beta A(add->u) when add is given; taylor_final: c after an unevaluated final step from the
+/// Taylor expansion of the last evaluation instead of a correlation pass.
+Refinement refine_on(const TimeAxis& axis, const CMatrix& r, const Params& u0, const Params& lo, const Params& hi,
+                     const LmSettings& settings, const AddedAtom* add, bool taylor_final);
+/// LM settings of the refinement: Options' iteration limit, step_tol (> 0) or Options::refine_step_tol.
+LmSettings refine_settings(const Options& options, double step_tol);
+
+/// Block length D_c of the compressed refinement for Options::refine_compression (docs/algorithm.md
+/// section 4): 1 = off (exact LM only); a forced value as given; automatic (0): the largest divisor of K'
+/// that leaves at least kMinCompressedBlocks blocks, used only when it is at least kMinCompressionBlock.
+int compression_block(const TimeAxis& axis, int option);
+inline constexpr int kMinCompressedBlocks = 32;  // one Doppler cell moves the phase by <= 2 pi / 32 per block
+inline constexpr int kMinCompressionBlock = 8;   // below this a compressed iteration saves too little
+
+/// Compressed refinement (docs/algorithm.md section 4) of Y = R + beta0 A(u0) from u0: the bounded LM on
+/// the block-compressed, de-rotated data (atom_compress, blocks of `block` samples, one data pass), then the
+/// same LM polishing on the working data from the compressed optimum (normally one moment pass); c at the
+/// final point comes from that pass (second-order Taylor expansion over the last, unevaluated step of
+/// < step_tol curvature widths) instead of a correlation pass. R is not written. block >= 2 divides K'.
+/// iterations: compressed + polishing LM iterations; status: that of the polishing.
+Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
+                             int block, double step_tol = 0.0);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
 double cancel(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha_work);

@@ -1,0 +1,47 @@
+// Compressed refinement (docs/algorithm.md section 4, "Compressed refinement"): the single-target
+// refinement of paper Sec. 3.2 / Algorithm 1 line 8, J(u) = |c(u)|^2 / (M K'), with most LM iterations on
+// block sums of the de-rotated residual instead of the M x K' working data.
+//
+// For a start u0 one pass forms z[m, b] = sum_{j in b} R[m, j] exp(+i psi_m(t_j; u0)) over B = K' / D_c
+// blocks of D_c working samples; the compressed data R_c[m, b] = z[m, b] exp(-i psi_m(tau_b; u0)) on the
+// block centres tau_b has the cost
+//   c_c(u) = sum_{m,b} R_c e^{i psi_m(tau_b; u)} = sum_{m,b} z[m, b] e^{i (psi_m(tau_b; u) - psi_m(tau_b; u0))},
+// the exact c(u) up to the change of psi(u) - psi(u0) inside one block (2 pi / B per block for a one-cell
+// Doppler offset; a tone at that offset passes with the real Dirichlet gain of the block sum, so the
+// target's own optimum does not move). The chirp of the de-rotation is applied per sample. The unchanged LM
+// driver runs on (R_c, tau_b), then polishes on the working data from the compressed optimum: its first
+// evaluation is one moment pass, and a proposed step below step_tol is taken unevaluated with c from the
+// Taylor expansion of that pass, so the result is the exact-cost optimum again (within the tolerance).
+#include <algorithm>
+
+#include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/lm_driver.hpp"
+#include "dsrsic/detail/stages.hpp"
+
+namespace dsrsic::detail {
+
+int compression_block(const TimeAxis& axis, int option) {
+  if (option == 1) return 1;
+  if (option > 1) return option;
+  const int kw = axis.n_work;
+  for (int block = kw / kMinCompressedBlocks; block >= kMinCompressionBlock; --block)
+    if (kw % block == 0) return block;
+  return 1;
+}
+
+Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
+                             int block, double step_tol) {
+  const LmSettings settings = refine_settings(plan.options, step_tol);
+  // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
+  const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
+  CMatrix rc;
+  atom_compress(plan, r, u0, beta0, block, compressed, rc);
+  const Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, nullptr, false);
+  const AddedAtom add{u0, beta0};
+  Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings,
+                             beta0 != std::complex<double>(0.0) ? &add : nullptr, true);
+  res.iterations += coarse.iterations;
+  return res;
+}
+
+}  // namespace dsrsic::detail
