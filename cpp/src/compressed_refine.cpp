@@ -31,7 +31,8 @@ int compression_block(const TimeAxis& axis, int option) {
 
 Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
                              int block, double step_tol) {
-  const LmSettings settings = refine_settings(plan.options, step_tol);
+  LmSettings settings = refine_settings(plan.options, step_tol);
+  settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
   // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
   const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
   CMatrix rc;

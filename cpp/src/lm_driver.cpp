@@ -63,7 +63,7 @@ LmResult lm_maximise(LmProblem& problem, const Eigen::VectorXd& x0, const Eigen:
       width(a) = scale(a) * std::sqrt(weight(i));
       for (int b = 0; b < nf; ++b) ns(a, b) = nmat(i, free_idx[b]) * scale(a) * scale(b);
     }
-    bool accepted = false;
+    bool accepted = false, damped = false;
     double step_scaled = 0.0;
     for (int tries = 0; tries < kMaxTries && !accepted; ++tries) {
       // Damped Newton step of the free coordinates, pinned at the box (dsrsic/detail/bounded_step.hpp).
@@ -77,6 +77,10 @@ LmResult lm_maximise(LmProblem& problem, const Eigen::VectorXd& x0, const Eigen:
       for (int a = 0; a < nf; ++a) {
         const int i = free_idx[a];
         trial(i) = std::min(std::max(res.x(i) + delta_s(a) * scale(a), lo(i)), hi(i));
+        if (settings.strict) {  // the bounded step pins by delta_s = (bound - x) / scale: land on the bound
+          if (delta_s(a) == (lo(i) - res.x(i)) / scale(a)) trial(i) = lo(i);
+          if (delta_s(a) == (hi(i) - res.x(i)) / scale(a)) trial(i) = hi(i);
+        }
         step = std::max(step, std::abs(trial(i) - res.x(i)) / width(a));
       }
       if (settings.unevaluated_final_step && step < tol && mu <= kMuUndamped) {
@@ -98,9 +102,10 @@ LmResult lm_maximise(LmProblem& problem, const Eigen::VectorXd& x0, const Eigen:
       cost = cost_trial;
       step_scaled = step;
       accepted = true;
+      damped = mu > kMuUndamped;
       mu = std::max(mu / 10.0, kMuMin);
     }
-    if (!accepted || step_scaled < tol) {
+    if (!accepted || (step_scaled < tol && !(settings.strict && damped))) {
       res.status = RefineStatus::Converged;
       break;
     }

@@ -58,6 +58,7 @@ TEST(Profiles, PaperOptionsSetsTheStagesAndKeepsTheRest) {
   EXPECT_FALSE(p.map_series);
   EXPECT_EQ(p.backfit_cycles, 0);
   EXPECT_EQ(p.joint_refine, JointRefine::Off);
+  EXPECT_EQ(p.refine_compression, 1);
   EXPECT_EQ(p.beam_spacing_deg, base.beam_spacing_deg);
   EXPECT_FALSE(p.refine);
   EXPECT_EQ(p.max_targets, 3);
@@ -84,6 +85,12 @@ TEST(Profiles, PaperRefusesContradictions) {
   o = p;
   o.joint_refine = JointRefine::Auto;
   EXPECT_INVALID(o.validate(), "joint_refine");
+  o = p;
+  o.refine_compression = 0;
+  EXPECT_INVALID(o.validate(), "refine_compression");
+  o.refine_compression = 1;
+  EXPECT_NO_THROW(o.validate());
+  o.joint_refine = JointRefine::Auto;
   EXPECT_INVALID(Estimator(kSmallUla, kSmallSampling, dsrsic_test::small_grid(), o), "Paper");
 }
 
@@ -99,6 +106,7 @@ TEST(Profiles, PaperEqualsTheExplicitExactSettings) {
     explicit_exact.map_series = false;
     explicit_exact.backfit_cycles = 0;
     explicit_exact.joint_refine = JointRefine::Off;
+    explicit_exact.refine_compression = 1;
     Options base;
     base.beam_spacing_deg = 10.0;
     base.refine = refine;

@@ -46,7 +46,7 @@ def test_facade_passes_every_option_to_cpp(small):
                "joint_cluster_cells": 1.5, "max_joint_iterations": 7, "joint_step_tol": 2e-3, "decimation": 2,
                "max_decimation_loss_db": 0.1, "max_thinning_loss_db": 0.02, "map_series": False, "use_fft": False,
                "search_decimation": 1, "max_search_loss_db": 0.02, "max_refine_iterations": 9,
-               "refine_step_tol": 2e-3, "search": "direct4d", "false_alarm": 1e-2, "max_targets": 3,
+               "refine_step_tol": 2e-3, "refine_compression": 20, "search": "direct4d", "false_alarm": 1e-2, "max_targets": 3,
                "n_threads": 1, "reference_epoch": 1e-4, "reference_element": 1.0, "uncertainty": False,
                "beam_spacing_deg": 7.5}
     assert set(changed) == set(OPTION_DEFAULTS)

@@ -77,7 +77,10 @@ def test_joint_refinement_matches_reference(seed, joint_refine):
         truth.append(ds.Target(-30.0, 0.2, -4000.0, 50.0, 2.0))
         n = 3
     X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
-    kw = dict(joint_refine=joint_refine, refine_step_tol=1e-9, joint_step_tol=1e-9)
+    # the exact refinement before the joint step (refine_compression=1): the pair's merged main lobe makes the
+    # joint iteration's path sensitive to its start at the 1e-4 deg level, and this test is about the joint
+    # step; the compressed refinement is cross-validated by test_decomposed_matches_reference
+    kw = dict(joint_refine=joint_refine, refine_step_tol=1e-9, joint_step_tol=1e-9, refine_compression=1)
     got = ds.Estimator(ula, sampling, grid, **kw).estimate(X, n)
     want = reference.Estimator(ula, sampling, grid, **kw).estimate(X, n)
     assert got.joint_status == want.joint_status == "converged"

@@ -17,7 +17,8 @@ from dsrsic_cpp import reference
 from dsrsic_cpp._validate import PAPER_STAGES
 
 EXACT = {"decimation": 1, "max_thinning_loss_db": 0.0, "search_decimation": 1, "map_series": False,
-         "backfit_cycles": 0, "joint_refine": "off"}
+         "backfit_cycles": 0, "joint_refine": "off",
+         "refine_compression": 1}
 IMPLEMENTATIONS = {"cpp": ds.Estimator, "reference": reference.Estimator}
 
 

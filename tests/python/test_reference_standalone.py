@@ -545,7 +545,9 @@ def test_refinement_stays_in_the_box():
 def test_max_iterations_status():
     ula, smp, grid = make_ula(), make_sampling(), small_grid()
     X = reference.simulate(ula, smp, [make_target(10.37, 0.13, 512.3, 37.0, 1.0)], noise_power=0.0)
-    res = reference.Estimator(ula, smp, grid, max_refine_iterations=1, decimation=1).estimate(X, 1)
+    # the exact LM (refine_compression=1): one iteration in all
+    res = reference.Estimator(ula, smp, grid, max_refine_iterations=1, decimation=1,
+                              refine_compression=1).estimate(X, 1)
     assert res.targets[0].refine_status == "max_iterations"
     assert res.targets[0].refine_iterations == 1
     assert res.status == "max_iterations"

@@ -561,7 +561,7 @@ def _bounded_step(damped, g, u, lo, hi):
 
 
 def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: float, *,
-                 unevaluated_final_step: bool = False, on_unevaluated=None):
+                 unevaluated_final_step: bool = False, on_unevaluated=None, strict: bool = False):
     """Bounded, damped Levenberg-Marquardt maximisation of a cost ``J`` over ``lo <= x <= hi`` (algorithm.md
     Sec. 4), shared by ``Estimator._refine`` and ``Estimator._joint_refine`` (the compiled
     ``detail::lm_maximise``).
@@ -578,6 +578,10 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
     Converged when an accepted step is below ``tol`` curvature widths, when nothing is free or ``J <= 0``,
     when ``_LM_MAX_TRIES`` tries in a row improve nothing, or (``unevaluated_final_step``) when a proposed step
     with ``mu <= 1e-2`` is already below ``tol`` (taken unevaluated).
+
+    ``strict`` (the compressed refinement, C++ ``LmSettings::strict``): an accepted step below ``tol`` stops
+    only if it was taken with ``mu <= 1e-2``, and a coordinate pinned by ``_bounded_step`` lands exactly on
+    its bound.
 
     Returns ``(x, state, status, iterations)`` with ``state`` the evaluation at ``x`` (after an unevaluated
     final step ``None``, or ``on_unevaluated(x_last, state_last, x)`` when that is given) and status ``"converged"``, ``"max_iterations"`` or ``"not_refined"`` (``J``
@@ -600,7 +604,7 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
             return x, state, "converged", it
         N_FF, g_F = N[np.ix_(free, free)], grad[free]
         inv_width = np.sqrt(n_diag[free] / weight[free])
-        accepted = False
+        accepted, damped = False, False
         for _try in range(_LM_MAX_TRIES):
             damped = N_FF + mu * np.diag(np.abs(np.diag(N_FF)))
             delta_F = _bounded_step(damped, g_F, x[free], lo[free], hi[free])
@@ -610,6 +614,8 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
             delta = np.zeros_like(x)
             delta[free] = delta_F
             trial = np.clip(x + delta, lo, hi)
+            if strict:  # a pinned coordinate (delta = bound - x) lands exactly on its bound
+                trial = np.where(free & (delta == lo - x), lo, np.where(free & (delta == hi - x), hi, trial))
             step = float(np.max(np.abs(trial - x)[free] * inv_width))
             if unevaluated_final_step and step < tol and mu <= 1e-2:
                 # the (nearly undamped) Newton step is already below the tolerance: take it unevaluated
@@ -620,10 +626,11 @@ def _lm_maximise(x0, lo, hi, evaluate, linearize, max_iterations: int, tol: floa
                 mu *= 10.0
                 continue
             x, (J, state) = trial, ev_trial
+            damped = mu > 1e-2
             mu = max(mu / 10.0, _LM_MU_MIN)
             accepted = True
             break
-        if not accepted or step < tol:
+        if not accepted or (step < tol and not (strict and damped)):
             return x, state, "converged", it
     return x, state, "max_iterations", max_iterations
 
@@ -1344,7 +1351,7 @@ class Estimator:
 
             u, state, status, it = _lm_maximise(start, self._box_lo, self._box_hi, evaluate, linearize,
                                                 self.max_refine_iterations, tol, unevaluated_final_step=True,
-                                                on_unevaluated=taylor)
+                                                on_unevaluated=taylor, strict=True)
             return u, state[3], status, it
 
         u_c, _, _, it_c = lm(Rc, tau, u0, None)

@@ -49,6 +49,12 @@ struct LmSettings {
   /// A proposed step already below step_tol while mu <= 1e-2 is taken without being evaluated (its error
   /// is of the order of its square) and the iteration stops.
   bool unevaluated_final_step = false;
+  /// Stricter rules for a start that may be far from the maximum (the compressed refinement): an accepted
+  /// step below step_tol stops the iteration only if it was taken with mu <= 1e-2 (a heavily damped step is
+  /// small because of the damping, not because the maximum is near), and a coordinate pinned by the bounded
+  /// step lands exactly on its bound (so that the next iteration sees it there and freezes it). Off for the
+  /// other refinements, whose results stay as they were.
+  bool strict = false;
 };
 
 struct LmResult {
