@@ -21,7 +21,7 @@ inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
 // A pass over the working data is ~1-2 ns per sample: below this many samples an OpenMP region costs more
 // than it saves (and a spinning team suffers badly when another process holds a core).
-constexpr long long kParallelMinSamples = 1 << 17;
+constexpr long long kParallelMinSamples = 1 << 13;
 inline bool worth_threads(const TimeAxis& plan) {
   return plan.n_threads > 1 && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
 }

@@ -1,0 +1,209 @@
+// Compressed refinement (docs/algorithm.md section 4, "Compressed refinement"): the block-compression, fused
+// add-back and add-pair kernels against direct sums, the automatic block length, and the compressed +
+// polished estimate against the exact Levenberg-Marquardt estimate (same optimum within the stopping rule,
+// also from a start several cells away, and with the add-back of the backfitting).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/stages.hpp"
+#include "reference/direct.hpp"
+#include "support.hpp"
+
+namespace {
+
+using namespace dsrsic;
+using detail::Params;
+using dsrsic_test::cd;
+using dsrsic_test::kDeg;
+
+const Ula& kUla = dsrsic_test::kSmallUla;            // M = 8, d = 0.1 m, lambda = 0.2 m
+const Sampling& kSampling = dsrsic_test::kSmallSampling;  // fs = 1 MHz, K = 1000 (T = 1 ms)
+
+detail::Plan make_plan(int decimation, int n_threads = 1, double step_tol = 1e-3) {
+  Options o;
+  o.decimation = decimation;
+  o.n_threads = n_threads;
+  o.refine_step_tol = step_tol;
+  return detail::Plan(kUla, kSampling, dsrsic_test::small_grid(), o);
+}
+CMatrix working_data(const detail::Plan& plan, const std::vector<Target>& targets, double noise, std::uint64_t seed) {
+  return detail::decimate<double>(simulate(kUla, kSampling, targets, noise, seed, 1), plan.decimation, 1);
+}
+Params params_of(const Target& t) { return {std::sin(t.theta0_deg * kDeg), t.omega_e, t.v_r, t.a_r}; }
+
+// Direct (sincos per sample) psi_m(t; u).
+double psi(const detail::TimeAxis& ax, const Params& u, int m, double t) {
+  return ax.k0 * (m * ax.ula.spacing * (u[0] + u[1] * t) + u[2] * t + 0.5 * u[3] * t * t);
+}
+
+TEST(CompressedRefine, BlockLengthChoice) {
+  const detail::Plan full = make_plan(1);  // K' = 1000: largest divisor <= 1000 / 32 = 31.25 is 25 (40 blocks)
+  EXPECT_EQ(detail::compression_block(full, 0), 25);
+  EXPECT_EQ(detail::compression_block(full, 1), 1);   // off
+  EXPECT_EQ(detail::compression_block(full, 50), 50);  // forced
+  const detail::Plan short_axis = make_plan(5);  // K' = 200: 200 / 32 = 6.25 < 8, too short to compress
+  EXPECT_EQ(detail::compression_block(short_axis, 0), 1);
+}
+
+TEST(CompressedRefine, CompressMatchesDirectSums) {
+  const detail::Plan plan = make_plan(1);
+  const CMatrix r = working_data(plan, {Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3})}, 1.0, 3);
+  const Params u0{std::sin(6.0 * kDeg), -0.3, 1100.0, -60.0};
+  const cd beta(0.4, -0.7);
+  for (int block : {25, 8, 500}) {  // 500 > the 256-sample chunk: a block spans several chunks
+    const detail::TimeAxis axis_c(kUla, kSampling, block, 1);
+    CMatrix rc;
+    detail::atom_compress(plan, r, u0, beta, block, axis_c, rc);
+    ASSERT_EQ(rc.rows(), 8);
+    ASSERT_EQ(rc.cols(), 1000 / block);
+    double err = 0.0, scale = 0.0;
+    for (int m = 0; m < 8; ++m)
+      for (int b = 0; b < rc.cols(); ++b) {
+        cd z = 0.0;
+        for (int j = b * block; j < (b + 1) * block; ++j) z += r(m, j) * std::polar(1.0, psi(plan, u0, m, plan.time(j)));
+        z += beta * static_cast<double>(block);
+        const cd want = z * std::polar(1.0, -psi(plan, u0, m, axis_c.time(b)));
+        err = std::max(err, std::abs(rc(m, b) - want));
+        scale = std::max(scale, std::abs(want));
+      }
+    // phasor recurrences vs sincos: ~1e-13 of the phase (|psi| < 10 rad here) times the block sums
+    EXPECT_LE(err, 1e-11 * scale) << "block " << block;
+  }
+}
+
+TEST(CompressedRefine, FusedKernelsMatchExplicitUpdates) {
+  const detail::Plan plan = make_plan(1);
+  const CMatrix r = working_data(plan, {Target(-4.0, 0.1, -700.0, 20.0, {1.0, 0.5})}, 1.0, 4);
+  const Params u1{std::sin(-4.1 * kDeg), 0.05, -690.0, 10.0}, u2{std::sin(-3.9 * kDeg), 0.15, -705.0, 30.0};
+  const cd a1(0.9, 0.4), a2(-1.1, -0.45);
+  // atom_add_pair == two atom_add calls
+  CMatrix fused = r, twice = r;
+  const double e_fused = detail::atom_add_pair(plan, fused, u1, a1, u2, a2);
+  detail::atom_add(plan, twice, u1, a1);
+  const double e_twice = detail::atom_add(plan, twice, u2, a2);
+  EXPECT_LE((fused - twice).cwiseAbs().maxCoeff(), 1e-13 * r.cwiseAbs().maxCoeff() * 10);
+  EXPECT_NEAR(e_fused, e_twice, 1e-12 * e_twice);
+  // moments of R + beta A(u_a) without forming it == moments of the formed data
+  CMatrix added = r;
+  detail::atom_add(plan, added, u1, a1);
+  const detail::AddedAtom add{u1, a1};
+  std::complex<double> got[3][5], want[3][5];
+  detail::atom_moments(plan, r, u2, got, &add);
+  detail::atom_moments(plan, added, u2, want);
+  for (int i = 0; i < 3; ++i)
+    for (int l = 0; l <= 4 - i; ++l) EXPECT_LE(std::abs(got[i][l] - want[i][l]), 1e-11 * std::abs(want[0][0]) *
+                                                                                      std::pow(7.0, i) * std::pow(1e-3, l));
+}
+
+// Noisy two-target CPIs: the compressed + polished estimate is the exact-cost optimum again (the exact LM
+// from the same start reaches it too); both stop on a 1e-6-width step, so they agree to ~1e-6 curvature
+// widths, far inside the CRB (the widths are 5.6 deg of s0 / 78 m/s; checked to 1e-4 deg and 2e-3 m/s).
+TEST(CompressedRefine, EqualsTheExactRefinement) {
+  const detail::Plan plan = make_plan(1, 1, 1e-6);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}),
+                                    Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
+    const CMatrix r = working_data(plan, truth, 1.0, seed);
+    const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
+    const detail::Refinement exact = detail::refine(plan, r, start);
+    const detail::Refinement comp = detail::refine_compressed(plan, r, start, 0.0, 25);
+    EXPECT_EQ(comp.status, RefineStatus::Converged);
+    EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 1e-4) << seed;
+    EXPECT_NEAR(comp.u[2], exact.u[2], 2e-3) << seed;
+    EXPECT_NEAR(comp.u[1], exact.u[1], 1e-3) << seed;
+    EXPECT_NEAR(comp.u[3], exact.u[3], 1.0) << seed;
+    // the amplitude from the Taylor expansion of the polishing pass is the correlation at the final point
+    EXPECT_LE(std::abs(comp.c - detail::correlate(plan, r, comp.u)), 1e-8 * std::abs(comp.c)) << seed;
+    EXPECT_NEAR(comp.cost, std::norm(comp.c) / 8000.0, 1e-12 * comp.cost);
+  }
+}
+
+// Starts away from the optimum: 0.45 Doppler cells (90 m/s) and 1.5 deg inside the main lobe, where the
+// compressed + polished refinement ends at the optimum the exact LM reaches from the truth; and 2.5 cells
+// (500 m/s), beyond the main lobe, where both LMs (local maximisers) end at the same sidelobe maximum. The
+// polishing runs in both cases (it is never skipped).
+TEST(CompressedRefine, FarStartConverges) {
+  const detail::Plan plan = make_plan(1, 1, 1e-6);
+  const Target truth(5.0, 0.0, 1000.0, 0.0, {2.0, 0.0});
+  const CMatrix r = working_data(plan, {truth}, 1.0, 9);
+  const detail::Refinement at_truth = detail::refine(plan, r, params_of(truth));
+  for (const Params& start : {Params{std::sin(6.5 * kDeg), 0.0, 1090.0, 0.0}, Params{std::sin(6.5 * kDeg), 0.0, 1500.0, 0.0}}) {
+    const detail::Refinement exact = start[2] < 1200.0 ? at_truth : detail::refine(plan, r, start);
+    const detail::Refinement comp = detail::refine_compressed(plan, r, start, 0.0, 25);
+    EXPECT_EQ(comp.status, RefineStatus::Converged);
+    EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 1e-4) << start[2];
+    EXPECT_NEAR(comp.u[2], exact.u[2], 2e-3) << start[2];
+    EXPECT_GE(comp.iterations, 3);  // compressed iterations plus at least one polishing iteration
+  }
+  EXPECT_NEAR(at_truth.u[2], 1000.0, 5.0);  // the main-lobe start found the target
+}
+
+// The backfitting form: R without the target plus beta0 A(u0) added inside the refinement equals the exact
+// refinement of the data with the target written back.
+TEST(CompressedRefine, AddBackInsideTheRefinement) {
+  const detail::Plan plan = make_plan(1, 1, 1e-6);
+  const Target truth(-6.0, 0.1, -1500.0, 20.0, {1.0, -0.4});
+  const CMatrix y = working_data(plan, {truth}, 1.0, 5);
+  const Params u0{std::sin(-5.9 * kDeg), 0.0, -1490.0, 0.0};
+  const cd beta0 = detail::correlate(plan, y, u0) / 8000.0;
+  CMatrix r = y;
+  detail::cancel(plan, r, u0, beta0);  // the residual of the SIC pass: target removed at u0
+  const detail::Refinement exact = detail::refine(plan, y, u0);
+  const detail::Refinement comp = detail::refine_compressed(plan, r, u0, beta0, 25);
+  EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 1e-4);
+  EXPECT_NEAR(comp.u[2], exact.u[2], 2e-3);
+  EXPECT_LE(std::abs(comp.c - exact.c), 1e-7 * std::abs(exact.c));
+}
+
+// The passes split time into fixed chunks (blocks) summed in a fixed order: 1 and 2 threads give the same bits.
+TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
+  const Ula ula(16, 0.1, 0.2);
+  const Sampling sampling(1.0e6, 1000);  // M K' = 16000 samples: the passes run in parallel on 2 threads
+  const SearchGrid grid = dsrsic_test::small_grid();
+  const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}), Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
+  const CMatrix x = simulate(ula, sampling, truth, 1.0, 7, 1);
+  Options one, two;
+  one.n_threads = 1;
+  two.n_threads = 2;
+  const detail::Plan p1(ula, sampling, grid, one), p2(ula, sampling, grid, two);
+  const CMatrix r = detail::decimate<double>(x, 1, 1);
+  const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
+  const detail::Refinement a = detail::refine_compressed(p1, r, start, {0.1, 0.2}, 25);
+  const detail::Refinement b = detail::refine_compressed(p2, r, start, {0.1, 0.2}, 25);
+  EXPECT_EQ(a.u, b.u);
+  EXPECT_EQ(a.c, b.c);
+  CMatrix r1 = r, r2 = r;
+  EXPECT_EQ(detail::atom_add_pair(p1, r1, start, {0.1, 0.2}, a.u, -a.c / 16000.0),
+            detail::atom_add_pair(p2, r2, start, {0.1, 0.2}, a.u, -a.c / 16000.0));
+  EXPECT_TRUE(r1 == r2);
+  const Estimator e1(ula, sampling, grid, one), e2(ula, sampling, grid, two);
+  const Result ra = e1.estimate(x, 2), rb = e2.estimate(x, 2);
+  ASSERT_EQ(ra.targets.size(), rb.targets.size());
+  for (std::size_t p = 0; p < ra.targets.size(); ++p) {
+    EXPECT_EQ(ra.targets[p].theta0_deg, rb.targets[p].theta0_deg);
+    EXPECT_EQ(ra.targets[p].v_r, rb.targets[p].v_r);
+    EXPECT_EQ(ra.targets[p].amplitude, rb.targets[p].amplitude);
+  }
+  EXPECT_EQ(ra.residual_energy, rb.residual_energy);
+}
+
+TEST(CompressedRefine, ForcedBlockLengthIsChecked) {
+  Options o;
+  o.decimation = 1;
+  o.refine_compression = 7;  // does not divide K' = 1000
+  EXPECT_THROW(Estimator(kUla, kSampling, dsrsic_test::small_grid(), o), std::invalid_argument);
+  o.refine_compression = 500;  // leaves 2 < 4 blocks
+  EXPECT_THROW(Estimator(kUla, kSampling, dsrsic_test::small_grid(), o), std::invalid_argument);
+  o.refine_compression = -1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.refine_compression = 40;
+  EXPECT_NO_THROW(Estimator(kUla, kSampling, dsrsic_test::small_grid(), o));
+}
+
+}  // namespace
