@@ -19,8 +19,9 @@ struct Chunk {
 
 inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
-// A pass over the working data is ~1-2 ns per sample: below this many samples an OpenMP region costs more
-// than it saves (and a spinning team suffers badly when another process holds a core).
+// A pass over the working data is ~2-4 ns per sample: below this many samples an OpenMP region (a few us of
+// fork/join on an idle machine) costs more than it saves. The Table-1 passes (M K' = 16000, 30-60 us) are
+// above it; a spinning team still suffers badly when another process holds a core (OMP_WAIT_POLICY).
 constexpr long long kParallelMinSamples = 1 << 13;
 inline bool worth_threads(const TimeAxis& plan) {
   return plan.n_threads > 1 && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;

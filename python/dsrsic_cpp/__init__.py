@@ -124,7 +124,7 @@ class Estimator:
         ``"engineered"`` (default): the engineered method (lossless decimation, grid thinning, search stream,
         map series, backfitting, joint refinement, each set by its option below). ``"paper"``: Algorithm 1
         exactly -- ``decimation=1``, ``max_thinning_loss_db=0``, ``search_decimation=1``, ``map_series=False``,
-        ``backfit_cycles=0``, ``joint_refine="off"``; passing one of these with another value is a ValueError.
+        ``backfit_cycles=0``, ``joint_refine="off"``, ``refine_compression=1``; passing one of these with another value is a ValueError.
         ``refine`` (the paper's optional local refinement), the beams and every other option stay free
         (docs/algorithm.md, "Profiles"). Every option not passed takes its default (``Options()``).
     beam_spacing_deg : float, "auto" or None
@@ -181,6 +181,12 @@ class Estimator:
         Levenberg-Marquardt iteration limit per target, >= 1.
     refine_step_tol : float
         Stopping tolerance on the scaled step, > 0.
+    refine_compression : int
+        Compressed refinement (docs/algorithm.md section 4): the Levenberg-Marquardt iterations run on block
+        sums of D_c working samples of the residual de-rotated at the start, then one polishing pass on the
+        working data ends at the exact-cost optimum. 0 automatic (default: the largest D_c dividing K' that
+        leaves >= 32 blocks, if D_c >= 8), 1 off (the exact LM throughout; ``profile="paper"``), or a forced
+        block length dividing K' with K' / D_c >= 4.
     search : {"decomposed", "direct4d"}
         The two 2-D searches of the paper, or the direct 4-D search baseline (Sec. 3.3).
     false_alarm : float
