@@ -30,14 +30,18 @@ int compression_block(const TimeAxis& axis, int option) {
 }
 
 Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol) {
+                             int block, double step_tol, bool polish) {
   LmSettings settings = refine_settings(plan.options, step_tol);
   settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
   // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
   const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
   CMatrix rc;
   atom_compress(plan, r, u0, beta0, block, compressed, rc);
-  const Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, nullptr, false);
+  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, nullptr, true);
+  if (!polish) {  // c_c is a sum over the same samples as c: the working-domain normalisation is M K'
+    coarse.cost = std::norm(coarse.c) / (static_cast<double>(plan.n_sensors) * plan.n_work);
+    return coarse;
+  }
   const AddedAtom add{u0, beta0};
   Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings,
                              beta0 != std::complex<double>(0.0) ? &add : nullptr, true);

@@ -943,7 +943,9 @@ class Estimator:
                 refit_later = self.backfit_cycles > 0 and (automatic or cap > 1)
                 tol = max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None
                 if compressed:
-                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol)
+                    # a fixed count whose every target the backfitting refines again: no polishing pass
+                    polish = not (self.backfit_cycles > 0 and not automatic and cap > 1)
+                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol, polish)
                 else:
                     u, status, n_iter = self._refine(R, t, start, tol)
             else:
@@ -1315,7 +1317,8 @@ class Estimator:
                                         self.refine_step_tol if tol is None else tol, unevaluated_final_step=True)
         return u, status, it
 
-    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None):
+    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None,
+                           polish: bool = True):
         """Compressed refinement (algorithm.md Sec. 4) of ``Y = R + beta0 A(u0)`` from ``u0``; returns
         ``(u, c, status, iterations)`` with ``c = <A(u), Y>_F``.
 
@@ -1323,7 +1326,9 @@ class Estimator:
         ``R_c[m, b] = z[m, b] exp(-1j psi_m(tau_b; u0))`` on the block centres ``tau_b`` (the time axis of
         decimation ``D D_c``); the LM of ``_refine`` on ``(R_c, tau)`` from ``u0``, then on ``(Y, t)`` from the
         compressed optimum. After an unevaluated final step ``c`` is the second-order Taylor expansion of
-        the last evaluation; iterations are those of both runs, the status that of the second.
+        the last evaluation; iterations are those of both runs, the status that of the second. ``polish=False``
+        (the SIC pass of a fixed count that the backfitting refines again) returns the compressed optimum
+        and its compressed ``c``.
         """
         M, Kp = R.shape
         block = self._compression_block
@@ -1354,7 +1359,9 @@ class Estimator:
                                                 on_unevaluated=taylor, strict=True)
             return u, state[3], status, it
 
-        u_c, _, _, it_c = lm(Rc, tau, u0, None)
+        u_c, c_c, status_c, it_c = lm(Rc, tau, u0, None)
+        if not polish:
+            return u_c, complex(c_c), status_c, it_c
         u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (u0, beta0))
         return u, complex(c), status, it + it_c
 
