@@ -58,30 +58,15 @@ struct SensorSums {
   alignas(64) double r[3][kChunk], i[3][kChunk];
 };
 
-// The sensor sums of chunk ic of the atom at u; returns the chunk. ADD: the data is R + beta A(u_a)
-// (AddedAtom), i.e. z = R w + beta w_d with w_d = exp(i psi(u - u_a)) from its own phasor recurrence.
-template <int NQ, bool ADD = false>
-DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, const Params& u, int ic, SensorSums& s,
-                                       const AddedAtom* add = nullptr) {
+// The sensor sums of chunk ic of the atom at u; returns the chunk.
+template <int NQ>
+DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, const Params& u, int ic, SensorSums& s) {
   static_assert(NQ >= 1 && NQ <= 3, "sensor_sums: 1 to 3 sensor moments");
   const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
   Phasors ph;
   make_phasors(plan, u, c, ph);
   alignas(64) double wr[kChunk], wi[kChunk];
-  [[maybe_unused]] Phasors phd;
-  [[maybe_unused]] alignas(64) double dr[kChunk], di[kChunk];
-  [[maybe_unused]] double br = 0.0, bi = 0.0;
   const int len = c.len;
-  if constexpr (ADD) {
-    const Params du{u[0] - add->u[0], u[1] - add->u[1], u[2] - add->u[2], u[3] - add->u[3]};
-    make_phasors(plan, du, c, phd);
-    br = add->beta.real();
-    bi = add->beta.imag();
-    for (int n = 0; n < len; ++n) {
-      dr[n] = phd.er[n];
-      di[n] = phd.ei[n];
-    }
-  }
   for (int n = 0; n < len; ++n) {
     wr[n] = ph.er[n];
     wi[n] = ph.ei[n];
@@ -97,23 +82,11 @@ DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, c
         wr[n] = a;
         wi[n] = b;
       }
-      if constexpr (ADD) {
-        for (int n = 0; n < len; ++n) {  // w_d <- w_d P_d
-          const double a = dr[n] * phd.pr[n] - di[n] * phd.pi[n];
-          const double b = dr[n] * phd.pi[n] + di[n] * phd.pr[n];
-          dr[n] = a;
-          di[n] = b;
-        }
-      }
     }
     for (int n = 0; n < len; ++n) {
       const double xr = x[2 * n], xi = x[2 * n + 1];
-      double zr = xr * wr[n] - xi * wi[n];
-      double zi = xr * wi[n] + xi * wr[n];
-      if constexpr (ADD) {
-        zr += br * dr[n] - bi * di[n];
-        zi += br * di[n] + bi * dr[n];
-      }
+      const double zr = xr * wr[n] - xi * wi[n];
+      const double zi = xr * wi[n] + xi * wr[n];
       s.r[0][n] += zr;
       s.i[0][n] += zi;
       if constexpr (NQ > 1) {
@@ -132,14 +105,13 @@ DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, c
 }  // namespace
 
 DSRSIC_TARGET_CLONES
-void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5],
-                  const AddedAtom* add) {
+void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]) {
   const int nc = n_chunks(plan.n_work);
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     SensorSums s;
-    const Chunk c = add ? sensor_sums<3, true>(plan, r, u, ic, s, add) : sensor_sums<3>(plan, r, u, ic, s);
+    const Chunk c = sensor_sums<3>(plan, r, u, ic, s);
     for (int q = 0; q < 3; ++q)
       for (int l = 0; l <= 4 - q; ++l) {  // the 12 moments the gradient and Hessian use
         const double* tp = plan.t_pow.row(l).data() + c.j0;
@@ -229,59 +201,11 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
 }
 
 DSRSIC_TARGET_CLONES
-double atom_add_pair(const TimeAxis& plan, CMatrix& r, const Params& u1, std::complex<double> alpha1,
-                     const Params& u2, std::complex<double> alpha2) {
-  const int nc = n_chunks(plan.n_work);
-  std::vector<double> part(nc);
-  const double ar = alpha1.real(), ai = alpha1.imag(), br = alpha2.real(), bi = alpha2.imag();
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
-  for (int ic = 0; ic < nc; ++ic) {
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    Phasors p1, p2;
-    make_phasors(plan, u1, c, p1);
-    make_phasors(plan, u2, c, p2);
-    alignas(64) double wr[kChunk], wi[kChunk], vr[kChunk], vi[kChunk];
-    for (int n = 0; n < c.len; ++n) {
-      wr[n] = p1.er[n];
-      wi[n] = p1.ei[n];
-      vr[n] = p2.er[n];
-      vi[n] = p2.ei[n];
-    }
-    double e = 0.0;
-    for (int m = 0; m < plan.n_sensors; ++m) {
-      double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
-      if (m > 0) {
-        for (int n = 0; n < c.len; ++n) {
-          const double a = wr[n] * p1.pr[n] - wi[n] * p1.pi[n];
-          const double b = wr[n] * p1.pi[n] + wi[n] * p1.pr[n];
-          wr[n] = a;
-          wi[n] = b;
-          const double g = vr[n] * p2.pr[n] - vi[n] * p2.pi[n];
-          const double h = vr[n] * p2.pi[n] + vi[n] * p2.pr[n];
-          vr[n] = g;
-          vi[n] = h;
-        }
-      }
-      for (int n = 0; n < c.len; ++n) {
-        // x += alpha1 conj(w) + alpha2 conj(v)
-        const double nr = x[2 * n] + (ar * wr[n] + ai * wi[n]) + (br * vr[n] + bi * vi[n]);
-        const double ni = x[2 * n + 1] + (ai * wr[n] - ar * wi[n]) + (bi * vr[n] - br * vi[n]);
-        x[2 * n] = nr;
-        x[2 * n + 1] = ni;
-        e += nr * nr + ni * ni;
-      }
-    }
-    part[ic] = e;
-  }
-  double e = 0.0;
-  for (double p : part) e += p;
-  return e;
-}
-
-DSRSIC_TARGET_CLONES
-void atom_compress(const TimeAxis& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
-                   int block, const TimeAxis& compressed, CMatrix& out) {
+void atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::complex<double> beta0, int block,
+                   const TimeAxis& compressed, CMatrix& out) {
   const int M = plan.n_sensors, nb = plan.n_work / block;
+  const bool write_back = beta0 != std::complex<double>(0.0);
+  const double br = beta0.real(), bi = beta0.imag();
   out.setZero(M, nb);
   // Groups of whole blocks (at least one block, about kChunk samples), so that no block straddles two
   // groups: each group writes only its own blocks, and sums in a fixed order (sub-chunks of <= kChunk).
@@ -295,13 +219,13 @@ void atom_compress(const TimeAxis& plan, const CMatrix& r, const Params& u0, std
       const Chunk c{j0, std::min(kChunk, j_end - j0)};
       Phasors ph;
       make_phasors(plan, u0, c, ph);
-      alignas(64) double wr[kChunk], wi[kChunk];
+      alignas(64) double wr[kChunk], wi[kChunk], zr[kChunk], zi[kChunk];
       for (int n = 0; n < c.len; ++n) {
         wr[n] = ph.er[n];
         wi[n] = ph.ei[n];
       }
       for (int m = 0; m < M; ++m) {
-        const double* x = reinterpret_cast<const double*>(r.row(m).data() + c.j0);
+        double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
         if (m > 0) {
           for (int n = 0; n < c.len; ++n) {
             const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
@@ -310,16 +234,33 @@ void atom_compress(const TimeAxis& plan, const CMatrix& r, const Params& u0, std
             wi[n] = b;
           }
         }
-        // block segments of the chunk: [n, end) lies in block (j0 + n) / block
+        for (int n = 0; n < c.len; ++n) {  // z = R w (before the write-back), vectorisable
+          const double xr = x[2 * n], xi = x[2 * n + 1];
+          zr[n] = xr * wr[n] - xi * wi[n];
+          zi[n] = xr * wi[n] + xi * wr[n];
+        }
+        if (write_back) {
+          for (int n = 0; n < c.len; ++n) {  // R += beta0 conj(w): target added back
+            x[2 * n] += br * wr[n] + bi * wi[n];
+            x[2 * n + 1] += bi * wr[n] - br * wi[n];
+          }
+        }
+        // block segments of the chunk: [n, end) lies in block (j0 + n) / block; four interleaved partial
+        // sums (a fixed order) instead of one latency-bound chain
         for (int n = 0; n < c.len;) {
           const int b = (c.j0 + n) / block;
           const int end = std::min(c.len, (b + 1) * block - c.j0);
-          double sr = 0.0, si = 0.0;
+          double sr[4] = {0, 0, 0, 0}, si[4] = {0, 0, 0, 0};
+          for (; n + 4 <= end; n += 4)
+            for (int k = 0; k < 4; ++k) {
+              sr[k] += zr[n + k];
+              si[k] += zi[n + k];
+            }
           for (; n < end; ++n) {
-            sr += x[2 * n] * wr[n] - x[2 * n + 1] * wi[n];
-            si += x[2 * n] * wi[n] + x[2 * n + 1] * wr[n];
+            sr[0] += zr[n];
+            si[0] += zi[n];
           }
-          out(m, b) += std::complex<double>(sr, si);
+          out(m, b) += std::complex<double>((sr[0] + sr[1]) + (sr[2] + sr[3]), (si[0] + si[1]) + (si[2] + si[3]));
         }
       }
     }

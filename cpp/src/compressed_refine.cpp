@@ -8,8 +8,8 @@
 //   c_c(u) = sum_{m,b} R_c e^{i psi_m(tau_b; u)} = sum_{m,b} z[m, b] e^{i (psi_m(tau_b; u) - psi_m(tau_b; u0))},
 // the exact c(u) up to the change of psi(u) - psi(u0) inside one block (2 pi / B per block for a one-cell
 // Doppler offset; a tone at that offset passes with the real Dirichlet gain of the block sum, so the
-// target's own optimum does not move). The chirp of the de-rotation is applied per sample. The unchanged LM
-// driver runs on (R_c, tau_b), then polishes on the working data from the compressed optimum: its first
+// target's own optimum does not move). The chirp of the de-rotation is applied per sample; the same pass
+// writes the backfitting's add-back R + beta0 A(u0). The unchanged LM driver runs on (R_c, tau_b), then polishes on the working data from the compressed optimum: its first
 // evaluation is one moment pass, and a proposed step below step_tol is taken unevaluated with c from the
 // Taylor expansion of that pass, so the result is the exact-cost optimum again (within the tolerance).
 #include <algorithm>
@@ -29,7 +29,7 @@ int compression_block(const TimeAxis& axis, int option) {
   return 1;
 }
 
-Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
+Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
                              int block, double step_tol, bool polish) {
   LmSettings settings = refine_settings(plan.options, step_tol);
   settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
@@ -37,14 +37,12 @@ Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u
   const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
   CMatrix rc;
   atom_compress(plan, r, u0, beta0, block, compressed, rc);
-  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, nullptr, true);
+  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
   if (!polish) {  // c_c is a sum over the same samples as c: the working-domain normalisation is M K'
     coarse.cost = std::norm(coarse.c) / (static_cast<double>(plan.n_sensors) * plan.n_work);
     return coarse;
   }
-  const AddedAtom add{u0, beta0};
-  Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings,
-                             beta0 != std::complex<double>(0.0) ? &add : nullptr, true);
+  Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings, true);
   res.iterations += coarse.iterations;
   return res;
 }

@@ -89,8 +89,7 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
       const detail::Params old_u = params[p];
       const std::complex<double> old_alpha = alphas[p];
       if (block > 1) {
-        // target p is added back inside the refinement (never written), and the add-back of the old and the
-        // cancellation of the new estimate are one fused pass
+        // target p is added back by the compression pass of the refinement
         rf = detail::refine_compressed(plan, r, old_u, old_alpha, block);
       } else {
         detail::cancel(plan, r, old_u, -old_alpha);  // add target p back
@@ -102,9 +101,7 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
       est.peak = rf.cost;
       est.refine_status = rf.status;
       est.refine_iterations += rf.iterations;
-      const double e = block > 1 ? detail::atom_add_pair(plan, r, old_u, old_alpha, params[p], -alphas[p])
-                                 : detail::cancel(plan, r, params[p], alphas[p]);
-      out.residual_energy = e / D;
+      out.residual_energy = detail::cancel(plan, r, params[p], alphas[p]) / D;
       finish_target(plan, params[p], alphas[p], est);
     }
   }

@@ -13,10 +13,10 @@
 
 namespace dsrsic::detail {
 
-CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u, const AddedAtom* add) {
+CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u) {
   const int M = axis.n_sensors, Kw = axis.n_work;
   std::complex<double> mu[3][5];
-  atom_moments(axis, r, u, mu, add);
+  atom_moments(axis, r, u, mu);
   const double k0 = axis.k0, d = axis.ula.spacing, norm = static_cast<double>(M) * Kw;
   const std::complex<double> I(0.0, 1.0);
   CostDerivatives out;
@@ -45,11 +45,11 @@ namespace {
 // (one data pass), so the normal matrix is N = -Hessian and the width weight of every coordinate is J.
 class SingleTargetCost final : public LmProblem {
  public:
-  SingleTargetCost(const TimeAxis& axis, const CMatrix& r, const AddedAtom* add, bool taylor_final)
-      : axis_(axis), r_(r), add_(add), taylor_final_(taylor_final) {}
+  SingleTargetCost(const TimeAxis& axis, const CMatrix& r, bool taylor_final)
+      : axis_(axis), r_(r), taylor_final_(taylor_final) {}
 
   bool evaluate(const Eigen::VectorXd& x, double& cost) override {
-    trial_ = cost_derivatives(axis_, r_, to_params(x), add_);
+    trial_ = cost_derivatives(axis_, r_, to_params(x));
     trial_x_ = x;
     cost = trial_.cost;
     return true;
@@ -89,7 +89,6 @@ class SingleTargetCost final : public LmProblem {
  private:
   const TimeAxis& axis_;
   const CMatrix& r_;
-  const AddedAtom* add_;
   bool taylor_final_;
   CostDerivatives current_, trial_;
   Eigen::VectorXd current_x_, trial_x_;
@@ -98,9 +97,9 @@ class SingleTargetCost final : public LmProblem {
 }  // namespace
 
 Refinement refine_on(const TimeAxis& axis, const CMatrix& r, const Params& u0, const Params& lo, const Params& hi,
-                     const LmSettings& settings, const AddedAtom* add, bool taylor_final) {
+                     const LmSettings& settings, bool taylor_final) {
   const Eigen::Map<const Eigen::Vector4d> x0(u0.data()), lo_v(lo.data()), hi_v(hi.data());
-  SingleTargetCost problem(axis, r, add, taylor_final);
+  SingleTargetCost problem(axis, r, taylor_final);
   const LmResult lm = lm_maximise(problem, x0, lo_v, hi_v, settings);
   Refinement res;
   res.u = SingleTargetCost::to_params(lm.x);
@@ -121,7 +120,7 @@ LmSettings refine_settings(const Options& options, double step_tol) {
 }
 
 Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol) {
-  return refine_on(plan, r, u0, plan.lower, plan.upper, refine_settings(plan.options, step_tol), nullptr, false);
+  return refine_on(plan, r, u0, plan.lower, plan.upper, refine_settings(plan.options, step_tol), false);
 }
 
 }  // namespace dsrsic::detail

@@ -1,5 +1,5 @@
-// Compressed refinement (docs/algorithm.md section 4, "Compressed refinement"): the block-compression, fused
-// add-back and add-pair kernels against direct sums, the automatic block length, and the compressed +
+// Compressed refinement (docs/algorithm.md section 4, "Compressed refinement"): the block-compression kernel
+// (and its add-back write) against direct sums, the automatic block length, and the compressed +
 // polished estimate against the exact Levenberg-Marquardt estimate (same optimum within the stopping rule,
 // also from a start several cells away, and with the add-back of the backfitting).
 #include <gtest/gtest.h>
@@ -58,8 +58,8 @@ TEST(CompressedRefine, CompressMatchesDirectSums) {
   const cd beta(0.4, -0.7);
   for (int block : {25, 8, 500}) {  // 500 > the 256-sample chunk: a block spans several chunks
     const detail::TimeAxis axis_c(kUla, kSampling, block, 1);
-    CMatrix rc;
-    detail::atom_compress(plan, r, u0, beta, block, axis_c, rc);
+    CMatrix rc, written = r;
+    detail::atom_compress(plan, written, u0, beta, block, axis_c, rc);
     ASSERT_EQ(rc.rows(), 8);
     ASSERT_EQ(rc.cols(), 1000 / block);
     double err = 0.0, scale = 0.0;
@@ -77,28 +77,23 @@ TEST(CompressedRefine, CompressMatchesDirectSums) {
   }
 }
 
-TEST(CompressedRefine, FusedKernelsMatchExplicitUpdates) {
+// With beta0 != 0 the compression pass also writes the add-back R <- R + beta0 A(u0).
+TEST(CompressedRefine, CompressWritesTheAddBack) {
   const detail::Plan plan = make_plan(1);
   const CMatrix r = working_data(plan, {Target(-4.0, 0.1, -700.0, 20.0, {1.0, 0.5})}, 1.0, 4);
-  const Params u1{std::sin(-4.1 * kDeg), 0.05, -690.0, 10.0}, u2{std::sin(-3.9 * kDeg), 0.15, -705.0, 30.0};
-  const cd a1(0.9, 0.4), a2(-1.1, -0.45);
-  // atom_add_pair == two atom_add calls
-  CMatrix fused = r, twice = r;
-  const double e_fused = detail::atom_add_pair(plan, fused, u1, a1, u2, a2);
-  detail::atom_add(plan, twice, u1, a1);
-  const double e_twice = detail::atom_add(plan, twice, u2, a2);
-  EXPECT_LE((fused - twice).cwiseAbs().maxCoeff(), 1e-13 * r.cwiseAbs().maxCoeff() * 10);
-  EXPECT_NEAR(e_fused, e_twice, 1e-12 * e_twice);
-  // moments of R + beta A(u_a) without forming it == moments of the formed data
+  const Params u0{std::sin(-4.1 * kDeg), 0.05, -690.0, 10.0};
+  const cd beta(0.9, 0.4);
+  const detail::TimeAxis axis_c(kUla, kSampling, 25, 1);
+  CMatrix written = r, rc, rc_explicit;
+  detail::atom_compress(plan, written, u0, beta, 25, axis_c, rc);
   CMatrix added = r;
-  detail::atom_add(plan, added, u1, a1);
-  const detail::AddedAtom add{u1, a1};
-  std::complex<double> got[3][5], want[3][5];
-  detail::atom_moments(plan, r, u2, got, &add);
-  detail::atom_moments(plan, added, u2, want);
-  for (int i = 0; i < 3; ++i)
-    for (int l = 0; l <= 4 - i; ++l) EXPECT_LE(std::abs(got[i][l] - want[i][l]), 1e-11 * std::abs(want[0][0]) *
-                                                                                      std::pow(7.0, i) * std::pow(1e-3, l));
+  detail::atom_add(plan, added, u0, beta);
+  EXPECT_LE((written - added).cwiseAbs().maxCoeff(), 1e-13 * added.cwiseAbs().maxCoeff());
+  detail::atom_compress(plan, added, u0, 0.0, 25, axis_c, rc_explicit);  // beta0 = 0: r is not written
+  EXPECT_LE((rc - rc_explicit).cwiseAbs().maxCoeff(), 1e-11 * rc_explicit.cwiseAbs().maxCoeff());
+  CMatrix unchanged = r;
+  detail::atom_compress(plan, unchanged, u0, 0.0, 25, axis_c, rc);
+  EXPECT_TRUE(unchanged == r);
 }
 
 // Noisy two-target CPIs: the compressed + polished estimate is the exact-cost optimum again (the exact LM
@@ -109,7 +104,7 @@ TEST(CompressedRefine, EqualsTheExactRefinement) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}),
                                     Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
-    const CMatrix r = working_data(plan, truth, 1.0, seed);
+    CMatrix r = working_data(plan, truth, 1.0, seed);
     const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
     const detail::Refinement exact = detail::refine(plan, r, start);
     const detail::Refinement comp = detail::refine_compressed(plan, r, start, 0.0, 25);
@@ -128,7 +123,7 @@ TEST(CompressedRefine, EqualsTheExactRefinement) {
 // close to the exact ones (c within 1e-3, the estimate within 1e-2 of the 5.6-deg / 78-m/s widths).
 TEST(CompressedRefine, UnpolishedIsTheCompressedOptimum) {
   const detail::Plan plan = make_plan(1, 1, 1e-2);
-  const CMatrix r = working_data(plan, {Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3})}, 1.0, 1);
+  CMatrix r = working_data(plan, {Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3})}, 1.0, 1);
   const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
   const detail::Refinement exact = detail::refine(plan, r, start);
   const detail::Refinement comp = detail::refine_compressed(plan, r, start, 0.0, 25, 0.0, false);
@@ -145,7 +140,7 @@ TEST(CompressedRefine, UnpolishedIsTheCompressedOptimum) {
 TEST(CompressedRefine, FarStartConverges) {
   const detail::Plan plan = make_plan(1, 1, 1e-6);
   const Target truth(5.0, 0.0, 1000.0, 0.0, {2.0, 0.0});
-  const CMatrix r = working_data(plan, {truth}, 1.0, 9);
+  CMatrix r = working_data(plan, {truth}, 1.0, 9);
   const detail::Refinement at_truth = detail::refine(plan, r, params_of(truth));
   for (const Params& start : {Params{std::sin(6.5 * kDeg), 0.0, 1090.0, 0.0}, Params{std::sin(6.5 * kDeg), 0.0, 1500.0, 0.0}}) {
     const detail::Refinement exact = start[2] < 1200.0 ? at_truth : detail::refine(plan, r, start);
@@ -158,8 +153,8 @@ TEST(CompressedRefine, FarStartConverges) {
   EXPECT_NEAR(at_truth.u[2], 1000.0, 5.0);  // the main-lobe start found the target
 }
 
-// The backfitting form: R without the target plus beta0 A(u0) added inside the refinement equals the exact
-// refinement of the data with the target written back.
+// The backfitting form: R without the target, plus beta0 A(u0) added back by the compression pass, gives the
+// exact refinement of the data with the target and leaves that data in r.
 TEST(CompressedRefine, AddBackInsideTheRefinement) {
   const detail::Plan plan = make_plan(1, 1, 1e-6);
   const Target truth(-6.0, 0.1, -1500.0, 20.0, {1.0, -0.4});
@@ -173,6 +168,7 @@ TEST(CompressedRefine, AddBackInsideTheRefinement) {
   EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 1e-4);
   EXPECT_NEAR(comp.u[2], exact.u[2], 2e-3);
   EXPECT_LE(std::abs(comp.c - exact.c), 1e-7 * std::abs(exact.c));
+  EXPECT_LE((r - y).cwiseAbs().maxCoeff(), 1e-12 * y.cwiseAbs().maxCoeff());
 }
 
 // The passes split time into fixed chunks (blocks) summed in a fixed order: 1 and 2 threads give the same bits.
@@ -188,13 +184,13 @@ TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   const detail::Plan p1(ula, sampling, grid, one), p2(ula, sampling, grid, two);
   const CMatrix r = detail::decimate<double>(x, 1, 1);
   const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
-  const detail::Refinement a = detail::refine_compressed(p1, r, start, {0.1, 0.2}, 25);
-  const detail::Refinement b = detail::refine_compressed(p2, r, start, {0.1, 0.2}, 25);
+  CMatrix r1 = r, r2 = r;
+  const detail::Refinement a = detail::refine_compressed(p1, r1, start, {0.1, 0.2}, 25);
+  const detail::Refinement b = detail::refine_compressed(p2, r2, start, {0.1, 0.2}, 25);
   EXPECT_EQ(a.u, b.u);
   EXPECT_EQ(a.c, b.c);
-  CMatrix r1 = r, r2 = r;
-  EXPECT_EQ(detail::atom_add_pair(p1, r1, start, {0.1, 0.2}, a.u, -a.c / 16000.0),
-            detail::atom_add_pair(p2, r2, start, {0.1, 0.2}, a.u, -a.c / 16000.0));
+  EXPECT_TRUE(r1 == r2);
+  EXPECT_EQ(detail::cancel(p1, r1, a.u, a.c / 16000.0), detail::cancel(p2, r2, a.u, a.c / 16000.0));
   EXPECT_TRUE(r1 == r2);
   const Estimator e1(ula, sampling, grid, one), e2(ula, sampling, grid, two);
   const Result ra = e1.estimate(x, 2), rb = e2.estimate(x, 2);

@@ -21,18 +21,9 @@ struct PhaseBasis {
 };
 inline constexpr PhaseBasis kPhaseBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0, 1, 0, 1.0}, {0, 2, 0, 0.5}};
 
-/// An atom beta A(u) that a kernel adds to the data it reads, without writing it (the backfitting add-back
-/// of the target being refined, docs/algorithm.md section 4).
-struct AddedAtom {
-  Params u{};                       ///< parameters of the added atom (direction-cosine space)
-  std::complex<double> beta{0.0};   ///< its working-domain amplitude
-};
-
-/// mu[i][l] = sum_{m,j} m^i t_j^l Y[m, j] exp(+i psi_m(t_j; u)) for i <= 2, l <= 4 - i (the moments the
-/// cost's gradient and Hessian use), with Y = R, or Y = R + beta A(u_a) when `add` is given (then
-/// Y e^{i psi(u)} = R e^{i psi(u)} + beta e^{i psi(u - u_a)}: the phase is linear in u); the others are 0.
-void atom_moments(const TimeAxis& axis, const CMatrix& r, const Params& u, std::complex<double> mu[3][5],
-                  const AddedAtom* add = nullptr);
+/// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)) for i <= 2, l <= 4 - i (the moments the
+/// cost's gradient and Hessian use); the others are set to 0.
+void atom_moments(const TimeAxis& axis, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
 
 /// <A(u), R>_F = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u))  (mu[0][0] alone).
 std::complex<double> atom_correlate(const TimeAxis& axis, const CMatrix& r, const Params& u);
@@ -40,17 +31,14 @@ std::complex<double> atom_correlate(const TimeAxis& axis, const CMatrix& r, cons
 /// R[m, j] += alpha exp(-i psi_m(t_j; u)); returns ||R||_F^2 after the update.
 double atom_add(const TimeAxis& axis, CMatrix& r, const Params& u, std::complex<double> alpha);
 
-/// R[m, j] += alpha1 exp(-i psi_m(t_j; u1)) + alpha2 exp(-i psi_m(t_j; u2)) in one pass (the backfitting's
-/// add-back of the old estimate and cancellation of the new one); returns ||R||_F^2 after the update.
-double atom_add_pair(const TimeAxis& axis, CMatrix& r, const Params& u1, std::complex<double> alpha1,
-                     const Params& u2, std::complex<double> alpha2);
-
 /// Block compression of the de-rotated data (docs/algorithm.md section 4, "Compressed refinement"):
 ///   z[m, b] = sum_{j in block b} R[m, j] exp(+i psi_m(t_j; u0)),  blocks of `block` working samples,
 ///   out[m, b] = (z[m, b] + beta0 block) exp(-i psi_m(tau_b; u0)),
-/// tau_b = compressed.time(b) the block centres (the axis with decimation D * block). The beta0 term adds
-/// beta0 A(u0) to R exactly (A(u0) e^{i psi(u0)} = 1). block >= 1 divides K'; out is resized to (M, B).
-void atom_compress(const TimeAxis& axis, const CMatrix& r, const Params& u0, std::complex<double> beta0,
-                   int block, const TimeAxis& compressed, CMatrix& out);
+/// tau_b = compressed.time(b) the block centres (the axis with decimation D * block): the compression of
+/// R + beta0 A(u0) (A(u0) e^{i psi(u0)} = 1). With beta0 != 0 the same pass writes the add-back,
+/// R <- R + beta0 A(u0) (the backfitting's target added back for free). block >= 1 divides K'; out is
+/// resized to (M, B).
+void atom_compress(const TimeAxis& axis, CMatrix& r, const Params& u0, std::complex<double> beta0, int block,
+                   const TimeAxis& compressed, CMatrix& out);
 
 }  // namespace dsrsic::detail

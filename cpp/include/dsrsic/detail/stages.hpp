@@ -84,10 +84,8 @@ struct CostDerivatives {
   Eigen::Matrix4cd d2c;       // d2c/du2
 };
 /// Exact value, gradient and Hessian of the single-target cost (from 12 moments, one data pass) on the
-/// given time axis (the working axis, or the block centres of the compressed refinement); with `add`, of
-/// the data R + beta A(u_a) without forming it.
-CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u,
-                                 const AddedAtom* add = nullptr);
+/// given time axis (the working axis, or the block centres of the compressed refinement).
+CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const Params& u);
 
 struct Refinement {
   Params u{};
@@ -101,11 +99,11 @@ struct Refinement {
 /// step_tol: stopping tolerance on the scaled step (Options::refine_step_tol unless given).
 Refinement refine(const Plan& plan, const CMatrix& r, const Params& u0, double step_tol = 0.0);
 
-/// The single-target LM of refine() on any time axis (the working one or the compressed one) and box, of
-/// R + add->beta A(add->u) when add is given; taylor_final: c after an unevaluated final step from the
-/// Taylor expansion of the last evaluation instead of a correlation pass.
+/// The single-target LM of refine() on any time axis (the working one or the compressed one) and box;
+/// taylor_final: c after an unevaluated final step from the Taylor expansion of the last evaluation
+/// instead of a correlation pass.
 Refinement refine_on(const TimeAxis& axis, const CMatrix& r, const Params& u0, const Params& lo, const Params& hi,
-                     const LmSettings& settings, const AddedAtom* add, bool taylor_final);
+                     const LmSettings& settings, bool taylor_final);
 /// LM settings of the refinement: Options' iteration limit, step_tol (> 0) or Options::refine_step_tol.
 LmSettings refine_settings(const Options& options, double step_tol);
 
@@ -117,14 +115,15 @@ inline constexpr int kMinCompressedBlocks = 32;  // one Doppler cell moves the p
 inline constexpr int kMinCompressionBlock = 8;   // below this a compressed iteration saves too little
 
 /// Compressed refinement (docs/algorithm.md section 4) of Y = R + beta0 A(u0) from u0: the bounded LM on
-/// the block-compressed, de-rotated data (atom_compress, blocks of `block` samples, one data pass), then the
-/// same LM polishing on the working data from the compressed optimum (normally one moment pass); c at the
-/// final point comes from that pass (second-order Taylor expansion over the last, unevaluated step of
-/// < step_tol curvature widths) instead of a correlation pass. R is not written. block >= 2 divides K'.
+/// the block-compressed, de-rotated data (atom_compress, blocks of `block` samples, one data pass that also
+/// writes r <- Y when beta0 != 0), then the same LM polishing on the working data from the compressed
+/// optimum (normally one moment pass); c at the final point comes from that pass (second-order Taylor
+/// expansion over the last, unevaluated step of < step_tol curvature widths) instead of a correlation pass.
+/// block >= 2 divides K'.
 /// iterations: compressed + polishing LM iterations; status: that of the polishing. polish = false stops at
 /// the compressed optimum (c = its compressed correlation, within ~1e-4 of the exact one near the start):
 /// only for the SIC pass of a fixed count whose every target the backfitting refines again.
-Refinement refine_compressed(const Plan& plan, const CMatrix& r, const Params& u0, std::complex<double> beta0,
+Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
                              int block, double step_tol = 0.0, bool polish = true);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
