@@ -201,8 +201,8 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
 }
 
 DSRSIC_TARGET_CLONES
-void atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::complex<double> beta0, int block,
-                   const TimeAxis& compressed, CMatrix& out) {
+std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
+                                   int block, const TimeAxis& compressed, CMatrix& out) {
   const int M = plan.n_sensors, nb = plan.n_work / block;
   const bool write_back = beta0 != std::complex<double>(0.0);
   const double br = beta0.real(), bi = beta0.imag();
@@ -268,6 +268,9 @@ void atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::comp
   // Back to the absolute frame on the block centres: out *= exp(-i psi_m(tau_b; u0)), after adding beta0
   // per sample of the block (the added atom in the de-rotated frame).
   const std::complex<double> added = beta0 * static_cast<double>(block);
+  std::complex<double> c_start = 0.0;  // in the de-rotated frame, sensor by sensor, block by block
+  for (int m = 0; m < M; ++m)
+    for (int b = 0; b < nb; ++b) c_start += out(m, b) + added;
   for (int b0 = 0; b0 < nb; b0 += kChunk) {
     const Chunk c{b0, std::min(kChunk, nb - b0)};
     Phasors ph;
@@ -292,6 +295,7 @@ void atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::comp
       }
     }
   }
+  return c_start;
 }
 
 }  // namespace dsrsic::detail

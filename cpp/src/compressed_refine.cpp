@@ -30,20 +30,25 @@ int compression_block(const TimeAxis& axis, int option) {
 }
 
 Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol, bool polish) {
+                             int block, double step_tol) {
   LmSettings settings = refine_settings(plan.options, step_tol);
   settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
   // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
   const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
   CMatrix rc;
-  atom_compress(plan, r, u0, beta0, block, compressed, rc);
-  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
-  if (!polish) {  // c_c is a sum over the same samples as c: the working-domain normalisation is M K'
-    coarse.cost = std::norm(coarse.c) / (static_cast<double>(plan.n_sensors) * plan.n_work);
-    return coarse;
-  }
+  const std::complex<double> c_start = atom_compress(plan, r, u0, beta0, block, compressed, rc);
+  const Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
   Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings, true);
   res.iterations += coarse.iterations;
+  // The LM never lowers J from its start; the compressed start could in principle lead the polishing to a
+  // lower local maximum. Then the exact LM from u0 (rare; r holds Y) keeps J(u) >= J(u0), so the cancellation
+  // never leaves more energy than the start's (the backfitting's residual never increases).
+  const double j_start = std::norm(c_start) / (static_cast<double>(plan.n_sensors) * plan.n_work);
+  if (res.cost < j_start * (1.0 - 1e-12)) {
+    Refinement exact = refine(plan, r, u0, step_tol);
+    exact.iterations += res.iterations;
+    return exact;
+  }
   return res;
 }
 

@@ -161,9 +161,8 @@ detail::RadialPeak step1(const detail::Plan& plan, const CMatrix& r, const std::
 
 // One SIC iteration after Step 1 (rp; nullptr for the Direct-4D search, which needs none): the coarse peak
 // (Step 2 from rp, or the 4-D search), the refinement with stopping tolerance `tol` (0: the option's),
-// the LS amplitude and the cancellation of Eqs. 30-31. Appends the target to `sic`. polish = false (every
-// target is refined again by the backfitting): a compressed refinement stops at the compressed optimum.
-void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp, double tol, bool polish,
+// the LS amplitude and the cancellation of Eqs. 30-31. Appends the target to `sic`.
+void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp, double tol,
              TargetEstimate est, Sic& sic) {
   Result& out = sic.out;
   std::array<int, 4> index{};
@@ -188,7 +187,7 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   std::complex<double> c;
   if (plan.options.refine) {
     const int block = detail::compression_block(plan, plan.options.refine_compression);
-    const detail::Refinement rf = block > 1 ? detail::refine_compressed(plan, r, start, 0.0, block, tol, polish)
+    const detail::Refinement rf = block > 1 ? detail::refine_compressed(plan, r, start, 0.0, block, tol)
                                             : detail::refine(plan, r, start, tol);
     u = rf.u;
     c = rf.c;
@@ -224,17 +223,15 @@ void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
   std::optional<detail::RadialMap> map;  // kept across iterations (series update) when the plan allows it
   if (!direct && plan.map_terms > 0 && n > 0) map.emplace(plan, r);
   const double tol = sic_tolerance(plan, n > 1);
-  // every target is refined again by the backfitting, so the SIC pass needs no polishing pass
-  const bool polish = !(plan.options.refine && plan.options.backfit_cycles > 0 && n > 1);
   for (int p = 0; p < n; ++p) {
     TargetEstimate est;
     if (direct) {
-      extract(plan, r, nullptr, tol, polish, est, sic);
+      extract(plan, r, nullptr, tol, est, sic);
       continue;
     }
     const detail::RadialPeak rp = step1(plan, r, map, out);
     est.detection_statistic = detection_statistic(plan, rp);
-    extract(plan, r, &rp, tol, polish, est, sic);
+    extract(plan, r, &rp, tol, est, sic);
     if (map && p + 1 < n) {
       map->add_atom(sic.params.back(), -sic.alphas.back());
       ++out.map_updates;
@@ -259,7 +256,7 @@ void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
     const detail::RadialPeak rp = step1(plan, r, map, out);
     est.detection_statistic = detection_statistic(plan, rp);
     if (!(est.detection_statistic >= out.threshold)) break;
-    extract(plan, r, &rp, tol, true, est, sic);  // a single detected target is never refitted
+    extract(plan, r, &rp, tol, est, sic);
     const bool more = p + 1 < cap;
     if (refits && sic.params.size() > 1) {
       refit(plan, r, sic.params, sic.alphas, out);

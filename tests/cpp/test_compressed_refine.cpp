@@ -119,20 +119,6 @@ TEST(CompressedRefine, EqualsTheExactRefinement) {
   }
 }
 
-// Without the polishing (the SIC pass before the backfitting): the compressed optimum and its compressed c,
-// close to the exact ones (c within 1e-3, the estimate within 1e-2 of the 5.6-deg / 78-m/s widths).
-TEST(CompressedRefine, UnpolishedIsTheCompressedOptimum) {
-  const detail::Plan plan = make_plan(1, 1, 1e-2);
-  CMatrix r = working_data(plan, {Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3})}, 1.0, 1);
-  const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
-  const detail::Refinement exact = detail::refine(plan, r, start);
-  const detail::Refinement comp = detail::refine_compressed(plan, r, start, 0.0, 25, 0.0, false);
-  EXPECT_LE(std::abs(comp.c - detail::correlate(plan, r, comp.u)), 1e-3 * std::abs(comp.c));
-  EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 0.05);
-  EXPECT_NEAR(comp.u[2], exact.u[2], 0.8);
-  EXPECT_NEAR(comp.cost, std::norm(comp.c) / 8000.0, 1e-12 * comp.cost);
-}
-
 // Starts away from the optimum: 0.45 Doppler cells (90 m/s) and 1.5 deg inside the main lobe, where the
 // compressed + polished refinement ends at the optimum the exact LM reaches from the truth; and 2.5 cells
 // (500 m/s), beyond the main lobe, where both LMs (local maximisers) end at the same sidelobe maximum. The

@@ -943,9 +943,7 @@ class Estimator:
                 refit_later = self.backfit_cycles > 0 and (automatic or cap > 1)
                 tol = max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None
                 if compressed:
-                    # a fixed count whose every target the backfitting refines again: no polishing pass
-                    polish = not (self.backfit_cycles > 0 and not automatic and cap > 1)
-                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol, polish)
+                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol)
                 else:
                     u, status, n_iter = self._refine(R, t, start, tol)
             else:
@@ -1317,8 +1315,7 @@ class Estimator:
                                         self.refine_step_tol if tol is None else tol, unevaluated_final_step=True)
         return u, status, it
 
-    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None,
-                           polish: bool = True):
+    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None):
         """Compressed refinement (algorithm.md Sec. 4) of ``Y = R + beta0 A(u0)`` from ``u0``; returns
         ``(u, c, status, iterations)`` with ``c = <A(u), Y>_F``.
 
@@ -1326,9 +1323,8 @@ class Estimator:
         ``R_c[m, b] = z[m, b] exp(-1j psi_m(tau_b; u0))`` on the block centres ``tau_b`` (the time axis of
         decimation ``D D_c``); the LM of ``_refine`` on ``(R_c, tau)`` from ``u0``, then on ``(Y, t)`` from the
         compressed optimum. After an unevaluated final step ``c`` is the second-order Taylor expansion of
-        the last evaluation; iterations are those of both runs, the status that of the second. ``polish=False``
-        (the SIC pass of a fixed count that the backfitting refines again) returns the compressed optimum
-        and its compressed ``c``.
+        the last evaluation; iterations are those of both runs, the status that of the second. If the final
+        ``J`` is below ``J(u0)`` (``|sum z|**2 / (M K')``), the exact ``_refine`` from ``u0`` on ``Y`` instead.
         """
         M, Kp = R.shape
         block = self._compression_block
@@ -1359,9 +1355,12 @@ class Estimator:
                                                 on_unevaluated=taylor, strict=True)
             return u, state[3], status, it
 
-        u_c, c_c, status_c, it_c = lm(Rc, tau, u0, None)
-        if not polish:
-            return u_c, complex(c_c), status_c, it_c
+        u_c, _, _, it_c = lm(Rc, tau, u0, None)
         u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (u0, beta0))
+        # never below the start's J: otherwise the exact LM from u0 on Y = R + beta0 A(u0)
+        if abs(c) ** 2 < abs(z.sum()) ** 2 * (1.0 - 1e-12):
+            Y = R + beta0 * self._atom(u0, t)
+            u, status, it_e = self._refine(Y, t, u0, tol)
+            return u, complex(np.vdot(self._atom(u, t), Y)), status, it_e + it + it_c
         return u, complex(c), status, it + it_c
 

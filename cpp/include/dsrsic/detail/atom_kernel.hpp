@@ -37,8 +37,9 @@ double atom_add(const TimeAxis& axis, CMatrix& r, const Params& u, std::complex<
 /// tau_b = compressed.time(b) the block centres (the axis with decimation D * block): the compression of
 /// R + beta0 A(u0) (A(u0) e^{i psi(u0)} = 1). With beta0 != 0 the same pass writes the add-back,
 /// R <- R + beta0 A(u0) (the backfitting's target added back for free). block >= 1 divides K'; out is
-/// resized to (M, B).
-void atom_compress(const TimeAxis& axis, CMatrix& r, const Params& u0, std::complex<double> beta0, int block,
-                   const TimeAxis& compressed, CMatrix& out);
+/// resized to (M, B). Returns sum_{m,b} (z[m, b] + beta0 block) = <A(u0), R + beta0 A(u0)>_F, the cost's c
+/// at the start.
+std::complex<double> atom_compress(const TimeAxis& axis, CMatrix& r, const Params& u0, std::complex<double> beta0,
+                                   int block, const TimeAxis& compressed, CMatrix& out);
 
 }  // namespace dsrsic::detail

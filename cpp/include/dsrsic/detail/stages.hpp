@@ -120,11 +120,9 @@ inline constexpr int kMinCompressionBlock = 8;   // below this a compressed iter
 /// optimum (normally one moment pass); c at the final point comes from that pass (second-order Taylor
 /// expansion over the last, unevaluated step of < step_tol curvature widths) instead of a correlation pass.
 /// block >= 2 divides K'.
-/// iterations: compressed + polishing LM iterations; status: that of the polishing. polish = false stops at
-/// the compressed optimum (c = its compressed correlation, within ~1e-4 of the exact one near the start):
-/// only for the SIC pass of a fixed count whose every target the backfitting refines again.
+/// iterations: compressed + polishing LM iterations; status: that of the polishing.
 Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol = 0.0, bool polish = true);
+                             int block, double step_tol = 0.0);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
 double cancel(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha_work);
