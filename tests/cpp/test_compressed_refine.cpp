@@ -160,13 +160,14 @@ TEST(CompressedRefine, AddBackInsideTheRefinement) {
 // The passes split time into fixed chunks (blocks) summed in a fixed order: 1 and 2 threads give the same bits.
 TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   const Ula ula(16, 0.1, 0.2);
-  const Sampling sampling(1.0e6, 1000);  // M K' = 16000 samples: the passes run in parallel on 2 threads
+  const Sampling sampling(1.0e6, 10000);  // M K' = 160000 samples: the passes run in parallel on 2 threads
   const SearchGrid grid = dsrsic_test::small_grid();
   const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}), Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
   const CMatrix x = simulate(ula, sampling, truth, 1.0, 7, 1);
   Options one, two;
   one.n_threads = 1;
   two.n_threads = 2;
+  one.decimation = two.decimation = 1;  // the working data is the full-rate data
   const detail::Plan p1(ula, sampling, grid, one), p2(ula, sampling, grid, two);
   const CMatrix r = detail::decimate<double>(x, 1, 1);
   const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
@@ -176,7 +177,7 @@ TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   EXPECT_EQ(a.u, b.u);
   EXPECT_EQ(a.c, b.c);
   EXPECT_TRUE(r1 == r2);
-  EXPECT_EQ(detail::cancel(p1, r1, a.u, a.c / 16000.0), detail::cancel(p2, r2, a.u, a.c / 16000.0));
+  EXPECT_EQ(detail::cancel(p1, r1, a.u, a.c / 160000.0), detail::cancel(p2, r2, a.u, a.c / 160000.0));
   EXPECT_TRUE(r1 == r2);
   const Estimator e1(ula, sampling, grid, one), e2(ula, sampling, grid, two);
   const Result ra = e1.estimate(x, 2), rb = e2.estimate(x, 2);
