@@ -3,12 +3,13 @@
 // (docs/algorithm.md section 1): per time sample, exp(i psi_m) = E_j P_j^m with E_j, P_j from phasor
 // recurrences, and the sensor loop is a chain of element-wise products over a time chunk -- no latency
 // chain, vectorisable. Time is split into fixed chunks whose partial sums are added in chunk order, so
-// results do not depend on the thread count.
+// results do not depend on the thread count. The kernels read only the time axis (a Plan is one; the
+// compressed refinement passes the axis of its block centres, docs/algorithm.md section 4).
 #pragma once
 
 #include <complex>
 
-#include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/time_axis.hpp"
 
 namespace dsrsic::detail {
 
@@ -22,12 +23,23 @@ inline constexpr PhaseBasis kPhaseBasis[4] = {{1, 0, 1, 1.0}, {1, 1, 1, 1.0}, {0
 
 /// mu[i][l] = sum_{m,j} m^i t_j^l R[m, j] exp(+i psi_m(t_j; u)) for i <= 2, l <= 4 - i (the moments the
 /// cost's gradient and Hessian use); the others are set to 0.
-void atom_moments(const Plan& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
+void atom_moments(const TimeAxis& axis, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]);
 
 /// <A(u), R>_F = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u))  (mu[0][0] alone).
-std::complex<double> atom_correlate(const Plan& plan, const CMatrix& r, const Params& u);
+std::complex<double> atom_correlate(const TimeAxis& axis, const CMatrix& r, const Params& u);
 
 /// R[m, j] += alpha exp(-i psi_m(t_j; u)); returns ||R||_F^2 after the update.
-double atom_add(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha);
+double atom_add(const TimeAxis& axis, CMatrix& r, const Params& u, std::complex<double> alpha);
+
+/// Block compression of the de-rotated data (docs/algorithm.md section 4, "Compressed refinement"):
+///   z[m, b] = sum_{j in block b} R[m, j] exp(+i psi_m(t_j; u0)),  blocks of `block` working samples,
+///   out[m, b] = (z[m, b] + beta0 block) exp(-i psi_m(tau_b; u0)),
+/// tau_b = compressed.time(b) the block centres (the axis with decimation D * block): the compression of
+/// R + beta0 A(u0) (A(u0) e^{i psi(u0)} = 1). With beta0 != 0 the same pass writes the add-back,
+/// R <- R + beta0 A(u0) (the backfitting's target added back for free). block >= 1 divides K'; out is
+/// resized to (M, B). Returns sum_{m,b} (z[m, b] + beta0 block) = <A(u0), R + beta0 A(u0)>_F, the cost's c
+/// at the start.
+std::complex<double> atom_compress(const TimeAxis& axis, CMatrix& r, const Params& u0, std::complex<double> beta0,
+                                   int block, const TimeAxis& compressed, CMatrix& out);
 
 }  // namespace dsrsic::detail
