@@ -1,5 +1,5 @@
 // Array policy of the bindings (HOUSE_STYLE 10): dispatch on dtype first (complex64 -> float path,
-// every other numeric dtype -> complex128 path), then take a C-contiguous array, copying only when
+// complex128 and the other complex dtypes -> complex128 path; real and integer data are refused), then take a C-contiguous array, copying only when
 // needed. Rank and shape are checked here so that the message names the argument.
 #pragma once
 
@@ -16,12 +16,21 @@ namespace py = pybind11;
 
 inline bool is_complex64(const py::array& a) { return a.dtype().is(py::dtype::of<std::complex<float>>()); }
 
-/// Rejects non-numeric dtypes with TypeError and wrong rank with ValueError.
+/// Rejects every non-complex dtype with TypeError (a real or integer X is refused: the data model is
+/// complex baseband, and a real signal, whose spectrum is symmetric, yields a mirrored ghost pair of every
+/// target; passing it on purpose takes an explicit X.astype(complex)) and a wrong rank with ValueError.
 inline void check_numeric(const py::array& a, const char* name, int ndim, const std::string& layout) {
   const char kind = a.dtype().kind();
-  if (kind != 'c' && kind != 'f' && kind != 'i' && kind != 'u') {
-    throw py::type_error(std::string(name) + ": expected a numeric (complex) array, got dtype " +
-                         std::string(py::str(a.dtype())));
+  if (kind != 'c') {
+    const std::string dtype = py::str(a.dtype());
+    const bool real = kind == 'f' || kind == 'i' || kind == 'u' || kind == 'b';
+    throw py::type_error(std::string(name) + ": expected a complex array (complex128 or complex64), got dtype " +
+                         dtype +
+                         (real ? std::string("; a real-valued signal has a symmetric spectrum and yields a "
+                                             "mirrored ghost of every target: to pass one on purpose, convert "
+                                             "it explicitly with ") +
+                                     name + ".astype(complex)"
+                               : std::string()));
   }
   if (a.ndim() != ndim) {
     std::ostringstream os;

@@ -154,4 +154,24 @@ void bind_geometry(py::module_& m) {
                         check_state(t, 4, "SearchGrid");
                         return make_search_grid(t[0], t[1], t[2], t[3]);
                       }));
+
+  // Default grid of an array and a CPI, and the off-grid resolution of a grid (dsrsic/grid.hpp).
+  m.def(
+      "default_grid",
+      [](py::handle u, py::handle s) {
+        const Ula& ula = as_object<Ula>(u, "ula");
+        const Sampling& sampling = as_object<Sampling>(s, "sampling");
+        return default_grid(ula, sampling);
+      },
+      py::arg("ula"), py::arg("sampling"));
+  m.def(
+      "grid_resolution",
+      [](py::handle u, py::handle s, py::handle g) {
+        const auto res = grid_resolution(as_object<Ula>(u, "ula"), as_object<Sampling>(s, "sampling"),
+                                         as_object<SearchGrid>(g, "grid"));
+        py::list out;
+        for (const AxisResolution& r : res) out.append(py::make_tuple(r.axis, r.step, r.worst_loss_db, r.cell));
+        return out;
+      },
+      py::arg("ula"), py::arg("sampling"), py::arg("grid"));
 }

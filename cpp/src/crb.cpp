@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/fim.hpp"
 #include "dsrsic/detail/phasor.hpp"
@@ -87,6 +88,7 @@ FimMoments cross_moments_exact(const Ula& ula, const Sampling& smp, const Target
   const double dw = tp.omega_e - tq.omega_e, dv = tp.v_r - tq.v_r, da = tp.a_r - tq.a_r;
   FimMoments S{};
   for (int m = 0; m < ula.n_sensors; ++m) {
+    detail::poll_interrupt();  // Ctrl-C (dsrsic/detail/interrupt.hpp): one poll per K phasor steps
     detail::QuadPhase ph;
     ph.c0 = k0 * m * d * ds;
     ph.c1 = k0 * (m * d * dw + dv) / fs;

@@ -8,10 +8,13 @@
 
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/joint_refine.hpp"
 #include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/scaling.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "dsrsic/detail/uncertainty.hpp"
+#include "dsrsic/detail/work_cost.hpp"
 #include "dsrsic/reference_frame.hpp"
 
 namespace dsrsic {
@@ -24,10 +27,8 @@ void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std:
   DSRSIC_CHECK(x.rows() == plan.n_sensors && x.cols() == plan.n_snapshots, "X: expected shape (",
                plan.n_sensors, ", ", plan.n_snapshots, ") (sensors x snapshots), got (", x.rows(), ", ",
                x.cols(), ")");
-  const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
-  if (n_targets)
-    DSRSIC_CHECK(*n_targets >= 0 && *n_targets <= capacity, "n_targets: expected an integer in [0, ",
-                 capacity, "] (M * K' samples of the working data) or None (automatic), got ", *n_targets);
+  if (n_targets) detail::check_identifiable(plan, *n_targets);
+  detail::check_estimate_work(plan, n_targets);  // absurd work sizes, refused up front (detail/work_cost.hpp)
 }
 
 // NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
@@ -84,6 +85,7 @@ void backfit(const detail::Plan& plan, CMatrix& r, std::vector<detail::Params>& 
   out.backfit_cycles += cycles;
   for (int cycle = 0; cycle < cycles; ++cycle) {
     for (int p = 0; p < n; ++p) {
+      detail::poll_interrupt();
       detail::cancel(plan, r, params[p], -alphas[p]);  // add target p back
       const detail::Refinement rf = detail::refine(plan, r, params[p]);
       params[p] = rf.u;
@@ -213,6 +215,7 @@ void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
   if (!direct && plan.map_terms > 0 && n > 0) map.emplace(plan, r);
   const double tol = sic_tolerance(plan, n > 1);
   for (int p = 0; p < n; ++p) {
+    detail::poll_interrupt();
     TargetEstimate est;
     if (direct) {
       extract(plan, r, nullptr, tol, est, sic);
@@ -241,6 +244,7 @@ void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
                       (plan.options.backfit_cycles > 0 || plan.options.joint_refine != JointRefine::Off);
   const double tol = sic_tolerance(plan, true);
   for (int p = 0; p < cap; ++p) {
+    detail::poll_interrupt();
     TargetEstimate est;
     const detail::RadialPeak rp = step1(plan, r, map, out);
     est.detection_statistic = detection_statistic(plan, rp);
@@ -297,7 +301,10 @@ Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<s
   check_input<T>(plan, x, n_targets);
   CMatrix y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
   check_finite<T>(y, x);
-  return run(plan, std::move(y), n_targets);
+  const int scale = detail::normalise_scale(y, plan.decimation);  // exact 2^-e (detail/scaling.hpp)
+  Result out = run(plan, std::move(y), n_targets);
+  detail::unscale(out, scale);
+  return out;
 }
 
 template <class T>
@@ -308,18 +315,25 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
                "X: expected a batch of shape (B, ", M, ", ", plan.n_snapshots, ") stored as (B*", M, ", ",
                plan.n_snapshots, "), got (", x.rows(), ", ", x.cols(), ")");
   const int batch = static_cast<int>(x.rows() / M);
+  if (n_targets) detail::check_identifiable(plan, *n_targets);  // named once, not as an error of X[0]
+  detail::check_estimate_work(plan, n_targets);
   std::vector<Result> out(batch);
   std::vector<std::string> errors(batch);
+  detail::RegionInterrupt stop;
   // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
   // results are identical to one-by-one calls because no stage depends on the thread count.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(plan.n_threads)
   for (int b = 0; b < batch; ++b) {
+    if (stop.poll()) continue;
     try {
       out[b] = estimate_one<T>(plan, x.middleRows(b * M, M), n_targets);
+    } catch (const detail::Interrupted&) {
+      (void)stop.poll();  // the flag is up: every thread skips its remaining CPIs
     } catch (const std::exception& e) {
       errors[b] = e.what();
     }
   }
+  stop.rethrow();
   for (int b = 0; b < batch; ++b)
     DSRSIC_CHECK(errors[b].empty(), "X[", b, "]: ", errors[b]);
   return out;
@@ -328,15 +342,20 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
 }  // namespace
 
 namespace {
-const Options& checked_reference(const Ula& ula, const Options& options) {
+const Options& checked_reference(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
+                                 const Options& options) {
   check_reference(ula, options.reference_epoch, options.reference_element);
+  options.validate();  // the search check below reads the decimation
+  const int D = options.decimation > 0 ? options.decimation
+                                       : decimation_factor(ula, sampling, grid, options.max_decimation_loss_db);
+  detail::check_search_work(ula, sampling, grid, options, D);  // before the plan's tables are built
   return options;
 }
 }  // namespace
 
 Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                      const Options& options)
-    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, options))) {}
+    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, sampling, grid, options))) {}
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
   return estimate_one<double>(*plan_, x, n_targets);

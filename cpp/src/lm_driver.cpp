@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dsrsic/detail/bounded_step.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 
 namespace dsrsic::detail {
 
@@ -30,6 +31,7 @@ LmResult lm_maximise(LmProblem& problem, const Eigen::VectorXd& x0, const Eigen:
   std::vector<int> free_idx;
   free_idx.reserve(n);
   for (int it = 0; it < settings.max_iterations; ++it) {
+    poll_interrupt();
     res.iterations = it + 1;
     if (!(cost > 0.0)) {  // nothing to refine (e.g. an all-zero residual)
       res.status = RefineStatus::Converged;

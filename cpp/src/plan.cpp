@@ -125,6 +125,11 @@ int resolve_decimation(const Ula& ula, const Sampling& sampling, const SearchGri
   DSRSIC_CHECK(options.decimation <= K && K % options.decimation == 0,
                "decimation: expected 0 (automatic), 1 (full rate) or a divisor of n_snapshots = ", K,
                ", got ", options.decimation);
+  DSRSIC_CHECK(options.decimation == 1 || K / options.decimation >= kMinWorkSamples, "decimation: ",
+               options.decimation, " leaves K / D = ", K / options.decimation, " working sample(s) of n_snapshots = ",
+               K, "; the model needs at least ", kMinWorkSamples,
+               " (a time axis that carries v_r and the a_r curvature; the automatic choice keeps as many): ",
+               "expected 0 (automatic), 1 or a divisor of ", K, " that is <= ", K / kMinWorkSamples);
   return options.decimation;
 }
 

@@ -29,8 +29,10 @@ double phase_centre(const Ula& ula) { return 0.5 * (ula.n_sensors - 1); }
 
 void check_reference(const Ula& ula, double reference_epoch, double reference_element,
                      const char* epoch_name, const char* element_name) {
-  DSRSIC_CHECK(std::isfinite(reference_epoch), epoch_name,
-               ": expected a finite time [s] (0 = start of the CPI), got ", reference_epoch);
+  DSRSIC_CHECK(std::isfinite(reference_epoch) && std::abs(reference_epoch) <= kMaxReferenceEpoch, epoch_name,
+               ": expected a time [s] in [-", kMaxReferenceEpoch, ", ", kMaxReferenceEpoch,
+               "] (0 = start of the CPI; the constant-rate motion model extrapolated that far is already ",
+               "meaningless), got ", reference_epoch);
   DSRSIC_CHECK(std::isfinite(reference_element) && reference_element >= 0.0 &&
                    reference_element <= ula.n_sensors - 1.0,
                element_name, ": expected a sensor index in [0, M-1] = [0, ", ula.n_sensors - 1,

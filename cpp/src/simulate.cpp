@@ -6,6 +6,7 @@
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/constants.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
@@ -36,11 +37,13 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
   CMatrix x = CMatrix::Zero(M, K);
   const double sigma = std::sqrt(noise_power);
   const int nt = detail::resolve_threads(n_threads);
+  detail::RegionInterrupt stop;  // polled per (sensor, target): K samples apart
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (int m = 0; m < M; ++m) {
     cdouble* row = x.row(m).data();
     const double md = m * ula.spacing;
     for (const Target& t : targets) {
+      if (stop.poll()) break;
       const double s0 = std::sin(t.theta0_deg * detail::kPi / 180.0);
       const detail::QuadPhase p{k0 * md * s0, k0 * dt * (md * t.omega_e + t.v_r), 0.5 * k0 * t.a_r * dt * dt};
       if (t.j_r == 0.0) {
@@ -53,7 +56,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
         }
       }
     }
-    if (sigma > 0) {
+    if (sigma > 0 && !stop.poll()) {
       std::mt19937_64 gen(splitmix64(seed ^ splitmix64(static_cast<std::uint64_t>(m) + 1)));
       for (int k = 0; k < K; ++k) {
         const double rad = sigma * std::sqrt(-std::log(uniform01(gen)));
@@ -62,6 +65,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
       }
     }
   }
+  stop.rethrow();
   return x;
 }
 

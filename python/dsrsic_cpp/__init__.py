@@ -14,6 +14,8 @@ small facade. The signal model, units and signs are fixed in SPEC.md; the algori
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from . import _core
@@ -29,6 +31,8 @@ __all__ = [
     "Target",
     "Grid",
     "SearchGrid",
+    "default_grid",
+    "CoarseGridWarning",
     "Options",
     "Estimator",
     "Result",
@@ -119,7 +123,10 @@ class Estimator:
         Sampling rate and snapshots per CPI; ``estimate`` expects ``X`` of shape
         ``(ula.n_sensors, sampling.n_snapshots)``.
     grid : SearchGrid, optional
-        Search grids; ``None`` uses ``SearchGrid()`` (docs/algorithm.md section 3).
+        Search grids; ``None`` uses :func:`default_grid` ``(ula, sampling)``, whose steps follow the array and
+        the CPI (docs/algorithm.md section 3). A grid with an axis coarser than its resolution cell (worst
+        off-grid loss above 3 dB) gets a :class:`CoarseGridWarning` (a ``UserWarning``) naming the axis, the step
+        and the cell.
     profile : {"engineered", "paper"}
         ``"engineered"`` (default): the engineered method (lossless decimation, grid thinning, search stream,
         map series, backfitting, joint refinement, each set by its option below). ``"paper"``: Algorithm 1
@@ -191,7 +198,7 @@ class Estimator:
     n_threads : int
         OpenMP threads, in [0, 4 x processors] (0: OpenMP default). Results are identical for any value.
     reference_epoch : float or "centre"
-        Epoch ``t_ref`` [s] at which the estimates (and their ``crb``) are reported, any finite value; 0 (default)
+        Epoch ``t_ref`` [s] at which the estimates (and their ``crb``) are reported, in [-1e6, 1e6]; 0 (default)
         is the paper convention (start of the CPI), ``"centre"`` the mean sample time ``(K-1)/(2 fs)``.
         The estimator works in the paper convention and converts the final estimates exactly:
         ``sin(theta_c) = sin(theta0) + omega_e t_ref``, ``v_c = v_r + a_r t_ref + m_ref d omega_e``,
@@ -208,13 +215,18 @@ class Estimator:
     ------
     TypeError, ValueError
         For arguments of the wrong type or outside their range, an unknown option, or an option that
-        contradicts ``profile``; the message names the argument.
+        contradicts ``profile``; the message names the argument. ValueError also when the estimated work of
+        one call exceeds the limit of docs/algorithm.md, "Work limits" (the message gives the estimate).
     """
 
     def __init__(self, ula, sampling, grid=None, *, profile="engineered", **options):
         check_instance(ula, ULA, "ula")
         check_instance(sampling, Sampling, "sampling")
-        grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
+        if grid is None:
+            grid = default_grid(ula, sampling)
+        else:
+            check_instance(grid, SearchGrid, "grid")
+            _warn_coarse_grid(ula, sampling, grid)
         values = estimator_options(profile, options)
         reference = resolve_reference(values["reference_epoch"], values["reference_element"], ula.n_sensors,
                                       sampling.fs, sampling.n_snapshots)
@@ -289,10 +301,14 @@ class Estimator:
         Parameters
         ----------
         X : array_like, shape (M, K)
-            Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64 (other numeric
-            dtypes are converted; non-contiguous input costs a copy). Must be finite.
+            Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64 (non-contiguous
+            input costs a copy). Must be finite. Real and integer dtypes are refused (TypeError): a real
+            signal yields a mirrored ghost of every target; pass ``X.astype(complex)`` to use one on purpose.
+            Any finite scale works (the data are normalised by an exact power of two inside, and amplitudes
+            and energies scaled back); data whose energy overflows double precision are refused.
         n_targets : int or None
-            Number of targets to extract, 0 <= n_targets <= M * K'. ``None``: extract while the normalised
+            Number of targets to extract, 0 <= n_targets <= M * K' / 3 (6 real unknowns per target in
+            2 M K' real data; K' = K / decimation). ``None``: extract while the normalised
             Step-1 peak of the residual exceeds the threshold of ``false_alarm`` (at most ``max_targets``).
         diagnostics : bool
             Also compute the maps that :mod:`dsrsic_cpp.plot` draws — the Step-1 radial map of the CPI and the
@@ -400,9 +416,64 @@ def full_atom(ula, sampling, theta0_deg, omega_e, v_r, a_r) -> np.ndarray:
                            as_real(v_r, "v_r"), as_real(a_r, "a_r"))
 
 
+def default_grid(ula, sampling) -> SearchGrid:
+    """The default search grid of an array and a CPI (``Estimator(grid=None)``; docs/algorithm.md section 3).
+
+    The box of ``SearchGrid()`` (theta0 [-90, 90] deg, omega_e [-0.5, 0.5] 1/s, v_r [-8000, 8000] m/s,
+    a_r [-100, 100] m/s^2) with steps that follow the array and the CPI ``T = K / fs``: theta0 the largest
+    1-2-5 step <= the array cell ``lambda / (M d)`` [rad] / 8 at broadside, v_r the largest 1-2-5 step <= the
+    Doppler cell ``lambda / T`` / 4, omega_e and a_r the largest steps whose worst off-grid loss is <= 0.25 dB
+    (at least 5 and 3 points); every count odd. For the reference scenario (M = 16, d = 0.1 m,
+    lambda = 0.2 m, T = 1 ms) it is exactly ``SearchGrid()``.
+
+    Parameters
+    ----------
+    ula : ULA
+    sampling : Sampling
+
+    Returns
+    -------
+    SearchGrid
+
+    Raises
+    ------
+    ValueError
+        When an axis would need more than 2**20 points or N_v * N_a more than 2**24 (e.g. a 10 s CPI): pass an
+        explicit, narrower grid then.
+    """
+    check_instance(ula, ULA, "ula")
+    check_instance(sampling, Sampling, "sampling")
+    return _core.default_grid(ula, sampling)
+
+
+#: An axis whose worst off-grid loss (half a step) exceeds this [dB] is coarser than its resolution cell.
+COARSE_GRID_LOSS_DB = 3.0
+
+
+class CoarseGridWarning(UserWarning):
+    """An axis of a user grid is coarser than its resolution cell for the array and CPI (worst off-grid loss
+    above ``COARSE_GRID_LOSS_DB``): a target between two grid points can be missed by the coarse searches or
+    taken for another one. Silence it on purpose with ``warnings.simplefilter("ignore", CoarseGridWarning)``."""
+
+_AXIS_UNITS = {"theta0_deg": "deg", "omega_e": "1/s", "v_r": "m/s", "a_r": "m/s^2"}
+
+
+def _warn_coarse_grid(ula, sampling, grid, stacklevel=3):
+    """UserWarning per axis of ``grid`` coarser than its resolution cell for this array and CPI."""
+    for axis, step, loss, cell in _core.grid_resolution(ula, sampling, grid):
+        if loss > COARSE_GRID_LOSS_DB:
+            unit = _AXIS_UNITS[axis]
+            warnings.warn(f"grid.{axis}: the step {step:.4g} {unit} is coarser than the resolution cell {cell:.4g} "
+                          f"{unit} of this array and CPI (worst off-grid loss {loss:.1f} dB > "
+                          f"{COARSE_GRID_LOSS_DB:g} dB): a target between grid points can be missed or "
+                          "mistaken; use a finer step (see dsrsic_cpp.default_grid(ula, sampling))",
+                          CoarseGridWarning, stacklevel=stacklevel)
+
+
 def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decimation_loss_db) -> int:
-    """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid."""
-    grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
+    """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid
+    (``None``: :func:`default_grid`, whose box, and hence D, is that of ``SearchGrid()``)."""
+    grid = default_grid(ula, sampling) if grid is None else check_instance(grid, SearchGrid, "grid")
     return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))
 
 

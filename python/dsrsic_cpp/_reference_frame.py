@@ -47,12 +47,17 @@ def _value(x, name: str, centre: float) -> float:
     return float(x)
 
 
+#: Largest |reference_epoch| [s] (dsrsic/reference_frame.hpp kMaxReferenceEpoch).
+MAX_REFERENCE_EPOCH = 1e6
+
+
 def resolve_reference(reference_epoch, reference_element, M: int, fs: float, K: int) -> tuple[float, float]:
     """(t_ref, m_ref) as floats, ``"centre"`` resolved; ValueError/TypeError naming the argument."""
     t_ref = _value(reference_epoch, "reference_epoch", cpi_centre(fs, K))
     m_ref = _value(reference_element, "reference_element", phase_centre(M))
-    if not math.isfinite(t_ref):
-        raise ValueError(f"reference_epoch: expected a finite time [s] (0 = start of the CPI), got {t_ref!r}")
+    if not (math.isfinite(t_ref) and abs(t_ref) <= MAX_REFERENCE_EPOCH):
+        raise ValueError(f"reference_epoch: expected a time [s] in [-{MAX_REFERENCE_EPOCH:g}, "
+                         f"{MAX_REFERENCE_EPOCH:g}] (0 = start of the CPI), got {t_ref!r}")
     if not (math.isfinite(m_ref) and 0.0 <= m_ref <= M - 1):
         raise ValueError(f"reference_element: expected a sensor index in [0, M-1] = [0, {M - 1}] (may be "
                          f"fractional; (M-1)/2 is the phase centre), got {m_ref!r}")

@@ -349,7 +349,7 @@ def _build_recipe(args, rec):
     n_cpis = len(stream.cpi_starts(rec.n_snapshots, cpi, args.hop or cpi))
     stream.check_buffer(max(1, min(args.batch, n_cpis)), rec.n_sensors, cpi, rec.dtype.itemsize)
     sampling = ds.Sampling(rec.fs, cpi)
-    base = ds.SearchGrid()
+    base = ds.default_grid(ula, sampling)
     g = {name: getattr(base, name) for name in _PARAMS}
     for name, (lo, hi, n) in (args.grid or {}).items():
         g[name] = ds.Grid(lo, hi, n)

@@ -124,10 +124,17 @@ def _n_targets(n_targets, name: str) -> int:
     return as_int(n_targets, "n_targets", lo=1)
 
 
-def _common(ula, sampling, grid, default_grid):
+def _common(ula, sampling, grid, default=None):
+    """The grid of a method: ``grid``, or ``default()``, or (``default=None``) :func:`dsrsic_cpp.default_grid`."""
     check_instance(ula, ULA, "ula")
     check_instance(sampling, Sampling, "sampling")
-    return default_grid() if grid is None else check_instance(grid, SearchGrid, "grid")
+    if grid is not None:
+        return check_instance(grid, SearchGrid, "grid")
+    if default is None:
+        from . import default_grid
+
+        return default_grid(ula, sampling)
+    return default()
 
 
 def _fill(opts, **values):
@@ -161,7 +168,7 @@ class Music(_Method):
     ----------
     ula, sampling : ULA, Sampling
     grid : SearchGrid, optional
-        Only its theta0 axis is used (default ``SearchGrid()``: [-90, 90] deg, 0.5 deg).
+        Only its theta0 axis is used (default ``default_grid(ula, sampling)``: [-90, 90] deg, 0.5 deg for M = 16, d = lambda/2).
     sub_cpi : int
         1 = full CPI, s = the first K/s snapshots (paper: 10), in [1, K].
     decimation : int
@@ -176,7 +183,7 @@ class Music(_Method):
 
     def __init__(self, ula, sampling, grid=None, *, sub_cpi=_MU.sub_cpi, decimation=_MU.decimation,
                  peak_refinements=_MU.peak_refinements, n_threads=_MU.n_threads):
-        grid = _common(ula, sampling, grid, SearchGrid)
+        grid = _common(ula, sampling, grid)
         o = _fill(_core.MusicOptions(), sub_cpi=(sub_cpi, 1), decimation=(decimation, 1),
                   peak_refinements=(peak_refinements, 0), n_threads=(n_threads, 0))
         self._decimation = o.decimation
@@ -196,7 +203,7 @@ class Cbf(_Method):
 
     def __init__(self, ula, sampling, grid=None, *, sub_cpi=_CB.sub_cpi, decimation=_CB.decimation,
                  peak_refinements=_CB.peak_refinements, n_threads=_CB.n_threads):
-        grid = _common(ula, sampling, grid, SearchGrid)
+        grid = _common(ula, sampling, grid)
         o = _fill(_core.CbfOptions(), sub_cpi=(sub_cpi, 1), decimation=(decimation, 1),
                   peak_refinements=(peak_refinements, 0), n_threads=(n_threads, 0))
         self._decimation = o.decimation

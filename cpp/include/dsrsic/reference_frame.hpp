@@ -46,7 +46,11 @@ double cpi_centre(const Sampling& sampling);
 /// Phase centre (M-1)/2 of the array (a sensor index, fractional for even M).
 double phase_centre(const Ula& ula);
 
-/// Throws std::invalid_argument unless reference_epoch is finite and reference_element lies in [0, M-1];
+/// Largest |reference_epoch| [s] accepted (about 11.6 days): beyond it the phases a_r t_ref^2 / 2 of the
+/// conversion lose every significant digit (and for 1e308 overflow).
+inline constexpr double kMaxReferenceEpoch = 1e6;
+
+/// Throws std::invalid_argument unless |reference_epoch| <= kMaxReferenceEpoch and reference_element lies in [0, M-1];
 /// the message names `epoch_name` / `element_name`.
 void check_reference(const Ula& ula, double reference_epoch, double reference_element,
                      const char* epoch_name = "reference_epoch",

@@ -1,11 +1,11 @@
 #include "dsrsic/methods/joint_omp.hpp"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
 #include "joint_fit.hpp"
@@ -35,6 +35,7 @@ MethodResult JointOmp::estimate(const Eigen::Ref<const CMatrix>& X, int n_target
   CVector s;
   Eigen::MatrixXcd A(N, 0);
   for (int p = 0; p < n_targets; ++p) {
+    detail::poll_interrupt();  // Ctrl-C (dsrsic/detail/interrupt.hpp)
     dict_.adjoint(r, c, options_.n_threads);
     for (long long j : support) c[j] = 0.0;  // already chosen
     long long best = -1;

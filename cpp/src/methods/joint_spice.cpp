@@ -1,5 +1,4 @@
 #include "dsrsic/methods/joint_spice.hpp"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cfloat>
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
 #include "joint_fit.hpp"
@@ -75,6 +75,7 @@ RVector JointSpice::powers(const Eigen::Ref<const CMatrix>& X, MethodResult* inf
     Vec(out.data(), N).array() += sigma.array() * CVec(v.data(), N).array();
   };
   for (int it = 0; it < options_.max_iterations; ++it) {
+    detail::poll_interrupt();  // Ctrl-C (dsrsic/detail/interrupt.hpp)
     // Jacobi-preconditioned CG for R x = y, warm start.
     const RVector dinv = (p.sum() + sigma.array()).max(DBL_MIN).inverse().matrix();
     apply_R(x, Rq);
@@ -84,6 +85,7 @@ RVector JointSpice::powers(const Eigen::Ref<const CMatrix>& X, MethodResult* inf
     cdouble rz = CVec(rm.data(), N).dot(z);
     const double stop = options_.cg_tol * std::sqrt(y2);
     for (int cg = 0; cg < options_.max_cg_iterations && CVec(rm.data(), N).norm() > stop; ++cg) {
+      detail::poll_interrupt();
       apply_R(q, Rq);
       const cdouble alpha = rz / CVec(q.data(), N).dot(CVec(Rq.data(), N));
       Vec(x.data(), N) += alpha * CVec(q.data(), N);

@@ -12,6 +12,7 @@
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/constants.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"
@@ -42,9 +43,11 @@ void check_spectral_setup(const SpectralOptions& o, const Grid& theta, const Sam
 }
 
 /// f(theta_i) at every point of the grid; parallel over the points when the work (N_theta M^2) is worth it.
+/// Polls for an interrupt (dsrsic/detail/interrupt.hpp) at every point (one clock read against M^2 work).
 template <class F>
 std::vector<double> scan_grid(const Ula& ula, const Grid& grid, int n_threads, const F& f) {
   std::vector<double> out(grid.n);
+  RegionInterrupt stop;
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(n_threads)) \
     if (static_cast<double>(grid.n) * ula.n_sensors * ula.n_sensors >= 2.0e5)
@@ -52,7 +55,9 @@ std::vector<double> scan_grid(const Ula& ula, const Grid& grid, int n_threads, c
   (void)n_threads;
   (void)ula;
 #endif
-  for (int i = 0; i < grid.n; ++i) out[i] = f(grid.point(i));
+  for (int i = 0; i < grid.n; ++i)
+    if (!stop.poll()) out[i] = f(grid.point(i));
+  stop.rethrow();
   return out;
 }
 

@@ -108,10 +108,10 @@ def _check_grid(grid) -> None:
     _check_axis("a_r", grid.a_r)
 
 
-def _default_grid():
-    from dsrsic_cpp import SearchGrid  # lazy: the compiled module is only needed for the default grid
+def _default_grid(ula, sampling):
+    from dsrsic_cpp import default_grid  # lazy: the compiled module is only needed for the default grid
 
-    return SearchGrid()
+    return default_grid(ula, sampling)
 
 
 def _grid_points(g) -> np.ndarray:
@@ -269,7 +269,7 @@ def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
     M, d, lam = _check_ula(ula)
     fs, K = _check_sampling(sampling)
     if grid is None:
-        grid = _default_grid()
+        grid = _default_grid(ula, sampling)
     _check_grid(grid)
     max_loss_db = _finite_float("max_decimation_loss_db", max_loss_db)
     if not (0 < max_loss_db <= 3):
@@ -692,7 +692,7 @@ class Estimator:
     ----------
     ula, sampling : array and sampling descriptions (duck-typed, see the module docstring).
     grid : SearchGrid or None
-        Search box and coarse grids; ``None`` uses ``dsrsic_cpp.SearchGrid()``.
+        Search box and coarse grids; ``None`` uses ``dsrsic_cpp.default_grid(ula, sampling)``.
     beam_spacing_deg : float or None
         ``None``: broadside sensor sum (Eq. 23); ``Delta > 0``: ``ceil(span/Delta) + 1`` beams (Eq. 20).
     refine : bool
@@ -743,7 +743,7 @@ class Estimator:
         self._M, self._d, self._lam = _check_ula(ula)
         self._fs, self._K = _check_sampling(sampling)
         if grid is None:
-            grid = _default_grid()
+            grid = _default_grid(ula, sampling)
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in ("theta0_deg", "omega_e", "v_r", "a_r")):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         _check_grid(grid)

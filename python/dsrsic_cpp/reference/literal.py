@@ -98,7 +98,7 @@ class Estimator:
     ula, sampling : array geometry and sampling (duck-typed: ``n_sensors, spacing [m], wavelength [m]``;
         ``fs [Hz], n_snapshots``).
     grid : SearchGrid or None
-        Search sets S_theta_omega and S_va (each axis ``.lo, .hi, .n``); None: ``dsrsic_cpp.SearchGrid()``.
+        Search sets S_theta_omega and S_va (each axis ``.lo, .hi, .n``); None: ``dsrsic_cpp.default_grid(ula, sampling)``.
     beam_spacing_deg : None, float > 0 or "auto"
         Step-1 input: None the broadside sum (Eq. 23), a spacing [deg] the beams of Eq. 20, "auto" Eqs. 21-22.
     refine : bool
@@ -117,8 +117,8 @@ class Estimator:
         self._M, self._d, self._lam = check_ula(ula)
         self._fs, self._K = check_sampling(sampling)
         if grid is None:
-            from dsrsic_cpp import SearchGrid  # lazy: the compiled module only supplies the default grid
-            grid = SearchGrid()
+            from dsrsic_cpp import default_grid  # lazy: the compiled module only supplies the default grid
+            grid = default_grid(ula, sampling)
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in _AXES):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         self._pts = [_points(getattr(grid, a), a) for a in _AXES]
