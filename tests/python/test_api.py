@@ -261,12 +261,14 @@ def test_dtypes_and_layouts(small, dtype):
     ula, sampling, grid, X = small
     est = ds.Estimator(ula, sampling, grid)
     base = est.estimate(X, 1).targets[0]
-    Xd = X.real.astype(dtype) if dtype is np.float64 else X.astype(dtype)
-    got = est.estimate(Xd, 1).targets[0]
     if dtype is np.float64:
-        # a real signal holds the target and its mirror image at -v_r: only check it runs and is finite
-        assert np.isfinite(got.theta0_deg)
+        # a real signal holds the target and its mirror image at -v_r: refused unless made complex on
+        # purpose (test_hardening_inputs.py)
+        with pytest.raises(TypeError, match=r"X: expected a complex array .*X\.astype\(complex\)"):
+            est.estimate(X.real.astype(dtype), 1)
+        assert np.isfinite(est.estimate(X.real.astype(complex), 1).targets[0].theta0_deg)
         return
+    got = est.estimate(X.astype(dtype), 1).targets[0]
     assert got.grid_index == base.grid_index
     np.testing.assert_allclose(got.theta0_deg, base.theta0_deg, atol=1e-4)  # complex64 input rounding
     np.testing.assert_allclose(got.v_r, base.v_r, atol=1e-2)

@@ -69,10 +69,11 @@ def test_thinning_keeps_the_centre_of_unresolvable_dimensions():
     assert list(ref.a_search) == [1] and list(ref.w_search) == [2]
     assert ref.decimation == ds.Estimator(ula, sampling).decimation  # the default working axis
     # a long CPI resolves a_r: with K = 25000 at fs = 250 kHz (T = 0.1 s) every a_r point is kept
+    # (on the 1 ms grid SearchGrid(): the default grid of this CPI has more a_r points, all kept as well)
     long_sampling = ds.Sampling(2.5e5, 25000)
-    long = ds.reference.Estimator(ula, long_sampling, search_decimation=1)
+    long = ds.reference.Estimator(ula, long_sampling, ds.SearchGrid(), search_decimation=1)
     assert list(long.a_search) == [0, 1, 2]
-    assert long.decimation == ds.Estimator(ula, long_sampling).decimation
+    assert long.decimation == ds.Estimator(ula, long_sampling, ds.SearchGrid()).decimation
 
 
 @pytest.mark.parametrize("dtype", [np.complex128, np.complex64])

@@ -214,21 +214,28 @@ def test_bad_alloc_becomes_a_readable_memory_error():
     assert "MemoryError: dsrsic: a C++ allocation failed (std::bad_alloc): the inputs need more memory" in proc.stdout
 
 
-UNINIT_CALLS = [
-    (ds.ULA, lambda o: o.wavenumber),
-    (ds.ULA, lambda o: ds.Estimator(o, SMP)),
-    (ds.Sampling, lambda o: ds.simulate(ULA, o, [])),
-    (ds.SearchGrid, lambda o: ds.Estimator(ULA, SMP, o)),
-    (ds.Grid, lambda o: o.points()),
-    (ds.Target, lambda o: ds.simulate(ULA, SMP, [o])),
-]
+BOUND_CLASSES = [getattr(ds._core, n) for n in dir(ds._core) if isinstance(getattr(ds._core, n), type)
+                 and getattr(ds._core, n).__module__.startswith("dsrsic_cpp")]
 
 
-@pytest.mark.parametrize("cls, use", UNINIT_CALLS, ids=lambda v: getattr(v, "__name__", ""))
-def test_base_new_object_is_refused_on_use(cls, use):
-    """``pybind11_object.__new__(cls)`` bypasses the guard of ``cls.__new__``: using the empty object must
-    raise TypeError (or ValueError naming it), never read unconstructed memory."""
+@pytest.mark.parametrize("cls", BOUND_CLASSES, ids=lambda c: c.__name__)
+def test_base_new_refused(cls):
+    """``pybind11_object.__new__(cls)`` bypasses the guard of ``cls.__new__`` (test_hardening.py): it made
+    an object without a C++ value whose methods read unconstructed memory (``Grid.points()`` allocated
+    from a garbage count until the OOM killer ended the process). The base's ``__new__`` refuses it."""
     base = cls.__mro__[1]
-    obj = base.__new__(cls)
-    with pytest.raises((TypeError, ValueError), match=r"__init__|never initialised|incompatible|not initialized"):
-        use(obj)
+    assert base.__name__ == "pybind11_object"
+    with pytest.raises(TypeError, match=rf"{cls.__name__}\.__new__: refused \(through the pybind11 base type\)"):
+        base.__new__(cls)
+
+
+def test_base_new_still_serves_other_classes():
+    """The forwarder refuses only this module's classes and hands every other class to pybind11's own
+    ``__new__``: for a plain Python subclass of the base, pybind11's own error (no registered C++ type)."""
+    base = ds.ULA.__mro__[1]
+
+    class Other(base):
+        pass
+
+    with pytest.raises(RuntimeError, match="no pybind11-registered base types"):
+        base.__new__(Other)

@@ -22,6 +22,8 @@ from dsrsic_cpp.reference import baselines as ref
 
 ULA = ds.ULA(8, 0.1, 0.2)
 SMP = ds.Sampling(1e6, 1000)
+#: the 0.5-deg theta grid the textbook comparisons below use (the default grid of M = 8 has 1-deg steps)
+HALF_DEG = ds.SearchGrid()
 THETA = ds.Grid(-90.0, 90.0, 361)
 STATIC = [(-40.0, 1200.0, 1 + 0.3j), (-7.3, -800.0, 1.0), (18.2, 300.0, 0.8j), (51.7, 2300.0, 1.0)]
 
@@ -184,7 +186,7 @@ def test_music_and_esprit_against_textbook_on_noisy_data():
     X = static_cpi(2.0, 42)
     theta = np.linspace(-90, 90, 361)
     q = _textbook_music(X, 4, theta)
-    s = methods.create("music", ULA, SMP).spectrum(X, 4)
+    s = methods.create("music", ULA, SMP, HALF_DEG).spectrum(X, 4)
     np.testing.assert_allclose(rel_err(s.values, 1 / q), 0, atol=1e-9)
     # Peaks: the local maxima, refined as music.hpp documents (parabola on Q, step h, then h/8 three times).
     peaks = []
@@ -196,7 +198,7 @@ def test_music_and_esprit_against_textbook_on_noisy_data():
             h /= 8
         peaks.append((q[i], th))
     expected = [th for _, th in sorted(peaks)[:4]]
-    got = [t.theta0_deg for t in methods.create("music", ULA, SMP).estimate(X, 4).targets]
+    got = [t.theta0_deg for t in methods.create("music", ULA, SMP, HALF_DEG).estimate(X, 4).targets]
     np.testing.assert_allclose(sorted(got), sorted(expected), rtol=0, atol=1e-6)
     # TLS-ESPRIT via the SVD of [E1 E2] (the library uses the eigenvectors of its Gram matrix).
     _, V = np.linalg.eigh(X @ X.conj().T / X.shape[1])
@@ -271,7 +273,7 @@ def test_bad_inputs_named(name):
         m.estimate(X[:, :999], 2)
     with pytest.raises(ValueError, match="X: expected a 2-D array"):
         m.estimate(X[None], 2)
-    with pytest.raises(TypeError, match="X: expected a numeric"):
+    with pytest.raises(TypeError, match="X: expected a complex array"):
         m.estimate(np.full((8, 1000), "a"), 2)
     Xn = X.copy()
     Xn[2, 5] = np.nan
@@ -315,7 +317,7 @@ def test_n_targets_limits_and_spectrum_argument():
         methods.create("music", ULA, SMP).estimate(X, 8)
     with pytest.raises(ValueError, match="n_targets"):
         methods.create("music", ULA, SMP).spectrum(X)
-    assert methods.create("cbf", ULA, SMP).spectrum(X).values.shape == (361,)
+    assert methods.create("cbf", ULA, SMP).spectrum(X).values.shape == (ds.default_grid(ULA, SMP).theta0_deg.n,)
 
 
 def test_aliasing_and_memory_refused_before_allocation():

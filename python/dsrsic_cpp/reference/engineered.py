@@ -108,10 +108,11 @@ def _check_grid(grid) -> None:
     _check_axis("a_r", grid.a_r)
 
 
-def _default_grid(ula, sampling):
-    from dsrsic_cpp import default_grid  # lazy: the compiled module is only needed for the default grid
+def _default_grid(M, d, lam, fs, K):
+    """``dsrsic_cpp.default_grid`` of the (checked, possibly duck-typed) array and sampling."""
+    from dsrsic_cpp import ULA, Sampling, default_grid  # lazy: the compiled module only supplies the default grid
 
-    return default_grid(ula, sampling)
+    return default_grid(ULA(M, d, lam), Sampling(fs, K))
 
 
 def _grid_points(g) -> np.ndarray:
@@ -269,7 +270,7 @@ def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
     M, d, lam = _check_ula(ula)
     fs, K = _check_sampling(sampling)
     if grid is None:
-        grid = _default_grid(ula, sampling)
+        grid = _default_grid(M, d, lam, fs, K)
     _check_grid(grid)
     max_loss_db = _finite_float("max_decimation_loss_db", max_loss_db)
     if not (0 < max_loss_db <= 3):
@@ -743,7 +744,7 @@ class Estimator:
         self._M, self._d, self._lam = _check_ula(ula)
         self._fs, self._K = _check_sampling(sampling)
         if grid is None:
-            grid = _default_grid(ula, sampling)
+            grid = _default_grid(self._M, self._d, self._lam, self._fs, self._K)
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in ("theta0_deg", "omega_e", "v_r", "a_r")):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         _check_grid(grid)

@@ -117,8 +117,8 @@ class Estimator:
         self._M, self._d, self._lam = check_ula(ula)
         self._fs, self._K = check_sampling(sampling)
         if grid is None:
-            from dsrsic_cpp import default_grid  # lazy: the compiled module only supplies the default grid
-            grid = default_grid(ula, sampling)
+            from dsrsic_cpp import ULA, Sampling, default_grid  # lazy: the compiled module supplies it
+            grid = default_grid(ULA(self._M, self._d, self._lam), Sampling(self._fs, self._K))
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in _AXES):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         self._pts = [_points(getattr(grid, a), a) for a in _AXES]
