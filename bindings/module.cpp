@@ -149,6 +149,11 @@ PYBIND11_MODULE(_core, m) {
   (void)dsrsic::detail::register_fork_handler();
   g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   dsrsic::detail::set_interrupt_hook(&python_interrupt_hook);
+  // Private switch of the hook (benchmarks/bench_interrupt.py measures the cost of the polling with it).
+  m.def(
+      "_set_interrupt_polling",
+      [](bool on) { dsrsic::detail::set_interrupt_hook(on ? &python_interrupt_hook : nullptr); },
+      py::arg("on"));
 #if defined(__unix__) || defined(__APPLE__)
   // a child forked from another thread has that thread as its main thread (Python's view as well)
   pthread_atfork(nullptr, nullptr, [] { g_main_thread = PyThread_get_thread_ident(); });

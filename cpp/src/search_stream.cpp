@@ -7,6 +7,7 @@
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/constants.hpp"
+#include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
 
@@ -113,6 +114,7 @@ SearchStream make_search_stream(const SearchStreamSpec& spec, int factor) {
   std::vector<std::complex<double>> e(s.n_out), tone(Kw), g(Kw);
   double worst = 1.0;
   for (int iv = 0; iv < Nv; ++iv) {
+    poll_interrupt();  // Ctrl-C (detail/interrupt.hpp): N_v x K' work for a fine v_r grid
     const double w = spec.k0 * spec.v_grid[iv];
     quad_phasor(QuadPhase{w * s.t0, w * s.dt, 0.0}, s.n_out, e.data());
     quad_phasor(QuadPhase{w * spec.t0, w * spec.dt, 0.0}, Kw, tone.data());

@@ -190,7 +190,11 @@ TEST(Geometry, EstimatorConstructorValidates) {
   EXPECT_INVALID(Estimator(ula, s, small_grid(), o), "decimation");
   o.decimation = 200;  // larger than K
   EXPECT_INVALID(Estimator(ula, s, small_grid(), o), "decimation");
-  o.decimation = 100;  // K' = 1 is allowed
+  o.decimation = 100;  // K' = 1: too few working samples for the model (at least 4)
+  EXPECT_INVALID(Estimator(ula, s, small_grid(), o), "at least 4");
+  o.decimation = 50;  // K' = 2
+  EXPECT_INVALID(Estimator(ula, s, small_grid(), o), "leaves K / D = 2");
+  o.decimation = 25;  // K' = 4, the floor
   EXPECT_NO_THROW(Estimator(ula, s, small_grid(), o));
   o.decimation = 0;
   o.max_refine_iterations = 0;  // the constructor runs Options::validate
@@ -208,7 +212,7 @@ TEST(Geometry, EstimateRejectsBadInput) {
   EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(4, 99)), 1), "X:");
   EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(3, 100)), 1), "X:");
   EXPECT_INVALID(est.estimate(x, -1), "n_targets");
-  EXPECT_INVALID(est.estimate(x, 401), "n_targets");  // > M K' = 400
+  EXPECT_INVALID(est.estimate(x, 134), "unidentifiable");  // > M K' / 3 = 133 (6 unknowns in 2 M K' data)
   CMatrix xn = x;
   xn(2, 17) = {std::numeric_limits<double>::quiet_NaN(), 0.0};
   EXPECT_INVALID(est.estimate(xn, 1), "NaN");
@@ -219,26 +223,26 @@ TEST(Geometry, EstimateRejectsBadInput) {
   xf(0, 0) = {std::numeric_limits<float>::quiet_NaN(), 0.0f};
   EXPECT_INVALID(est.estimate(xf, 1), "NaN");
   EXPECT_INVALID(est.estimate(CMatrixF(CMatrixF::Zero(100, 4)), 1), "X:");
-  // Edges that are valid: zero targets, and exactly M K' targets (cheap here: refinement off).
+  // Edges that are valid: zero targets, and exactly M K' / 3 targets (cheap here: refinement off).
   const Result r0 = est.estimate(x, 0);
   EXPECT_TRUE(r0.targets.empty());
   Options o2 = o;
   o2.refine = false;
   const Estimator est2(ula, s, small_grid(), o2);
-  EXPECT_NO_THROW(est2.estimate(CMatrix(CMatrix::Constant(4, 100, {1.0, 0.5})), 400));
+  EXPECT_NO_THROW(est2.estimate(CMatrix(CMatrix::Constant(4, 100, {1.0, 0.5})), 133));
 }
 
-// With automatic decimation the capacity is M K' with K' = K / D, not M K.
+// The identifiable count is M K' / 3 with K' = K / D, not M K / 3.
 TEST(Geometry, EstimateCapacityUsesWorkingLength) {
   const Ula ula(4, 0.1, 0.2);
   const Sampling s(1.0e6, 100);
   Options o;
-  o.decimation = 10;  // K' = 10, capacity 40
+  o.decimation = 10;  // K' = 10, at most M K' / 3 = 13 targets
   o.refine = false;
   const Estimator est(ula, s, small_grid(), o);
   EXPECT_EQ(est.decimation(), 10);
-  EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(4, 100)), 41), "n_targets");
-  EXPECT_NO_THROW(est.estimate(CMatrix(CMatrix::Zero(4, 100)), 40));
+  EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(4, 100)), 14), "n_targets");
+  EXPECT_NO_THROW(est.estimate(CMatrix(CMatrix::Zero(4, 100)), 13));
 }
 
 }  // namespace

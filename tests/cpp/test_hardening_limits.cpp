@@ -1,0 +1,84 @@
+// Issue 12 in C++ (second half): default grid, off-grid resolution, interrupt hook, work limits, exact scaling.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/interrupt.hpp"
+#include "dsrsic/detail/scaling.hpp"
+#include "support.hpp"
+
+namespace {
+
+using namespace dsrsic;
+
+void expect_same_grid(const Grid& a, const Grid& b) {
+  EXPECT_EQ(a.lo, b.lo);
+  EXPECT_EQ(a.hi, b.hi);
+  EXPECT_EQ(a.n, b.n);
+}
+
+TEST(DefaultGrid, ReferenceScenarioIsSearchGrid) {
+  const SearchGrid g = default_grid(Ula(16, 0.1, 0.2), Sampling(25e6, 25000)), ref;
+  expect_same_grid(g.theta0_deg, ref.theta0_deg);
+  expect_same_grid(g.omega_e, ref.omega_e);
+  expect_same_grid(g.v_r, ref.v_r);
+  expect_same_grid(g.a_r, ref.a_r);
+}
+
+TEST(DefaultGrid, VrStepFollowsTheCpi) {
+  // T = 10 ms: Doppler cell 20 m/s, step 5 m/s; T = 40 ms: cell 5 m/s, 1-2-5 step 1 m/s
+  EXPECT_EQ(default_grid(Ula(16, 0.1, 0.2), Sampling(1e6, 10000)).v_r.n, 3201);
+  EXPECT_EQ(default_grid(Ula(16, 0.1, 0.2), Sampling(1e6, 40000)).v_r.n, 16001);
+  EXPECT_INVALID(default_grid(Ula(16, 0.1, 0.2), Sampling(1e5, 1000000)), "pass an explicit grid");
+}
+
+TEST(DefaultGrid, ResolutionFlagsACoarseGrid) {
+  const auto res = grid_resolution(Ula(16, 0.1, 0.2), Sampling(1e6, 10000), SearchGrid());
+  EXPECT_EQ(res[2].axis, "v_r");
+  EXPECT_GT(res[2].worst_loss_db, 3.0);  // 50 m/s steps in a 20 m/s cell
+  EXPECT_NEAR(res[2].cell, 0.886 * 20.0, 0.2);
+  EXPECT_LT(res[0].worst_loss_db, 0.1);
+}
+
+std::atomic<int> g_hook_calls{0};
+bool stop_now() {
+  ++g_hook_calls;
+  return true;
+}
+
+TEST(Interrupt, HookStopsAnEstimateAndTheFlagClears) {
+  const Estimator est(kSmallUla, kSmallSampling, small_grid(), Options{});
+  const CMatrix x = CMatrix::Constant(8, 1000, {1.0, 0.5});
+  detail::set_interrupt_hook(&stop_now);
+  EXPECT_THROW(est.estimate(x, 2), detail::Interrupted);
+  EXPECT_TRUE(detail::interrupt_pending());
+  EXPECT_GE(g_hook_calls.load(), 1);
+  detail::set_interrupt_hook(nullptr);
+  EXPECT_THROW(est.estimate(x, 2), detail::Interrupted);  // the flag stays up until cleared
+  detail::clear_interrupt();
+  EXPECT_EQ(est.estimate(x, 2).targets.size(), 2u);
+}
+
+TEST(WorkLimits, AbsurdCyclesRefusedWithTheCost) {
+  Options o;
+  o.backfit_cycles = 1000000;
+  const Estimator est(Ula(16, 0.1, 0.2), Sampling(25e6, 25000), SearchGrid(), o);
+  EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(16, 25000)), 2), "complex multiply-adds");
+  EXPECT_INVALID(est.estimate(CMatrix(CMatrix::Zero(16, 25000)), 5334), "unidentifiable");
+}
+
+TEST(Scaling, PowerOfTwoIsExact) {
+  CMatrix y = CMatrix::Constant(2, 3, {3.0e-300, -1.0e-300});
+  const CMatrix y0 = y;
+  const int e = detail::normalise_scale(y, 1);
+  EXPECT_EQ(y.cwiseAbs().maxCoeff() >= 0.5 && y.real().cwiseAbs().maxCoeff() < 1.0, true);
+  EXPECT_EQ((y * std::ldexp(1.0, e) - y0).norm(), 0.0);
+  CMatrix zero = CMatrix::Zero(2, 2);
+  EXPECT_EQ(detail::normalise_scale(zero, 1), 0);
+  CMatrix huge = CMatrix::Constant(4, 4, {1e300, 0.0});
+  EXPECT_INVALID(detail::normalise_scale(huge, 1), "overflows double precision");
+}
+
+}  // namespace
