@@ -1,6 +1,7 @@
 // Array policy of the bindings (HOUSE_STYLE 10): dispatch on dtype first (complex64 -> float path,
-// complex128 and the other complex dtypes -> complex128 path; real and integer data are refused), then take a C-contiguous array, copying only when
-// needed. Rank and shape are checked here so that the message names the argument.
+// complex128 and the other complex dtypes -> complex128 path; real and integer data are refused), then
+// take a C-contiguous array, copying only when needed. Rank and shape are checked here so that the
+// message names the argument.
 #pragma once
 
 #include <pybind11/numpy.h>

@@ -355,7 +355,8 @@ const Options& checked_reference(const Ula& ula, const Sampling& sampling, const
 
 Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                      const Options& options)
-    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid, checked_reference(ula, sampling, grid, options))) {}
+    : plan_(std::make_shared<const detail::Plan>(ula, sampling, grid,
+                                                 checked_reference(ula, sampling, grid, options))) {}
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
   return estimate_one<double>(*plan_, x, n_targets);

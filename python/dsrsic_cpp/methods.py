@@ -168,7 +168,8 @@ class Music(_Method):
     ----------
     ula, sampling : ULA, Sampling
     grid : SearchGrid, optional
-        Only its theta0 axis is used (default ``default_grid(ula, sampling)``: [-90, 90] deg, 0.5 deg for M = 16, d = lambda/2).
+        Only its theta0 axis is used (default ``default_grid(ula, sampling)``: [-90, 90] deg, 0.5 deg for
+        M = 16, d = lambda/2).
     sub_cpi : int
         1 = full CPI, s = the first K/s snapshots (paper: 10), in [1, K].
     decimation : int

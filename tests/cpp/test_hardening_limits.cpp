@@ -12,6 +12,9 @@
 namespace {
 
 using namespace dsrsic;
+using dsrsic_test::kSmallSampling;
+using dsrsic_test::kSmallUla;
+using dsrsic_test::small_grid;
 
 void expect_same_grid(const Grid& a, const Grid& b) {
   EXPECT_EQ(a.lo, b.lo);

@@ -110,7 +110,7 @@ def _check_grid(grid) -> None:
 
 def _default_grid(M, d, lam, fs, K):
     """``dsrsic_cpp.default_grid`` of the (checked, possibly duck-typed) array and sampling."""
-    from dsrsic_cpp import ULA, Sampling, default_grid  # lazy: the compiled module only supplies the default grid
+    from dsrsic_cpp import ULA, Sampling, default_grid  # lazy: the compiled module supplies it
 
     return default_grid(ULA(M, d, lam), Sampling(fs, K))
 

@@ -98,7 +98,8 @@ class Estimator:
     ula, sampling : array geometry and sampling (duck-typed: ``n_sensors, spacing [m], wavelength [m]``;
         ``fs [Hz], n_snapshots``).
     grid : SearchGrid or None
-        Search sets S_theta_omega and S_va (each axis ``.lo, .hi, .n``); None: ``dsrsic_cpp.default_grid(ula, sampling)``.
+        Search sets S_theta_omega and S_va (each axis ``.lo, .hi, .n``); None:
+        ``dsrsic_cpp.default_grid(ula, sampling)``.
     beam_spacing_deg : None, float > 0 or "auto"
         Step-1 input: None the broadside sum (Eq. 23), a spacing [deg] the beams of Eq. 20, "auto" Eqs. 21-22.
     refine : bool

@@ -10,8 +10,9 @@
 // When the hook asks to stop, a process-wide atomic flag is raised, and every poll of every thread then
 // stops: outside an OpenMP parallel region poll_interrupt() throws dsrsic::detail::Interrupted; inside one,
 // a RegionInterrupt only records the stop (an exception must not leave a parallel region), the threads
-// skip their remaining work, and the encountering thread calls RegionInterrupt::rethrow() after the region. The caller (the bindings' exception translator) clears the flag with clear_interrupt() once the
-// exception has reached it, so the next call runs normally. A stopped call leaves no state behind: every
+// skip their remaining work, and the encountering thread calls RegionInterrupt::rethrow() after the
+// region. The caller (the bindings' exception translator) clears the flag with clear_interrupt() once
+// the exception has reached it, so the next call runs normally. A stopped call leaves no state behind: every
 // object of the library is immutable during a call (Estimator::estimate is const).
 #pragma once
 
