@@ -28,14 +28,16 @@ double refine_cost(const Plan& plan) {
   return plan.options.refine ? kLmPassesPerIteration * plan.options.max_refine_iterations * passes(plan) : 0.0;
 }
 
-// Backfitting and joint refinement of n targets.
-double refit_cost(const Plan& plan, double n) {
+// Backfitting and joint refinement of n targets, summed over the target counts in [2, n] when `over_counts`
+// (the refits of the automatic count: sum p = n (n + 1) / 2 - 1, sum p^2 = n (n + 1) (2 n + 1) / 6 - 1).
+double refit_cost(const Plan& plan, double n, bool over_counts = false) {
   if (!plan.options.refine || n < 2) return 0.0;
   const double U = passes(plan);
-  double c = plan.options.backfit_cycles * n * refine_cost(plan);
+  const double s1 = over_counts ? n * (n + 1) / 2 - 1 : n, s2 = over_counts ? n * (n + 1) * (2 * n + 1) / 6 - 1 : n * n;
+  double c = plan.options.backfit_cycles * s1 * refine_cost(plan);
   const double it = plan.options.max_joint_iterations;
-  if (plan.options.joint_refine == JointRefine::On) c += it * (4.0 * n) * (4.0 * n) * U;
-  if (plan.options.joint_refine == JointRefine::Auto) c += it * n * 64.0 * U;
+  if (plan.options.joint_refine == JointRefine::On) c += it * 16.0 * s2 * U;
+  if (plan.options.joint_refine == JointRefine::Auto) c += it * 64.0 * s1 * U;
   return c;
 }
 
@@ -47,9 +49,7 @@ double estimate_cost(const Plan& plan, std::optional<int> n_targets) {
   const double per_target = search_cost(plan) + refine_cost(plan) + passes(plan);
   if (n_targets) return *n_targets * per_target + refit_cost(plan, *n_targets);
   const double cap = static_cast<double>(std::min<long long>(plan.options.max_targets, identifiable_count(plan)));
-  double c = cap * per_target;
-  for (double p = 2; p <= cap; ++p) c += refit_cost(plan, p);
-  return c;
+  return cap * per_target + refit_cost(plan, cap, true);
 }
 
 void check_identifiable(const Plan& plan, int n_targets) {
