@@ -471,9 +471,11 @@ def _warn_coarse_grid(ula, sampling, grid, stacklevel=3):
 
 
 def decimation_factor(ula, sampling, grid=None, max_loss_db=_DEFAULTS.max_decimation_loss_db) -> int:
-    """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid
-    (``None``: :func:`default_grid`, whose box, and hence D, is that of ``SearchGrid()``)."""
-    grid = default_grid(ula, sampling) if grid is None else check_instance(grid, SearchGrid, "grid")
+    """Automatic block-sum factor D of docs/algorithm.md section 2 for this array, sampling and grid.
+
+    D depends only on the grid's box; ``None`` uses the box of :func:`default_grid`, that of
+    ``SearchGrid()`` (so it also answers for a CPI whose default grid would be refused as too large)."""
+    grid = SearchGrid() if grid is None else check_instance(grid, SearchGrid, "grid")
     return _core.decimation_factor(ula, sampling, grid, as_real(max_loss_db, "max_loss_db"))
 
 

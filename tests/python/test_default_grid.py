@@ -69,6 +69,14 @@ def test_resolution_of_the_reference_grid():
     assert_allclose(res["v_r"][2], 0.886 * 200.0, rtol=0.01)  # 3 dB width of the sinc
 
 
+@pytest.mark.parametrize("T", [1e-3, 1e-2])
+def test_decimation_unchanged_by_the_default_grid(T):
+    """D depends on the box only, which the default grid keeps."""
+    ula, smp = ds.ULA(16, 0.1, 0.2), ds.Sampling(1e6, int(round(T * 1e6)))
+    assert ds.Estimator(ula, smp).decimation == ds.decimation_factor(ula, smp)
+    assert ds.decimation_factor(ula, smp) == ds.decimation_factor(ula, smp, ds.default_grid(ula, smp))
+
+
 @pytest.mark.parametrize("fs, K", [(1e5, 10**6), (25e6, 2**31 - 1)])
 def test_huge_default_grid_refused(fs, K):
     with pytest.raises(ValueError, match=r"default_grid: .* pass an explicit grid"):
