@@ -252,7 +252,9 @@ def _channels(channels, n_file: int) -> tuple:
 
 def _complex_dtype(dt: np.dtype, what: str) -> None:
     if dt not in (np.dtype(np.complex64), np.dtype(np.complex128)):
-        raise ValueError(f"{what}: expected complex64 or complex128 samples, got dtype {dt}")
+        hint = ("; a real-valued signal yields a mirrored ghost of every target: to use one on purpose, store "
+                "it as complex (X.astype(complex))" if dt.kind in "fiub" else "")
+        raise ValueError(f"{what}: expected complex64 or complex128 samples, got dtype {dt}{hint}")
 
 
 def _read_npy(path: Path):

@@ -184,6 +184,22 @@ def test_real_x_refused(est, data, dtype):
         est.estimate(x.tolist(), n_targets=1)  # a nested list of reals likewise
 
 
+@pytest.mark.parametrize("name", ["real.npy", "real.npz"])
+def test_real_recording_refused_by_the_cli(tmp_path, name):
+    path = tmp_path / name
+    if name.endswith(".npy"):
+        np.save(path, np.ones((4, 1000)))
+        argv = ["estimate", str(path), "--fs", "1e6", "--spacing", "0.1", "--wavelength", "0.2"]
+    else:
+        np.savez(path, X=np.ones((4, 1000)), fs=1e6, spacing=0.1, wavelength=0.2)
+        argv = ["estimate", str(path)]
+    proc = subprocess.run([sys.executable, "-m", "dsrsic_cpp.cli", *argv], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode != 0
+    assert "expected complex64 or complex128 samples, got dtype float64" in proc.stderr
+    assert "X.astype(complex)" in proc.stderr
+
+
 def test_real_x_on_purpose(est, data):
     r = est.estimate(data.real.astype(complex), n_targets=2)
     # the mirrored ghost that refusing real data protects against: the pair (theta, v_r), (-theta, -v_r)
