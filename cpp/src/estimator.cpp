@@ -271,7 +271,7 @@ Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) 
   out.residual_energy = out.input_energy;
   const long long n_cells = static_cast<long long>(plan.beam_conj.rows()) *
                             static_cast<long long>(plan.a_search.size()) * static_cast<long long>(plan.v_grid.size());
-  out.threshold = std::log(static_cast<double>(n_cells) / plan.options.false_alarm);
+  out.threshold = std::log(static_cast<double>(n_cells)) - std::log(plan.options.false_alarm);  // no overflow
   out.automatic_count = !n_requested;
   if (n_requested)
     run_fixed(plan, r, *n_requested, sic);

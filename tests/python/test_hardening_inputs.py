@@ -86,6 +86,16 @@ def test_sensible_work_accepted(data):
     assert len(e.estimate(data, n_targets=2).targets) == 2
 
 
+@pytest.mark.parametrize("pfa", [5e-324, 1e-300])
+def test_tiny_false_alarm_gives_a_finite_threshold(data, pfa):
+    """log(N_cells / false_alarm) overflowed to inf for a subnormal false_alarm: silently no detection."""
+    r = ds.Estimator(ULA, SMP, beam_spacing_deg=10.0, false_alarm=pfa).estimate(data)
+    usual = ds.Estimator(ULA, SMP, beam_spacing_deg=10.0, false_alarm=1e-2).estimate(data)
+    assert np.isfinite(r.threshold)
+    assert_allclose(r.threshold, usual.threshold + np.log(1e-2) - np.log(pfa), rtol=1e-12)
+    assert len(r.targets) >= 1  # the 0 dB targets of 16000 working samples are far above it
+
+
 # --- batch errors name the argument (and the CPI) ------------------------------------------------------------
 
 def test_batch_blames_n_targets_not_x0(est, data):

@@ -871,7 +871,7 @@ class Estimator:
         joint = {"status": "not_refined", "iterations": 0, "targets": 0, "clusters": 0, "backfit_cycles": 0}
         search_decimation, searched_grid = 0, (0, 0, 0, 0)
         n_cells = self.beam_angles_deg.size * self.a_search.size * self._v.size
-        threshold = float(np.log(n_cells / self.false_alarm))
+        threshold = float(np.log(n_cells) - np.log(self.false_alarm))  # no overflow for a tiny false_alarm
         for _ in range(int(cap)):
             if automatic or self.search == "decomposed":
                 P1 = self._step1_map(R, t)  # Step 1, also the stopping-rule statistic
