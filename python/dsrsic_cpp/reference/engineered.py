@@ -112,10 +112,11 @@ def _check_grid(grid) -> None:
     _check_axis("a_r", grid.a_r)
 
 
-def _default_grid():
-    from dsrsic_cpp import SearchGrid  # lazy: the compiled module is only needed for the default grid
+def _default_grid(M, d, lam, fs, K):
+    """``dsrsic_cpp.default_grid`` of the (checked, possibly duck-typed) array and sampling."""
+    from dsrsic_cpp import ULA, Sampling, default_grid  # lazy: the compiled module supplies it
 
-    return SearchGrid()
+    return default_grid(ULA(M, d, lam), Sampling(fs, K))
 
 
 def _grid_points(g) -> np.ndarray:
@@ -273,7 +274,7 @@ def decimation_factor(ula, sampling, grid, max_loss_db: float = 0.05) -> int:
     M, d, lam = _check_ula(ula)
     fs, K = _check_sampling(sampling)
     if grid is None:
-        grid = _default_grid()
+        grid = _default_grid(M, d, lam, fs, K)
     _check_grid(grid)
     max_loss_db = _finite_float("max_decimation_loss_db", max_loss_db)
     if not (0 < max_loss_db <= 3):
@@ -726,7 +727,7 @@ class Estimator:
     ----------
     ula, sampling : array and sampling descriptions (duck-typed, see the module docstring).
     grid : SearchGrid or None
-        Search box and coarse grids; ``None`` uses ``dsrsic_cpp.SearchGrid()``.
+        Search box and coarse grids; ``None`` uses ``dsrsic_cpp.default_grid(ula, sampling)``.
     beam_spacing_deg : float or None
         ``None``: broadside sensor sum (Eq. 23); ``Delta > 0``: ``ceil(span/Delta) + 1`` beams (Eq. 20).
     refine : bool
@@ -780,7 +781,7 @@ class Estimator:
         self._M, self._d, self._lam = _check_ula(ula)
         self._fs, self._K = _check_sampling(sampling)
         if grid is None:
-            grid = _default_grid()
+            grid = _default_grid(self._M, self._d, self._lam, self._fs, self._K)
         if isinstance(grid, dict) or not all(hasattr(grid, a) for a in ("theta0_deg", "omega_e", "v_r", "a_r")):
             raise TypeError(f"grid: expected SearchGrid, got {type(grid).__name__}")
         _check_grid(grid)
@@ -915,7 +916,7 @@ class Estimator:
         joint = {"status": "not_refined", "iterations": 0, "targets": 0, "clusters": 0, "backfit_cycles": 0}
         search_decimation, searched_grid = 0, (0, 0, 0, 0)
         n_cells = self.beam_angles_deg.size * self.a_search.size * self._v.size
-        threshold = float(np.log(n_cells / self.false_alarm))
+        threshold = float(np.log(n_cells) - np.log(self.false_alarm))  # no overflow for a tiny false_alarm
         for _ in range(int(cap)):
             if automatic or self.search == "decomposed":
                 P1 = self._step1_map(R, t)  # Step 1, also the stopping-rule statistic
