@@ -53,6 +53,24 @@ void make_phasors(const TimeAxis& plan, const Params& u, Chunk c, Phasors& ph) {
   }
 }
 
+// w <- E (the sensor-0 phasor of the chunk).
+DSRSIC_ALWAYS_INLINE void first_sensor(const Phasors& ph, int len, double* wr, double* wi) {
+  for (int n = 0; n < len; ++n) {
+    wr[n] = ph.er[n];
+    wi[n] = ph.ei[n];
+  }
+}
+
+// w <- w P (the phasor of the next sensor).
+DSRSIC_ALWAYS_INLINE void next_sensor(const Phasors& ph, int len, double* wr, double* wi) {
+  for (int n = 0; n < len; ++n) {
+    const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
+    const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
+    wr[n] = a;
+    wi[n] = b;
+  }
+}
+
 // Per-chunk sensor sums S_i[n] = sum_m m^i z_mn (i < NQ <= 3) with z = R e^{i psi}; atom_correlate needs
 // only S_0 (NQ = 1), the moments all three.
 struct SensorSums {
@@ -77,12 +95,7 @@ DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, c
     const double* x = reinterpret_cast<const double*>(r.row(m).data() + c.j0);
     [[maybe_unused]] const double fm = m, fm2 = static_cast<double>(m) * m;
     if (m > 0) {
-      for (int n = 0; n < len; ++n) {  // w <- w P
-        const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
-        const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
-        wr[n] = a;
-        wi[n] = b;
-      }
+      next_sensor(ph, len, wr, wi);
     }
     for (int n = 0; n < len; ++n) {
       const double xr = x[2 * n], xi = x[2 * n + 1];
@@ -170,20 +183,12 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
     Phasors ph;
     make_phasors(plan, u, c, ph);
     alignas(64) double wr[kChunk], wi[kChunk];
-    for (int n = 0; n < c.len; ++n) {
-      wr[n] = ph.er[n];
-      wi[n] = ph.ei[n];
-    }
+    first_sensor(ph, c.len, wr, wi);
     double e = 0.0;
     for (int m = 0; m < plan.n_sensors; ++m) {
       double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
       if (m > 0) {
-        for (int n = 0; n < c.len; ++n) {
-          const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
-          const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
-          wr[n] = a;
-          wi[n] = b;
-        }
+        next_sensor(ph, c.len, wr, wi);
       }
       for (int n = 0; n < c.len; ++n) {
         // x += alpha * conj(w)
@@ -221,19 +226,11 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
       Phasors ph;
       make_phasors(plan, u0, c, ph);
       alignas(64) double wr[kChunk], wi[kChunk], zr[kChunk], zi[kChunk];
-      for (int n = 0; n < c.len; ++n) {
-        wr[n] = ph.er[n];
-        wi[n] = ph.ei[n];
-      }
+      first_sensor(ph, c.len, wr, wi);
       for (int m = 0; m < M; ++m) {
         double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
         if (m > 0) {
-          for (int n = 0; n < c.len; ++n) {
-            const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
-            const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
-            wr[n] = a;
-            wi[n] = b;
-          }
+          next_sensor(ph, c.len, wr, wi);
         }
         for (int n = 0; n < c.len; ++n) {  // z = R w (before the write-back), vectorisable
           const double xr = x[2 * n], xi = x[2 * n + 1];
@@ -277,18 +274,10 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
     Phasors ph;
     make_phasors(compressed, u0, c, ph);
     alignas(64) double wr[kChunk], wi[kChunk];
-    for (int n = 0; n < c.len; ++n) {
-      wr[n] = ph.er[n];
-      wi[n] = ph.ei[n];
-    }
+    first_sensor(ph, c.len, wr, wi);
     for (int m = 0; m < M; ++m) {
       if (m > 0) {
-        for (int n = 0; n < c.len; ++n) {
-          const double a = wr[n] * ph.pr[n] - wi[n] * ph.pi[n];
-          const double b = wr[n] * ph.pi[n] + wi[n] * ph.pr[n];
-          wr[n] = a;
-          wi[n] = b;
-        }
+        next_sensor(ph, c.len, wr, wi);
       }
       for (int n = 0; n < c.len; ++n) {
         const std::complex<double> z = out(m, c.j0 + n) + added;
