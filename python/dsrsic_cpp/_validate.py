@@ -185,8 +185,13 @@ def _db(lo_open):
     return lambda name, v: _real_in(name, v, 0.0, 3.0, lo_open=lo_open, hi_open=False, what=what)
 
 
+#: Integer options are C++ ``int``: larger values are refused here by name (pybind11 would refuse them
+#: with its generic "incompatible function arguments").
+INT_MAX = 2**31 - 1
+
+
 def _int_from(lo):
-    return lambda name, v: as_int(v, name, lo=lo)
+    return lambda name, v: as_int(v, name, lo=lo, hi=INT_MAX)
 
 
 def _choice(choices):

@@ -265,3 +265,17 @@ def test_base_new_still_serves_other_classes():
 
     with pytest.raises(RuntimeError, match="no pybind11-registered base types"):
         base.__new__(Other)
+
+
+INT_OPTIONS = [k for k, v in ds._validate.OPTION_DEFAULTS.items() if type(v) is int]
+
+
+def test_integer_options_listed():
+    assert {"backfit_cycles", "decimation", "refine_compression", "max_targets", "n_threads"} <= set(INT_OPTIONS)
+
+
+@pytest.mark.parametrize("name", INT_OPTIONS)
+def test_integer_option_beyond_cpp_int_names_the_option(name):
+    # C++ ints: 2^31 and above are refused by name (not pybind11's generic "incompatible function arguments")
+    with pytest.raises(ValueError, match=rf"^{name}: expected an integer in \[\d, 2147483647\], got 2147483648"):
+        ds.Estimator(ULA, SMP, **{name: 2**31})
