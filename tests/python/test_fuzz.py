@@ -136,7 +136,8 @@ def arrays(draw):
         return np.zeros(shape, dtype=dtype)
     elements = None
     if dtype.kind in "fc":
-        elements = st.one_of(st.just(0.0), st.floats(-1e3, 1e3, width=32), st.sampled_from([np.nan, np.inf]))
+        width = 16 if dtype == np.float16 else 32  # every drawn value representable in the dtype
+        elements = st.one_of(st.just(0.0), st.floats(-1e3, 1e3, width=width), st.sampled_from([np.nan, np.inf]))
     X = draw(hnp.arrays(dtype, shape, elements=elements))
     layout = draw(st.sampled_from(["c", "f", "strided", "readonly", "broadcast"]))
     if layout == "f":
