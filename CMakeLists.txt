@@ -208,6 +208,12 @@ if(DSRSIC_BUILD_BENCHMARKS)
     CXX_EXTENSIONS OFF
     RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/benchmarks")
   dsrsic_set_warnings(bench_fft)
+  add_executable(bench_kernels "${PROJECT_SOURCE_DIR}/benchmarks/bench_kernels.cpp")
+  target_link_libraries(bench_kernels PRIVATE dsrsic_core)
+  set_target_properties(bench_kernels PROPERTIES
+    CXX_EXTENSIONS OFF
+    RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/benchmarks")
+  dsrsic_set_warnings(bench_kernels)
 endif()
 
 # ---------------------------------------------------------------------------

@@ -2,10 +2,13 @@
 #include "dsrsic/detail/atom_kernel.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
+#include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
 
@@ -71,140 +74,332 @@ DSRSIC_ALWAYS_INLINE void next_sensor(const Phasors& ph, int len, double* wr, do
   }
 }
 
-// Per-chunk sensor sums S_i[n] = sum_m m^i z_mn (i < NQ <= 3) with z = R e^{i psi}; atom_correlate needs
-// only S_0 (NQ = 1), the moments all three.
-struct SensorSums {
-  alignas(64) double r[3][kChunk], i[3][kChunk];
+// Tiles of four time samples in lane order (dsrsic/detail/simd4.hpp). A chunk is processed tile by tile,
+// and within a tile sensor by sensor with the phasor w = E P^m, the data and the accumulators in registers:
+// one read (and for the updates one write) of each working sample per pass, no per-sensor arrays.
+constexpr int kTile = 4;
+
+// The phasors E, P of a chunk in lane order; samples past the chunk's end (the last, partial tile) are 0,
+// so that they contribute nothing (their data are read as 0 from a padded copy).
+struct LanePhasors {
+  int n_tiles = 0, tail = kTile;  // tiles; valid samples of the last tile
+  alignas(64) double er[kChunk], ei[kChunk], pr[kChunk], pi[kChunk];
 };
 
-// The sensor sums of chunk ic of the atom at u; returns the chunk.
+// exp(i psi_n) of a quadratic phase on the samples n = 4 t + kLaneSample[k] (k < 4, t < n_tiles) of a chunk,
+// in lane order: a four-lane recurrence r_{n+4} = r_n q_n, q_{n+4} = q_n exp(32 i c2) (since
+// psi_{n+4} - psi_n = 4 c1 + c2 (8 n + 16)), exactly re-seeded every kLaneResync tiles: each lane takes
+// kLaneResync steps between seeds, the same count (and error bound) as the scalar recurrence's kResync.
+constexpr int kLaneResync = kResync;
+DSRSIC_ALWAYS_INLINE void lane_phasor(const QuadPhase& p, int n_tiles, double* re, double* im) {
+  using simd::V4;
+  const double s = 32.0 * p.c2;
+  const V4 sr = simd::splat(std::cos(s)), si = simd::splat(std::sin(s));
+  for (int t0 = 0; t0 < n_tiles; t0 += kLaneResync) {
+    const int t1 = std::min(n_tiles, t0 + kLaneResync);
+    alignas(32) double r0[kTile], i0[kTile], qr0[kTile], qi0[kTile];
+    for (int k = 0; k < kTile; ++k) {
+      const double n = kTile * t0 + simd::kLaneSample[k];
+      const double ph = p.at(n), dq = 4.0 * p.c1 + p.c2 * (8.0 * n + 16.0);
+      r0[k] = std::cos(ph);
+      i0[k] = std::sin(ph);
+      qr0[k] = std::cos(dq);
+      qi0[k] = std::sin(dq);
+    }
+    V4 rr = simd::load(r0), ri = simd::load(i0), qr = simd::load(qr0), qi = simd::load(qi0);
+    for (int t = t0; t < t1; ++t) {
+      simd::store(re + kTile * t, rr);
+      simd::store(im + kTile * t, ri);
+      const V4 nr = rr * qr - ri * qi;
+      ri = rr * qi + ri * qr;
+      rr = nr;
+      const V4 nqr = qr * sr - qi * si;
+      qi = qr * si + qi * sr;
+      qr = nqr;
+    }
+  }
+}
+
+// E and P of chunk c (make_phasors' sequences) in lane order, 0 past the chunk's end.
+DSRSIC_ALWAYS_INLINE void make_lane_phasors(const TimeAxis& plan, const Params& u, Chunk c, LanePhasors& lp) {
+  const double k0 = plan.k0, d = plan.ula.spacing, t0 = plan.time(c.j0), dt = plan.dt;
+  const double v = u[2], a = u[3], s0 = u[0], w = u[1];
+  const QuadPhase common{k0 * (v * t0 + 0.5 * a * t0 * t0), k0 * dt * (v + a * t0), 0.5 * k0 * a * dt * dt};
+  const QuadPhase step{k0 * d * (s0 + w * t0), k0 * d * w * dt, 0.0};
+  lp.n_tiles = (c.len + kTile - 1) / kTile;
+  lp.tail = c.len - (lp.n_tiles - 1) * kTile;
+  lane_phasor(common, lp.n_tiles, lp.er, lp.ei);
+  lane_phasor(step, lp.n_tiles, lp.pr, lp.pi);
+  for (int k = 0; k < kTile; ++k)
+    if (kTile * (lp.n_tiles - 1) + simd::kLaneSample[k] >= c.len) {
+      const int i = kTile * (lp.n_tiles - 1) + k;
+      lp.er[i] = lp.ei[i] = lp.pr[i] = lp.pi[i] = 0.0;
+    }
+}
+
+// Zero-padded copy of the last, partial tile of every sensor (8 doubles per sensor), and its write-back.
+struct TailTile {
+  std::vector<double> buf;
+  void load(const CMatrix& r, int j, int valid) {
+    const int M = static_cast<int>(r.rows());
+    buf.assign(static_cast<std::size_t>(M) * 2 * kTile, 0.0);
+    for (int m = 0; m < M; ++m)
+      std::memcpy(buf.data() + 2 * kTile * m, r.row(m).data() + j, sizeof(double) * 2 * valid);
+  }
+  void store(CMatrix& r, int j, int valid) const {
+    for (int m = 0; m < static_cast<int>(r.rows()); ++m)
+      std::memcpy(reinterpret_cast<double*>(r.row(m).data() + j), buf.data() + 2 * kTile * m,
+                  sizeof(double) * 2 * valid);
+  }
+};
+
+// The tile t of every sensor: rows(m) points at sensor m's four interleaved samples.
+struct Rows {
+  double* p0;
+  std::ptrdiff_t stride;
+  DSRSIC_ALWAYS_INLINE double* operator()(int m) const { return p0 + stride * m; }
+};
+
+// The tiles of chunk c: the data in place for the full tiles, a zero-padded copy for a partial last tile
+// (written back by done() when the pass writes). Usage: for t < n_tiles { Rows x = at(t); ...; done(t); }.
+class Tiles {
+ public:
+  DSRSIC_ALWAYS_INLINE Tiles(const CMatrix& r, Chunk c, const LanePhasors& lp, bool write)
+      : r_(r), c_(c), lp_(lp), write_(write) {}
+  DSRSIC_ALWAYS_INLINE bool partial(int t) const { return t + 1 == lp_.n_tiles && lp_.tail < kTile; }
+  DSRSIC_ALWAYS_INLINE Rows at(int t) {
+    if (partial(t)) {
+      tail_.load(r_, c_.j0 + kTile * t, lp_.tail);
+      return {tail_.buf.data(), 2 * kTile};
+    }
+    double* base = const_cast<double*>(reinterpret_cast<const double*>(r_.data()));
+    return {base + 2 * static_cast<std::ptrdiff_t>(c_.j0 + kTile * t), 2 * static_cast<std::ptrdiff_t>(r_.cols())};
+  }
+  DSRSIC_ALWAYS_INLINE void done(int t) {
+    if (write_ && partial(t)) tail_.store(const_cast<CMatrix&>(r_), c_.j0 + kTile * t, lp_.tail);
+  }
+
+ private:
+  const CMatrix& r_;
+  Chunk c_;
+  const LanePhasors& lp_;
+  bool write_;
+  TailTile tail_;
+};
+
+// Complex products on split lane vectors.
+DSRSIC_ALWAYS_INLINE void cmul(simd::V4 ar, simd::V4 ai, simd::V4 br, simd::V4 bi, simd::V4& cr, simd::V4& ci) {
+  cr = ar * br - ai * bi;
+  ci = ar * bi + ai * br;
+}
+
+// The sensor phasors w_m = E P^m of a tile as two interleaved chains, even and odd sensors, each stepped by
+// P^2: half the latency of one chain w_{m+1} = w_m P per sensor.
+struct SensorChains {
+  simd::V4 er, ei, or_, oi, p2r, p2i;
+  DSRSIC_ALWAYS_INLINE SensorChains(const LanePhasors& lp, int t) {
+    er = simd::load(lp.er + kTile * t);
+    ei = simd::load(lp.ei + kTile * t);
+    const simd::V4 pr = simd::load(lp.pr + kTile * t), pi = simd::load(lp.pi + kTile * t);
+    cmul(er, ei, pr, pi, or_, oi);
+    cmul(pr, pi, pr, pi, p2r, p2i);
+  }
+  DSRSIC_ALWAYS_INLINE void step() {
+    simd::V4 r, i;
+    cmul(er, ei, p2r, p2i, r, i);
+    er = r;
+    ei = i;
+    cmul(or_, oi, p2r, p2i, r, i);
+    or_ = r;
+    oi = i;
+  }
+};
+
+// z = x w for the interleaved tile at p (lane order out).
+DSRSIC_ALWAYS_INLINE void tile_product(const double* p, simd::V4 wr, simd::V4 wi, simd::V4& zr, simd::V4& zi) {
+  const simd::V4 a = simd::load(p), b = simd::load(p + kTile);
+  cmul(simd::lo(a, b), simd::hi(a, b), wr, wi, zr, zi);
+}
+
+// Sensor-weighted sums of one tile, S_q = sum_m m^q z_m (q < NQ), z = R w, w = E P^m, in lane order.
+// x(m) points at the tile of sensor m (interleaved complex).
 template <int NQ>
-DSRSIC_ALWAYS_INLINE Chunk sensor_sums(const TimeAxis& plan, const CMatrix& r, const Params& u, int ic, SensorSums& s) {
-  static_assert(NQ >= 1 && NQ <= 3, "sensor_sums: 1 to 3 sensor moments");
-  const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-  Phasors ph;
-  make_phasors(plan, u, c, ph);
-  alignas(64) double wr[kChunk], wi[kChunk];
-  const int len = c.len;
-  for (int n = 0; n < len; ++n) {
-    wr[n] = ph.er[n];
-    wi[n] = ph.ei[n];
-    for (int q = 0; q < NQ; ++q) s.r[q][n] = s.i[q][n] = 0.0;
-  }
-  for (int m = 0; m < plan.n_sensors; ++m) {
-    const double* x = reinterpret_cast<const double*>(r.row(m).data() + c.j0);
-    [[maybe_unused]] const double fm = m, fm2 = static_cast<double>(m) * m;
-    if (m > 0) {
-      next_sensor(ph, len, wr, wi);
-    }
-    for (int n = 0; n < len; ++n) {
-      const double xr = x[2 * n], xi = x[2 * n + 1];
-      const double zr = xr * wr[n] - xi * wi[n];
-      const double zi = xr * wi[n] + xi * wr[n];
-      s.r[0][n] += zr;
-      s.i[0][n] += zi;
-      if constexpr (NQ > 1) {
-        s.r[1][n] += fm * zr;
-        s.i[1][n] += fm * zi;
-      }
+DSRSIC_ALWAYS_INLINE void tile_sums(int M, Rows x, const LanePhasors& lp, int t, simd::V4 (&sr)[3],
+                                    simd::V4 (&si)[3]) {
+  using simd::V4;
+  SensorChains w(lp, t);
+  for (int q = 0; q < 3; ++q) sr[q] = si[q] = simd::splat(0.0);
+  V4 fm = simd::splat(0.0);
+  const V4 one = simd::splat(1.0), two = simd::splat(2.0);
+  int m = 0;
+  for (; m + 2 <= M; m += 2) {
+    V4 zer, zei, zor, zoi;
+    tile_product(x(m), w.er, w.ei, zer, zei);
+    tile_product(x(m + 1), w.or_, w.oi, zor, zoi);
+    sr[0] += zer + zor;
+    si[0] += zei + zoi;
+    if constexpr (NQ > 1) {
+      const V4 fo = fm + one;
+      sr[1] += fm * zer + fo * zor;
+      si[1] += fm * zei + fo * zoi;
       if constexpr (NQ > 2) {
-        s.r[2][n] += fm2 * zr;
-        s.i[2][n] += fm2 * zi;
+        const V4 fm2 = fm * fm, fo2 = fo * fo;
+        sr[2] += fm2 * zer + fo2 * zor;
+        si[2] += fm2 * zei + fo2 * zoi;
       }
     }
+    w.step();
+    fm += two;
   }
-  return c;
+  if (m < M) {  // odd M: the last sensor is on the even chain
+    V4 zr, zi;
+    tile_product(x(m), w.er, w.ei, zr, zi);
+    sr[0] += zr;
+    si[0] += zi;
+    if constexpr (NQ > 1) {
+      sr[1] += fm * zr;
+      si[1] += fm * zi;
+    }
+    if constexpr (NQ > 2) {
+      sr[2] += fm * fm * zr;
+      si[2] += fm * fm * zi;
+    }
+  }
 }
 
 }  // namespace
 
 DSRSIC_TARGET_CLONES
 void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::complex<double> mu[3][5]) {
-  const int nc = n_chunks(plan.n_work);
+  using simd::V4;
+  const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
-    SensorSums s;
-    const Chunk c = sensor_sums<3>(plan, r, u, ic, s);
-    for (int q = 0; q < 3; ++q)
-      for (int l = 0; l <= 4 - q; ++l) {  // the 12 moments the gradient and Hessian use
-        const double* tp = plan.t_pow.row(l).data() + c.j0;
-        // four interleaved partial sums: vectorisable, and a fixed summation order
-        double ar[4] = {0, 0, 0, 0}, ai[4] = {0, 0, 0, 0};
-        int n = 0;
-        for (; n + 4 <= c.len; n += 4)
-          for (int k = 0; k < 4; ++k) {
-            ar[k] += s.r[q][n + k] * tp[n + k];
-            ai[k] += s.i[q][n + k] * tp[n + k];
-          }
-        for (; n < c.len; ++n) {
-          ar[0] += s.r[q][n] * tp[n];
-          ai[0] += s.i[q][n] * tp[n];
-        }
-        part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {(ar[0] + ar[1]) + (ar[2] + ar[3]),
-                                                              (ai[0] + ai[1]) + (ai[2] + ai[3])};
+    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+    LanePhasors lp;
+    make_lane_phasors(plan, u, c, lp);
+    alignas(64) double tp[5][kChunk];  // t^l in lane order (0 past the chunk's end)
+    for (int l = 0; l < 5; ++l)
+      for (int i = 0; i < lp.n_tiles * kTile; ++i) {
+        const int n = (i / kTile) * kTile + simd::kLaneSample[i % kTile];
+        tp[l][i] = n < c.len ? plan.t_pow(l, c.j0 + n) : 0.0;
       }
+    V4 ar[3][5], ai[3][5];
+    for (int q = 0; q < 3; ++q)
+      for (int l = 0; l < 5; ++l) ar[q][l] = ai[q][l] = simd::splat(0.0);
+    Tiles tiles(r, c, lp, false);
+    for (int t = 0; t < lp.n_tiles; ++t) {
+      V4 sr[3], si[3];
+      tile_sums<3>(M, tiles.at(t), lp, t, sr, si);
+      for (int l = 0; l < 5; ++l) {  // the 12 moments the gradient and Hessian use
+        const V4 tl = simd::load(tp[l] + kTile * t);
+        for (int q = 0; q < 3 && q + l <= 4; ++q) {
+          ar[q][l] += sr[q] * tl;
+          ai[q][l] += si[q] * tl;
+        }
+      }
+    }
+    for (int q = 0; q < 3; ++q)
+      for (int l = 0; l < 5; ++l)
+        part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {simd::sum(ar[q][l]), simd::sum(ai[q][l])};
   }
   for (int q = 0; q < 3; ++q)
     for (int l = 0; l < 5; ++l) mu[q][l] = 0.0;
   for (int ic = 0; ic < nc; ++ic)
     for (int q = 0; q < 3; ++q)
-      for (int l = 0; l < 5; ++l) mu[q][l] += part[static_cast<std::size_t>(ic) * 15 + q * 5 + l];
+      for (int l = 0; l + q <= 4; ++l) mu[q][l] += part[static_cast<std::size_t>(ic) * 15 + q * 5 + l];
 }
 
 DSRSIC_TARGET_CLONES
 std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, const Params& u) {
-  const int nc = n_chunks(plan.n_work);
+  using simd::V4;
+  const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
-    SensorSums s;
-    const Chunk c = sensor_sums<1>(plan, r, u, ic, s);
-    double ar = 0, ai = 0;
-    for (int n = 0; n < c.len; ++n) {
-      ar += s.r[0][n];
-      ai += s.i[0][n];
+    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+    LanePhasors lp;
+    make_lane_phasors(plan, u, c, lp);
+    V4 ar = simd::splat(0.0), ai = simd::splat(0.0);
+    Tiles tiles(r, c, lp, false);
+    for (int t = 0; t < lp.n_tiles; ++t) {
+      V4 sr[3], si[3];
+      tile_sums<1>(M, tiles.at(t), lp, t, sr, si);
+      ar += sr[0];
+      ai += si[0];
     }
-    part[ic] = {ar, ai};
+    part[ic] = {simd::sum(ar), simd::sum(ai)};
   }
   std::complex<double> acc = 0.0;
   for (const auto& p : part) acc += p;
   return acc;
 }
 
+namespace {
+
+// x += alpha conj(w) on one tile of one sensor (interleaved pair a, b), w in lane order.
+DSRSIC_ALWAYS_INLINE void add_conj(double* p, simd::V4 wr, simd::V4 wi, simd::V4 alr, simd::V4 ali, simd::V4& a,
+                                   simd::V4& b) {
+  const simd::V4 yr = alr * wr + ali * wi, yi = ali * wr - alr * wi;
+  a = simd::load(p) + simd::lo(yr, yi);
+  b = simd::load(p + kTile) + simd::hi(yr, yi);
+  simd::store(p, a);
+  simd::store(p + kTile, b);
+}
+
+}  // namespace
+
 DSRSIC_TARGET_CLONES
 double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<double> alpha) {
-  const int nc = n_chunks(plan.n_work);
+  using simd::V4;
+  const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-  const double ar = alpha.real(), ai = alpha.imag();
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
+    // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
+    const V4 alr = simd::splat(alpha.real()), ali = simd::splat(alpha.imag());
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    Phasors ph;
-    make_phasors(plan, u, c, ph);
-    alignas(64) double wr[kChunk], wi[kChunk];
-    first_sensor(ph, c.len, wr, wi);
-    double e = 0.0;
-    for (int m = 0; m < plan.n_sensors; ++m) {
-      double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
-      if (m > 0) {
-        next_sensor(ph, c.len, wr, wi);
+    LanePhasors lp;
+    make_lane_phasors(plan, u, c, lp);
+    V4 e = simd::splat(0.0);
+    Tiles tiles(r, c, lp, true);
+    for (int t = 0; t < lp.n_tiles; ++t) {
+      const Rows x = tiles.at(t);
+      SensorChains w(lp, t);
+      int m = 0;
+      for (; m + 2 <= M; m += 2) {
+        V4 a, b, c, d;
+        add_conj(x(m), w.er, w.ei, alr, ali, a, b);
+        add_conj(x(m + 1), w.or_, w.oi, alr, ali, c, d);
+        e += (a * a + b * b) + (c * c + d * d);
+        w.step();
       }
-      for (int n = 0; n < c.len; ++n) {
-        // x += alpha * conj(w)
-        const double nr = x[2 * n] + ar * wr[n] + ai * wi[n];
-        const double ni = x[2 * n + 1] + ai * wr[n] - ar * wi[n];
-        x[2 * n] = nr;
-        x[2 * n + 1] = ni;
-        e += nr * nr + ni * ni;
+      if (m < M) {
+        V4 a, b;
+        add_conj(x(m), w.er, w.ei, alr, ali, a, b);
+        e += a * a + b * b;
       }
+      tiles.done(t);
     }
-    part[ic] = e;
+    part[ic] = simd::sum(e);
   }
   double e = 0.0;
   for (double p : part) e += p;
   return e;
 }
+
+namespace {
+
+// out(m, b) += the lane sums of sensor m's block accumulator (8 doubles per sensor), which is cleared.
+DSRSIC_ALWAYS_INLINE void flush_block(double* acc, int M, int b, CMatrix& out) {
+  for (int m = 0; m < M; ++m) {
+    out(m, b) += std::complex<double>(simd::sum(simd::load(acc + 8 * m)), simd::sum(simd::load(acc + 8 * m + 4)));
+    std::fill(acc + 8 * m, acc + 8 * m + 8, 0.0);
+  }
+}
+
+}  // namespace
 
 DSRSIC_TARGET_CLONES
 std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
@@ -214,52 +409,74 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
   const double br = beta0.real(), bi = beta0.imag();
   out.setZero(M, nb);
   // Groups of whole blocks (at least one block, about kChunk samples), so that no block straddles two
-  // groups: each group writes only its own blocks, and sums in a fixed order (sub-chunks of <= kChunk).
-  const int blocks_per_group = std::max(1, kChunk / block);
+  // groups: each group writes only its own blocks, and sums in a fixed order. A group length that is a
+  // multiple of the tile is preferred (no partial tiles inside the data).
+  int blocks_per_group = std::max(1, kChunk / block);
+  for (int g = blocks_per_group; g >= 1; --g)
+    if (g * block % kTile == 0) {
+      blocks_per_group = g;
+      break;
+    }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
+  using simd::V4;
 #pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
   for (int ig = 0; ig < n_groups; ++ig) {
+    // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
+    const V4 blr = simd::splat(br), bli = simd::splat(bi);
     const int b_end = std::min(nb, (ig + 1) * blocks_per_group);
     const int j_end = b_end * block;
+    // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4
+    // (plain double storage: std::vector does not keep the vector type's alignment)
+    std::vector<double> acc(8 * static_cast<std::size_t>(M), 0.0), z(8 * static_cast<std::size_t>(M));
+    double* const ap = acc.data();
+    double* const zp = z.data();
     for (int j0 = ig * blocks_per_group * block; j0 < j_end; j0 += kChunk) {
       const Chunk c{j0, std::min(kChunk, j_end - j0)};
-      Phasors ph;
-      make_phasors(plan, u0, c, ph);
-      alignas(64) double wr[kChunk], wi[kChunk], zr[kChunk], zi[kChunk];
-      first_sensor(ph, c.len, wr, wi);
-      for (int m = 0; m < M; ++m) {
-        double* x = reinterpret_cast<double*>(r.row(m).data() + c.j0);
-        if (m > 0) {
-          next_sensor(ph, c.len, wr, wi);
-        }
-        for (int n = 0; n < c.len; ++n) {  // z = R w (before the write-back), vectorisable
-          const double xr = x[2 * n], xi = x[2 * n + 1];
-          zr[n] = xr * wr[n] - xi * wi[n];
-          zi[n] = xr * wi[n] + xi * wr[n];
-        }
-        if (write_back) {
-          for (int n = 0; n < c.len; ++n) {  // R += beta0 conj(w): target added back
-            x[2 * n] += br * wr[n] + bi * wi[n];
-            x[2 * n + 1] += bi * wr[n] - br * wi[n];
+      LanePhasors lp;
+      make_lane_phasors(plan, u0, c, lp);
+      Tiles tiles(r, c, lp, write_back);
+      for (int t = 0; t < lp.n_tiles; ++t) {
+        const Rows x = tiles.at(t);
+        // z = R w before the write-back R += beta0 conj(w)
+        SensorChains w(lp, t);
+        for (int m = 0; m < M; m += 2) {
+          const bool pair = m + 1 < M;
+          V4 zr, zi;
+          tile_product(x(m), w.er, w.ei, zr, zi);
+          simd::store(zp + 8 * m, zr);
+          simd::store(zp + 8 * m + 4, zi);
+          if (pair) {
+            tile_product(x(m + 1), w.or_, w.oi, zr, zi);
+            simd::store(zp + 8 * m + 8, zr);
+            simd::store(zp + 8 * m + 12, zi);
           }
+          if (write_back) {
+            V4 a, b;
+            add_conj(x(m), w.er, w.ei, blr, bli, a, b);
+            if (pair) add_conj(x(m + 1), w.or_, w.oi, blr, bli, a, b);
+          }
+          w.step();
         }
-        // block segments of the chunk: [n, end) lies in block (j0 + n) / block; four interleaved partial
-        // sums (a fixed order) instead of one latency-bound chain
-        for (int n = 0; n < c.len;) {
-          const int b = (c.j0 + n) / block;
-          const int end = std::min(c.len, (b + 1) * block - c.j0);
-          double sr[4] = {0, 0, 0, 0}, si[4] = {0, 0, 0, 0};
-          for (; n + 4 <= end; n += 4)
-            for (int k = 0; k < 4; ++k) {
-              sr[k] += zr[n + k];
-              si[k] += zi[n + k];
+        // the tile's samples j .. j + valid - 1 into their blocks
+        const int j = c.j0 + kTile * t, valid = t + 1 == lp.n_tiles ? lp.tail : kTile;
+        const int b_first = j / block, b_last = (j + valid - 1) / block;
+        if (b_first == b_last) {
+          for (int i = 0; i < 2 * M; ++i) simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i));
+        } else {
+          for (int bk = b_first; bk <= b_last; ++bk) {
+            alignas(32) double mk[kTile];
+            for (int k = 0; k < kTile; ++k) {
+              const int n = simd::kLaneSample[k];
+              mk[k] = n < valid && (j + n) / block == bk ? 1.0 : 0.0;
             }
-          for (; n < end; ++n) {
-            sr[0] += zr[n];
-            si[0] += zi[n];
+            const V4 mask = simd::load(mk);
+            for (int i = 0; i < 2 * M; ++i)
+              simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i) * mask);
+            if (bk < b_last) flush_block(ap, M, bk, out);
           }
-          out(m, b) += std::complex<double>((sr[0] + sr[1]) + (sr[2] + sr[3]), (si[0] + si[1]) + (si[2] + si[3]));
         }
+        if ((j + valid) % block == 0) flush_block(ap, M, b_last, out);
+        tiles.done(t);
       }
     }
   }
