@@ -32,10 +32,11 @@ void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std:
 }
 
 // NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
-// so the (small) working data is checked; only on failure is the input scanned for the exact position.
+// so the (small) working data is checked (by normalise_scale); only on failure is the input scanned for the
+// exact position.
 template <class T>
-void check_finite(const CMatrix& y, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x) {
-  if (y.allFinite()) return;
+void check_finite(bool finite, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x) {
+  if (finite) return;
   for (Eigen::Index m = 0; m < x.rows(); ++m)
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
       const std::complex<T> v = x(m, k);
@@ -272,13 +273,14 @@ void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
   }
 }
 
-Result run(const detail::Plan& plan, CMatrix r, std::optional<int> n_requested) {
+// One CPI on its normalised working data r, of energy ||r||^2 = energy.
+Result run(const detail::Plan& plan, CMatrix r, double energy, std::optional<int> n_requested) {
   const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
   Sic sic;
   Result& out = sic.out;
   out.profile = plan.options.profile;
   out.decimation = plan.decimation;
-  out.input_energy = detail::energy(r, plan.n_threads) / plan.decimation;
+  out.input_energy = energy / plan.decimation;
   out.residual_energy = out.input_energy;
   const long long n_cells = static_cast<long long>(plan.beam_conj.rows()) *
                             static_cast<long long>(plan.a_search.size()) * static_cast<long long>(plan.v_grid.size());
@@ -311,10 +313,10 @@ Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<s
                     std::optional<int> n_targets) {
   check_input<T>(plan, x, n_targets);
   CMatrix y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
-  check_finite<T>(y, x);
-  const int scale = detail::normalise_scale(y, plan.decimation);  // exact 2^-e (detail/scaling.hpp)
-  Result out = run(plan, std::move(y), n_targets);
-  detail::unscale(out, scale);
+  const detail::Normalised scale = detail::normalise_scale(y, plan.decimation);  // exact 2^-e (detail/scaling.hpp)
+  check_finite<T>(scale.finite, x);
+  Result out = run(plan, std::move(y), scale.energy, n_targets);
+  detail::unscale(out, scale.e);
   return out;
 }
 

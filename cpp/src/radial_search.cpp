@@ -163,18 +163,20 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
   const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
   const double* cell_norm = plan.tables.stream.cell_norm.data();
   const std::size_t per_a = static_cast<std::size_t>(Nb) * Nv;
-  thread_local std::vector<double> cells;
+  thread_local std::vector<double> cells, inv_norm;
   cells.resize(per_a * Na);
+  inv_norm.resize(Nv);
+  for (int iv = 0; iv < Nv; ++iv) inv_norm[iv] = 1.0 / cell_norm[iv];  // N_v divisions, not one per cell
   double top = -1.0;
   for (int ka = 0; ka < Na; ++ka) {
     const double* z = reinterpret_cast<const double*>(b[ka].data());  // interleaved (re, im)
     double* c = cells.data() + ka * per_a;
     for (int iv = 0; iv < Nv; ++iv) {
-      const double g = cell_norm[iv];
+      const double g = inv_norm[iv];
       for (int ib = 0; ib < Nb; ++ib) {
         const std::size_t k = static_cast<std::size_t>(iv) * Nb + ib;
         const double re = z[2 * k], im = z[2 * k + 1];
-        const double x = (re * re + im * im) / g;  // = std::norm(B(ib, iv)) / ||g_v||^2
+        const double x = (re * re + im * im) * g;  // = std::norm(B(ib, iv)) / ||g_v||^2 (within 1 ulp)
         c[k] = x;
         top = top < x ? x : top;
       }

@@ -1,6 +1,8 @@
 // Issue 12 in C++ (second half): default grid, off-grid resolution, interrupt hook, work limits, exact scaling.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <atomic>
 #include <cmath>
 
@@ -73,13 +75,30 @@ TEST(WorkLimits, AbsurdCyclesRefusedWithTheCost) {
 }
 
 TEST(Scaling, PowerOfTwoIsExact) {
-  CMatrix y = CMatrix::Constant(2, 3, {3.0e-300, -1.0e-300});
-  const CMatrix y0 = y;
-  const int e = detail::normalise_scale(y, 1);
-  EXPECT_EQ(y.cwiseAbs().maxCoeff() >= 0.5 && y.real().cwiseAbs().maxCoeff() < 1.0, true);
-  EXPECT_EQ((y * std::ldexp(1.0, e) - y0).norm(), 0.0);
+  // 3e-300 (normal) and 3e-310 (subnormal: 2^-e alone overflows, two factors) and ordinary data
+  for (const double v : {3.0e-300, 3.0e-310, 0.75, 5.0e7}) {
+    CMatrix y = CMatrix::Constant(2, 3, {v, -v / 3.0});
+    y(1, 2) = {v / 7.0, v / 2.0};
+    const CMatrix y0 = y;
+    const detail::Normalised s = detail::normalise_scale(y, 1);
+    EXPECT_TRUE(s.finite);
+    const double peak = std::max(y.real().cwiseAbs().maxCoeff(), y.imag().cwiseAbs().maxCoeff());
+    EXPECT_TRUE(peak >= 0.5 && peak < 1.0) << v;
+    EXPECT_EQ((y * std::ldexp(1.0, s.e) - y0).norm(), 0.0) << v;  // exact: a power of two
+    EXPECT_NEAR(s.energy, y.squaredNorm(), 1e-15 * y.squaredNorm()) << v;
+  }
   CMatrix zero = CMatrix::Zero(2, 2);
-  EXPECT_EQ(detail::normalise_scale(zero, 1), 0);
+  const detail::Normalised z = detail::normalise_scale(zero, 1);
+  EXPECT_EQ(z.e, 0);
+  EXPECT_EQ(z.energy, 0.0);
+  EXPECT_TRUE(z.finite);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    CMatrix y = CMatrix::Constant(3, 5, {1.0, 2.0});
+    y(2, 4) = {0.5, bad};
+    const CMatrix y0 = y;
+    EXPECT_FALSE(detail::normalise_scale(y, 1).finite);
+    for (int i = 0; i < 14; ++i) EXPECT_EQ(y(i / 5, i % 5), y0(i / 5, i % 5));  // untouched (the finite part)
+  }
   CMatrix huge = CMatrix::Constant(4, 4, {1e300, 0.0});
   EXPECT_INVALID(detail::normalise_scale(huge, 1), "overflows double precision");
 }

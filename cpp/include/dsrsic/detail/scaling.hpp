@@ -9,9 +9,17 @@
 
 namespace dsrsic::detail {
 
-/// Scales `y` (finite, the working data) in place by 2^-e and returns e (0 for all-zero data). Throws
-/// std::invalid_argument naming X when the energy of the data, ||y||^2 / D, overflows double precision.
-int normalise_scale(CMatrix& y, int decimation);
+/// The working data after normalise_scale.
+struct Normalised {
+  bool finite = true;   ///< false: y holds NaN or Inf (then y is unchanged and the rest is 0)
+  int e = 0;            ///< y was scaled by 2^-e (0 for all-zero data)
+  double energy = 0.0;  ///< ||y||^2 of the scaled data, summed row by row in storage order
+};
+
+/// Scales `y` (the working data) in place by 2^-e, in two passes over y: the largest real or imaginary
+/// part (and finiteness), then the scaling with the energy. Throws std::invalid_argument naming X when the
+/// energy of the data, ||y||^2 / D, overflows double precision.
+Normalised normalise_scale(CMatrix& y, int decimation);
 
 /// Scales the outputs of a run on the normalised data back: amplitudes x 2^e; input, residual and per-
 /// target energies, peaks and the noise power x 4^e (ratios, CRBs and parameters are unchanged).
