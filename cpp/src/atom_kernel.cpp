@@ -222,48 +222,60 @@ DSRSIC_ALWAYS_INLINE void tile_product(const double* p, simd::V4 wr, simd::V4 wi
 }
 
 // Sensor-weighted sums of one tile, S_q = sum_m m^q z_m (q < NQ), z = R w, w = E P^m, in lane order.
-// x(m) points at the tile of sensor m (interleaved complex).
+// x(m) points at the tile of sensor m (interleaved complex). For NQ > 1 the weights come from running
+// sums instead of products (adds instead of multiplies, which are the scarcer unit): after sensors
+// 0 .. M-1, A = sum z_m, B = sum_k A_k = sum (M - m) z_m, C = sum_k B_k = sum (M - m)(M - m + 1)/2 z_m, so
+//   S_1 = M A - B,  S_2 = M^2 A - 2 M B + 2 C - B
+// (exact in exact arithmetic; the rounding is that of terms of size M^2 |z|, ~M^2 eps relative).
+template <int NQ>
+struct RunningSums {
+  simd::V4 ar = simd::splat(0.0), ai = ar, br = ar, bi = ar, cr = ar, ci = ar;
+  DSRSIC_ALWAYS_INLINE void take(simd::V4 zr, simd::V4 zi) {
+    ar += zr;
+    ai += zi;
+    if constexpr (NQ > 1) {
+      br += ar;
+      bi += ai;
+    }
+    if constexpr (NQ > 2) {
+      cr += br;
+      ci += bi;
+    }
+  }
+};
+
 template <int NQ>
 DSRSIC_ALWAYS_INLINE void tile_sums(int M, Rows x, const LanePhasors& lp, int t, simd::V4 (&sr)[3],
                                     simd::V4 (&si)[3]) {
   using simd::V4;
   SensorChains w(lp, t);
-  for (int q = 0; q < 3; ++q) sr[q] = si[q] = simd::splat(0.0);
-  V4 fm = simd::splat(0.0);
-  const V4 one = simd::splat(1.0), two = simd::splat(2.0);
+  RunningSums<NQ> rs;
   int m = 0;
   for (; m + 2 <= M; m += 2) {
     V4 zer, zei, zor, zoi;
     tile_product(x(m), w.er, w.ei, zer, zei);
     tile_product(x(m + 1), w.or_, w.oi, zor, zoi);
-    sr[0] += zer + zor;
-    si[0] += zei + zoi;
-    if constexpr (NQ > 1) {
-      const V4 fo = fm + one;
-      sr[1] += fm * zer + fo * zor;
-      si[1] += fm * zei + fo * zoi;
-      if constexpr (NQ > 2) {
-        const V4 fm2 = fm * fm, fo2 = fo * fo;
-        sr[2] += fm2 * zer + fo2 * zor;
-        si[2] += fm2 * zei + fo2 * zoi;
-      }
-    }
+    rs.take(zer, zei);  // sensor by sensor, for every NQ: S_0 is summed in one order
+    rs.take(zor, zoi);
     w.step();
-    fm += two;
   }
   if (m < M) {  // odd M: the last sensor is on the even chain
     V4 zr, zi;
     tile_product(x(m), w.er, w.ei, zr, zi);
-    sr[0] += zr;
-    si[0] += zi;
-    if constexpr (NQ > 1) {
-      sr[1] += fm * zr;
-      si[1] += fm * zi;
-    }
-    if constexpr (NQ > 2) {
-      sr[2] += fm * fm * zr;
-      si[2] += fm * fm * zi;
-    }
+    rs.take(zr, zi);
+  }
+  [[maybe_unused]] const V4 ar = rs.ar, ai = rs.ai, br = rs.br, bi = rs.bi, cr = rs.cr, ci = rs.ci;
+  sr[0] = ar;
+  si[0] = ai;
+  [[maybe_unused]] const V4 fM = simd::splat(static_cast<double>(M));
+  if constexpr (NQ > 1) {
+    sr[1] = fM * ar - br;
+    si[1] = fM * ai - bi;
+  }
+  if constexpr (NQ > 2) {
+    const V4 two = simd::splat(2.0);
+    sr[2] = fM * (fM * ar - two * br) + (two * cr - br);
+    si[2] = fM * (fM * ai - two * bi) + (two * ci - bi);
   }
 }
 

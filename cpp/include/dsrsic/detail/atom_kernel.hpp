@@ -1,10 +1,13 @@
-// Fast kernels over one full atom on the working data, exploiting the sensor-separable phase
+// Fast full-atom kernels on the working data, exploiting the sensor-separable phase
 //   psi_m(t_j; u) = psi_0(j) + m phi(j),  psi_0(j) = k0 (v_r t_j + a_r t_j^2/2),  phi(j) = k0 d (s0 + omega_e t_j)
-// (docs/algorithm.md section 1): per time sample, exp(i psi_m) = E_j P_j^m with E_j, P_j from phasor
-// recurrences, and the sensor loop is a chain of element-wise products over a time chunk -- no latency
-// chain, vectorisable. Time is split into fixed chunks whose partial sums are added in chunk order, so
-// results do not depend on the thread count. The kernels read only the time axis (a Plan is one; the
-// compressed refinement passes the axis of its block centres, docs/algorithm.md section 4).
+// (docs/algorithm.md section 1): exp(i psi_m) = E_j P_j^m with E_j, P_j from phasor recurrences (four-lane,
+// re-seeded exactly every 256 samples). A pass runs over tiles of four time samples (lane order,
+// dsrsic/detail/simd4.hpp); per tile, all M sensors in turn with w = E P^m stepped as two interleaved chains
+// (even and odd sensors, by P^2), the data and the sensor sums held in registers, so every working sample is
+// read once (and written once by the updates) and no per-sensor arrays are stored. Time is split into fixed
+// chunks of 256 samples whose partial sums are added in chunk order, so results do not depend on the thread
+// count. The kernels read only the time axis (a Plan is one; the compressed refinement passes the axis of
+// its block centres, docs/algorithm.md section 4). Per-pass times: benchmarks/bench_kernels.cpp.
 #pragma once
 
 #include <complex>
