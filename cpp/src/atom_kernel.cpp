@@ -449,32 +449,35 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
       Tiles tiles(r, c, lp, write_back);
       for (int t = 0; t < lp.n_tiles; ++t) {
         const Rows x = tiles.at(t);
-        // z = R w before the write-back R += beta0 conj(w)
-        SensorChains w(lp, t);
-        for (int m = 0; m < M; m += 2) {
-          const bool pair = m + 1 < M;
-          V4 zr, zi;
-          tile_product(x(m), w.er, w.ei, zr, zi);
-          simd::store(zp + 8 * m, zr);
-          simd::store(zp + 8 * m + 4, zi);
-          if (pair) {
-            tile_product(x(m + 1), w.or_, w.oi, zr, zi);
-            simd::store(zp + 8 * m + 8, zr);
-            simd::store(zp + 8 * m + 12, zi);
-          }
-          if (write_back) {
-            V4 a, b;
-            add_conj(x(m), w.er, w.ei, blr, bli, a, b);
-            if (pair) add_conj(x(m + 1), w.or_, w.oi, blr, bli, a, b);
-          }
-          w.step();
-        }
-        // the tile's samples j .. j + valid - 1 into their blocks
+        // the tile's samples j .. j + valid - 1 fall into blocks b_first .. b_last
         const int j = c.j0 + kTile * t, valid = t + 1 == lp.n_tiles ? lp.tail : kTile;
         const int b_first = j / block, b_last = (j + valid - 1) / block;
-        if (b_first == b_last) {
-          for (int i = 0; i < 2 * M; ++i) simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i));
-        } else {
+        const bool one_block = b_first == b_last;
+        // z = R w before the write-back R += beta0 conj(w): into the block sums directly when the tile lies
+        // in one block, else kept for the per-block masks below
+        SensorChains w(lp, t);
+        for (int m = 0; m < M; ++m) {
+          const bool even = m % 2 == 0;
+          const V4 wr = even ? w.er : w.or_, wi = even ? w.ei : w.oi;
+          double* px = x(m);
+          const V4 va = simd::load(px), vb = simd::load(px + kTile);
+          V4 zr, zi;
+          cmul(simd::lo(va, vb), simd::hi(va, vb), wr, wi, zr, zi);
+          double* dst = (one_block ? ap : zp) + 8 * m;
+          if (one_block) {
+            zr += simd::load(dst);
+            zi += simd::load(dst + 4);
+          }
+          simd::store(dst, zr);
+          simd::store(dst + 4, zi);
+          if (write_back) {
+            const V4 yr = blr * wr + bli * wi, yi = bli * wr - blr * wi;
+            simd::store(px, va + simd::lo(yr, yi));
+            simd::store(px + kTile, vb + simd::hi(yr, yi));
+          }
+          if (!even) w.step();
+        }
+        if (!one_block) {
           for (int bk = b_first; bk <= b_last; ++bk) {
             alignas(32) double mk[kTile];
             for (int k = 0; k < kTile; ++k) {
