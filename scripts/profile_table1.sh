@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Where a Table-1 CPI spends its time: builds a symbol-carrying RelWithDebInfo copy of dsrsic_cpp into
-# build/profile (the installed wheel is stripped), runs the default estimator (10-deg beams, 1 thread, 8
-# pre-simulated CPIs in turn) in a loop and samples it with `perf record` for a few seconds after warm-up,
-# then prints the share of the samples per function (self time). RelWithDebInfo is -O2, the wheel -O3:
-# shares, not absolute times, are the result.
+# Where a Table-1 CPI spends its time: builds a symbol-carrying copy of dsrsic_cpp into build/profile (the
+# wheel's -O3 flags plus -g, as RelWithDebInfo because pybind11 strips Release modules), runs the default estimator (10-deg
+# beams, 1 thread, 8 pre-simulated CPIs in turn) in a loop and samples it with `perf record` for a few
+# seconds after warm-up, then prints the share of the samples per function (self time). Shares, not
+# absolute times (the sampling slows the loop), are the result.
 #
 #   bash scripts/profile_table1.sh [seconds (default 5)]
 #
@@ -17,7 +17,9 @@ VPY=.venv/bin/python
 [[ -x $VPY ]] || { echo "error: .venv missing; run 'bash scripts/run.sh test' first" >&2; exit 1; }
 command -v perf >/dev/null || { echo "error: perf not found (Debian: linux-perf)" >&2; exit 1; }
 "$VPY" -m pip install --no-build-isolation -q --no-deps --upgrade --target "$OUT/site" \
-  -C install.strip=false -C cmake.build-type=RelWithDebInfo -C build-dir="$OUT/build" .
+  -C install.strip=false -C cmake.build-type=RelWithDebInfo \
+  -C "cmake.define.CMAKE_CXX_FLAGS_RELWITHDEBINFO=-O3 -DNDEBUG -g" \
+  -C build-dir="$OUT/build" .
 rm -f "$OUT/ready"
 OPENBLAS_NUM_THREADS=1 "$VPY" - "$OUT" <<'PY' &
 import sys, time
@@ -35,7 +37,7 @@ t0, n = time.perf_counter(), 0
 while time.perf_counter() - t0 < 60 and not __import__("os").path.exists(sys.argv[1] + "/stop"):
     est.estimate(cpis[n % 8], 4)
     n += 1
-print(f"{n} estimates, {(time.perf_counter() - t0) / max(n, 1) * 1e3:.3f} ms per CPI (RelWithDebInfo, while sampled)")
+print(f"{n} estimates, {(time.perf_counter() - t0) / max(n, 1) * 1e3:.3f} ms per CPI (-O3 -g, while sampled)")
 PY
 PID=$!
 rm -f "$OUT/stop"
