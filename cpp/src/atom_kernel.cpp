@@ -22,10 +22,11 @@ struct Chunk {
 
 inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
-// A pass over the working data is ~2-4 ns per sample: below this many samples an OpenMP region costs more
-// than it saves, and a spinning team suffers badly when another process holds a core (measured on the
-// shared 2-core machine with the Table-1 passes, M K' = 16000, in parallel: one CPI on 2 threads took a
-// median 232 ms against 2.9 ms on 1 thread; idle, the fastest 2-thread CPI was 1.3 x faster).
+// A pass over the working data is ~1.6-3.5 ns per sample (benchmarks/bench_kernels.cpp, 2026-12-20): below
+// this many samples an OpenMP region costs more than it saves, and a spinning team suffers badly when
+// another process holds a core (measured on the shared 2-core machine with the Table-1 passes, M K' = 16000,
+// in parallel: one CPI on 2 threads took a median 232 ms against 2.9 ms on 1 thread; idle, the fastest
+// 2-thread CPI was 1.3 x faster).
 constexpr long long kParallelMinSamples = 1 << 17;
 inline bool worth_threads(const TimeAxis& plan) {
   return plan.n_threads > 1 && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
