@@ -38,12 +38,20 @@ struct Phasors {
   alignas(64) double pr[kChunk], pi[kChunk];  // P_j = exp(i phi(j))
 };
 
-void make_phasors(const TimeAxis& plan, const Params& u, Chunk c, Phasors& ph) {
+// The separable phase on the samples n = 0 .. len-1 of chunk c, t = t0 + n dt, as two quadratics in n:
+// common = psi_0 = k0 (v t + a t^2/2) and step = phi = k0 d (s0 + w t).
+struct ChunkPhases {
+  QuadPhase common, step;
+};
+inline ChunkPhases chunk_phases(const TimeAxis& plan, const Params& u, Chunk c) {
   const double k0 = plan.k0, d = plan.ula.spacing, t0 = plan.time(c.j0), dt = plan.dt;
   const double v = u[2], a = u[3], s0 = u[0], w = u[1];
-  // psi_0 = k0 (v t + a t^2/2) with t = t0 + n dt, n = 0 .. len-1
-  const QuadPhase common{k0 * (v * t0 + 0.5 * a * t0 * t0), k0 * dt * (v + a * t0), 0.5 * k0 * a * dt * dt};
-  const QuadPhase step{k0 * d * (s0 + w * t0), k0 * d * w * dt, 0.0};
+  return {{k0 * (v * t0 + 0.5 * a * t0 * t0), k0 * dt * (v + a * t0), 0.5 * k0 * a * dt * dt},
+          {k0 * d * (s0 + w * t0), k0 * d * w * dt, 0.0}};
+}
+
+void make_phasors(const TimeAxis& plan, const Params& u, Chunk c, Phasors& ph) {
+  const auto [common, step] = chunk_phases(plan, u, c);
   std::complex<double> buf[kChunk];
   quad_phasor(common, c.len, buf);
   for (int n = 0; n < c.len; ++n) {
@@ -123,10 +131,7 @@ DSRSIC_ALWAYS_INLINE void lane_phasor(const QuadPhase& p, int n_tiles, double* r
 
 // E and P of chunk c (make_phasors' sequences) in lane order, 0 past the chunk's end.
 DSRSIC_ALWAYS_INLINE void make_lane_phasors(const TimeAxis& plan, const Params& u, Chunk c, LanePhasors& lp) {
-  const double k0 = plan.k0, d = plan.ula.spacing, t0 = plan.time(c.j0), dt = plan.dt;
-  const double v = u[2], a = u[3], s0 = u[0], w = u[1];
-  const QuadPhase common{k0 * (v * t0 + 0.5 * a * t0 * t0), k0 * dt * (v + a * t0), 0.5 * k0 * a * dt * dt};
-  const QuadPhase step{k0 * d * (s0 + w * t0), k0 * d * w * dt, 0.0};
+  const auto [common, step] = chunk_phases(plan, u, c);
   lp.n_tiles = (c.len + kTile - 1) / kTile;
   lp.tail = c.len - (lp.n_tiles - 1) * kTile;
   lane_phasor(common, lp.n_tiles, lp.er, lp.ei);
