@@ -214,6 +214,12 @@ if(DSRSIC_BUILD_BENCHMARKS)
     CXX_EXTENSIONS OFF
     RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/benchmarks")
   dsrsic_set_warnings(bench_kernels)
+  add_executable(bench_stages "${PROJECT_SOURCE_DIR}/benchmarks/bench_stages.cpp")
+  target_link_libraries(bench_stages PRIVATE dsrsic_core)
+  set_target_properties(bench_stages PROPERTIES
+    CXX_EXTENSIONS OFF
+    RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/benchmarks")
+  dsrsic_set_warnings(bench_stages)
 endif()
 
 # ---------------------------------------------------------------------------

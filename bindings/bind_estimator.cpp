@@ -7,6 +7,7 @@
 #include <string>
 
 #include "array_policy.hpp"
+#include "enum_names.hpp"
 #include "dsrsic/beams.hpp"
 #include "dsrsic/estimator.hpp"
 
@@ -36,6 +37,32 @@ std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& 
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0) * a.shape(1), a.shape(2));
   py::gil_scoped_release release;
   return est.estimate_batch(view, n_targets);
+}
+
+// Every field of a Result as plain Python values in one call (the facade's conversion to its dataclasses;
+// attribute by attribute through the class bindings it cost ~50 us per target):
+// (targets, fields) with targets a tuple of per-target tuples in TargetEstimate's field order and fields
+// the Result's own, in the order of dsrsic_cpp._convert.
+py::tuple result_fields(const Result& r) {
+  using dsrsic_bindings::enum_name;
+  py::tuple targets(r.targets.size());
+  for (std::size_t i = 0; i < r.targets.size(); ++i) {
+    const TargetEstimate& t = r.targets[i];
+    const auto& g = t.grid_index;
+    const auto& u = t.unobservable;
+    targets[i] = py::make_tuple(
+        t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude, t.residual_energy, t.peak, t.detection_statistic,
+        t.beam_theta_deg, py::make_tuple(g[0], g[1], g[2], g[3]), enum_name(t.refine_status), t.refine_iterations,
+        py::make_tuple(t.crb.theta0_deg, t.crb.omega_e, t.crb.v_r, t.crb.a_r),
+        py::make_tuple(u[0], u[1], u[2], u[3]));
+  }
+  const auto& s = r.searched_grid;
+  return py::make_tuple(
+      targets,
+      py::make_tuple(enum_name(r.profile), r.decimation, r.search_decimation, py::make_tuple(s[0], s[1], s[2], s[3]),
+                     r.map_updates, r.backfit_cycles, r.joint_clusters, r.input_energy, r.residual_energy,
+                     r.noise_power, r.threshold, r.automatic_count, enum_name(r.status), enum_name(r.joint_status),
+                     r.joint_iterations, r.joint_targets, r.reference_epoch, r.reference_element));
 }
 
 }  // namespace
@@ -85,7 +112,8 @@ void bind_estimator(py::module_& m) {
       .def_readonly("joint_clusters", &Result::joint_clusters)
       .def_readonly("status", &Result::status)
       .def_readonly("reference_epoch", &Result::reference_epoch)
-      .def_readonly("reference_element", &Result::reference_element);
+      .def_readonly("reference_element", &Result::reference_element)
+      .def("_fields", &result_fields);
   py::class_<Estimator>(m, "Estimator")
       .def(py::init<const Ula&, const Sampling&, const SearchGrid&, const Options&>(), py::arg("ula"),
            py::arg("sampling"), py::arg("grid"), py::arg("options"))

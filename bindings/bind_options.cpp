@@ -4,6 +4,7 @@
 
 #include "dsrsic/options.hpp"
 #include "dsrsic/result.hpp"
+#include "enum_names.hpp"
 
 namespace py = pybind11;
 using namespace dsrsic;
@@ -12,17 +13,18 @@ void bind_options(py::module_& m) {
   py::enum_<Search>(m, "Search")
       .value("decomposed", Search::Decomposed)
       .value("direct4d", Search::Direct4D);
+  using dsrsic_bindings::enum_name;
   py::enum_<Profile>(m, "Profile")
-      .value("engineered", Profile::Engineered)
-      .value("paper", Profile::Paper);
+      .value(enum_name(Profile::Engineered), Profile::Engineered)
+      .value(enum_name(Profile::Paper), Profile::Paper);
   py::enum_<JointRefine>(m, "JointRefine")
       .value("off", JointRefine::Off)
       .value("auto", JointRefine::Auto)
       .value("on", JointRefine::On);
   py::enum_<RefineStatus>(m, "RefineStatus")
-      .value("not_refined", RefineStatus::NotRefined)
-      .value("converged", RefineStatus::Converged)
-      .value("max_iterations", RefineStatus::MaxIterationsReached);
+      .value(enum_name(RefineStatus::NotRefined), RefineStatus::NotRefined)
+      .value(enum_name(RefineStatus::Converged), RefineStatus::Converged)
+      .value(enum_name(RefineStatus::MaxIterationsReached), RefineStatus::MaxIterationsReached);
   py::class_<Options>(m, "Options", "Estimator options; defaults are those of the C++ struct.")
       .def(py::init<>())
       .def_readwrite("profile", &Options::profile)

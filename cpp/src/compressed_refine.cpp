@@ -12,7 +12,10 @@
 // writes the backfitting's add-back R + beta0 A(u0). The unchanged LM driver runs on (R_c, tau_b), then polishes on the working data from the compressed optimum: its first
 // evaluation is one moment pass, and a proposed step below step_tol is taken unevaluated with c from the
 // Taylor expansion of that pass, so the result is the exact-cost optimum again (within the tolerance).
+// The SIC pass skips the polishing when backfitting refines the target again (refine_compressed's polish
+// argument): its estimate only has to cancel the target well enough for the next detection.
 #include <algorithm>
+#include <cmath>
 
 #include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/lm_driver.hpp"
@@ -29,21 +32,45 @@ int compression_block(const TimeAxis& axis, int option) {
   return 1;
 }
 
+namespace {
+
+// Largest instantaneous-frequency difference between the atoms of u and u0 over the array and the CPI,
+// |m d dw + dv + da t| / lambda at the corners m in {0, M-1}, t in {0, T}, in Doppler cells (x T): the
+// compressed cost is accurate within about one cell of u0 (docs/algorithm.md section 4).
+double cells_apart(const Plan& plan, const Params& u0, const Params& u) {
+  const double dw = u[1] - u0[1], dv = u[2] - u0[2], da = u[3] - u0[3];
+  const double aperture = (plan.n_sensors - 1) * plan.ula.spacing, T = plan.sampling.duration();
+  double worst = 0.0;
+  for (double md : {0.0, aperture})
+    for (double t : {0.0, T}) worst = std::max(worst, std::abs(md * dw + dv + da * t));
+  return worst / plan.ula.wavelength * T;
+}
+
+}  // namespace
+
 Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol) {
+                             int block, double step_tol, bool polish) {
   LmSettings settings = refine_settings(plan.options, step_tol);
   settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
   // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
   const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
   CMatrix rc;
   const std::complex<double> c_start = atom_compress(plan, r, u0, beta0, block, compressed, rc);
-  const Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
+  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
+  // Without polishing (the SIC pass when backfitting refines the target again on the working data): the
+  // compressed optimum and its c, unless the compressed J fell below J(u0) or the optimum lies more than
+  // one Doppler cell from u0, where the compressed cost is no longer accurate (then polish after all).
+  if (!polish && std::norm(coarse.c) >= std::norm(c_start) * (1.0 - 1e-12) && cells_apart(plan, u0, coarse.u) <= 1.0) {
+    coarse.cost = std::norm(coarse.c) / norm;  // J in working units (c_c approximates c: same scale)
+    return coarse;
+  }
   Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings, true);
   res.iterations += coarse.iterations;
   // The LM never lowers J from its start; the compressed start could in principle lead the polishing to a
   // lower local maximum. Then the exact LM from u0 (rare; r holds Y) keeps J(u) >= J(u0), so the cancellation
   // never leaves more energy than the start's (the backfitting's residual never increases).
-  const double j_start = std::norm(c_start) / (static_cast<double>(plan.n_sensors) * plan.n_work);
+  const double j_start = std::norm(c_start) / norm;
   if (res.cost < j_start * (1.0 - 1e-12)) {
     Refinement exact = refine(plan, r, u0, step_tol);
     exact.iterations += res.iterations;

@@ -164,8 +164,9 @@ detail::RadialPeak step1(const detail::Plan& plan, const CMatrix& r, const std::
 
 // One SIC iteration after Step 1 (rp; nullptr for the Direct-4D search, which needs none): the coarse peak
 // (Step 2 from rp, or the 4-D search), the refinement with stopping tolerance `tol` (0: the option's),
-// the LS amplitude and the cancellation of Eqs. 30-31. Appends the target to `sic`.
-void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp, double tol,
+// the LS amplitude and the cancellation of Eqs. 30-31. Appends the target to `sic`. refit_later: the
+// backfitting will refine this target again (then the compressed refinement stops at its compressed optimum).
+void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp, double tol, bool refit_later,
              TargetEstimate est, Sic& sic) {
   Result& out = sic.out;
   std::array<int, 4> index{};
@@ -190,7 +191,9 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   std::complex<double> c;
   if (plan.options.refine) {
     const int block = detail::compression_block(plan, plan.options.refine_compression);
-    const detail::Refinement rf = block > 1 ? detail::refine_compressed(plan, r, start, 0.0, block, tol)
+    // the compressed refinement skips its polishing pass when backfitting refines this target again
+    const bool polish = !(refit_later && plan.options.backfit_cycles > 0);
+    const detail::Refinement rf = block > 1 ? detail::refine_compressed(plan, r, start, 0.0, block, tol, polish)
                                             : detail::refine(plan, r, start, tol);
     u = rf.u;
     c = rf.c;
@@ -230,12 +233,12 @@ void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
     detail::poll_interrupt();
     TargetEstimate est;
     if (direct) {
-      extract(plan, r, nullptr, tol, est, sic);
+      extract(plan, r, nullptr, tol, n > 1, est, sic);
       continue;
     }
     const detail::RadialPeak rp = step1(plan, r, map, out);
     est.detection_statistic = detection_statistic(plan, rp);
-    extract(plan, r, &rp, tol, est, sic);
+    extract(plan, r, &rp, tol, n > 1, est, sic);
     if (map && p + 1 < n) {
       map->add_atom(sic.params.back(), -sic.alphas.back());
       ++out.map_updates;
@@ -261,7 +264,8 @@ void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
     const detail::RadialPeak rp = step1(plan, r, map, out);
     est.detection_statistic = detection_statistic(plan, rp);
     if (!(est.detection_statistic >= out.threshold)) break;
-    extract(plan, r, &rp, tol, est, sic);
+    // from the second target on, the refit below refines every target again (the first one too)
+    extract(plan, r, &rp, tol, refits && p >= 1, est, sic);
     const bool more = p + 1 < cap;
     if (refits && sic.params.size() > 1) {
       refit(plan, r, sic.params, sic.alphas, out);

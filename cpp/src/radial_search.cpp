@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "dsrsic/detail/order_statistic.hpp"
+#include "dsrsic/detail/small_products.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -38,11 +39,18 @@ void transform(const RadialView& plan, const std::complex<double>* z, Out&& out)
     res.resize(L);
     zero_from = 0;
   }
-  for (int n = 0; n < Ks; ++n) in[n] = z[n] * plan.tables.fft_pre(n);
+  // complex products written out (std::complex's operator* adds a NaN-recovery branch per product)
+  const auto mul = [](std::complex<double> a, std::complex<double> b) {
+    return std::complex<double>(a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real());
+  };
+  const std::complex<double>* pre = plan.tables.fft_pre.data();
+  const std::complex<double>* post = plan.tables.fft_post.data();
+  for (int n = 0; n < Ks; ++n) in[n] = mul(z[n], pre[n]);
   if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
   zero_from = Ks;
   plan.tables.fft_plan->inverse(in.data(), res.data());  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
-  for (int i = 0; i < Nv; ++i) out(i) = res[i % L] * plan.tables.fft_post(i);
+  for (int i = 0, bin = 0; i < Nv; ++i, bin = bin + 1 == L ? 0 : bin + 1)  // bin = i mod L, no division
+    out(i) = mul(res[bin], post[i]);
 }
 
 // The search stream of every row of `rows` (K' columns -> K'' columns), one row per task (each row is a
@@ -127,9 +135,9 @@ std::vector<Eigen::MatrixXcd> beam_map(const RadialView& plan, const CMatrix& r)
     std::vector<const CMatrix*> src(Na);
     for (int ka = 0; ka < Na; ++ka) {
       if (filtered && Nb >= M) {
-        beams[ka].noalias() = plan.beams.beam_conj * to_stream(plan, *dechirped[ka]);
+        combine_rows(plan.beams.beam_conj, to_stream(plan, *dechirped[ka]), beams[ka]);
       } else {
-        beams[ka].noalias() = plan.beams.beam_conj * *dechirped[ka];
+        combine_rows(plan.beams.beam_conj, *dechirped[ka], beams[ka]);
         if (filtered) beams[ka] = to_stream(plan, beams[ka]);
       }
       src[ka] = &beams[ka];
@@ -261,7 +269,10 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     const int ka = task / nt, n = task % nt;
     transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
   }
-  for (int ka = 0; ka < Na; ++ka) b_[ka].noalias() += alpha * (g * f[ka]);
+  // B[ka](:, iv) += sum_n (alpha F_n(v_iv)) G_n
+  for (int ka = 0; ka < Na; ++ka)
+    for (int iv = 0; iv < Nv; ++iv)
+      for (int n = 0; n < nt; ++n) caxpy(Nb, alpha * f[ka](n, iv), g.col(n).data(), b_[ka].col(iv).data());
 }
 
 }  // namespace dsrsic::detail

@@ -5,26 +5,60 @@
 #include <cmath>
 
 #include "dsrsic/detail/check.hpp"
+#include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
+
+namespace {
+
+// Largest |v| and the poison sum (sum of v * 0: NaN exactly when some v is NaN or Inf) of p[0 .. n), in
+// four lanes (element i goes to lane i mod 4).
+DSRSIC_TARGET_CLONES void peak_poison(const double* p, std::ptrdiff_t n, double peak_out[4], double poison_out[4]) {
+  using simd::V4;
+  const V4 zero = simd::splat(0.0);
+  V4 peak = zero, poison = zero;
+  std::ptrdiff_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const V4 v = simd::load(p + i);
+    peak = simd::max(peak, simd::max(v, zero - v));  // |v| (NaN leaves peak as it is; poison catches it)
+    poison += v * zero;
+  }
+  simd::store(peak_out, peak);
+  simd::store(poison_out, poison);
+  for (; i < n; ++i) {
+    peak_out[0] = std::max(peak_out[0], std::abs(p[i]));
+    poison_out[0] += p[i] * 0.0;
+  }
+}
+
+// r[j] *= f for j < n; returns sum_j r[j]^2 of the scaled values, in four lanes added in a fixed order.
+DSRSIC_TARGET_CLONES double scale_energy(double* r, std::ptrdiff_t n, double f) {
+  using simd::V4;
+  const V4 vf = simd::splat(f);
+  V4 e4 = simd::splat(0.0);
+  std::ptrdiff_t j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const V4 v = simd::load(r + j) * vf;
+    simd::store(r + j, v);
+    e4 += v * v;
+  }
+  double e = simd::sum(e4);
+  double tail = 0.0;
+  for (; j < n; ++j) {
+    r[j] *= f;
+    tail += r[j] * r[j];
+  }
+  return e + tail;
+}
+
+}  // namespace
 
 Normalised normalise_scale(CMatrix& y, int decimation) {
   Normalised out;
   const Eigen::Index n = y.size();
-  const double* p = reinterpret_cast<const double*>(y.data());
-  // largest |re|, |im| in four lanes; poison = sum of v * 0, NaN exactly when some v is NaN or Inf
   double peak4[4] = {0, 0, 0, 0}, poison4[4] = {0, 0, 0, 0};
-  Eigen::Index i = 0;
-  for (; i + 4 <= 2 * n; i += 4)
-    for (int k = 0; k < 4; ++k) {
-      const double v = p[i + k];
-      peak4[k] = std::max(peak4[k], std::abs(v));
-      poison4[k] += v * 0.0;
-    }
-  for (; i < 2 * n; ++i) {
-    peak4[0] = std::max(peak4[0], std::abs(p[i]));
-    poison4[0] += p[i] * 0.0;
-  }
+  peak_poison(reinterpret_cast<const double*>(y.data()), 2 * n, peak4, poison4);
   const double poison = (poison4[0] + poison4[1]) + (poison4[2] + poison4[3]);
   if (poison != 0.0) {  // NaN (0 * Inf or NaN): the caller reports where
     out.finite = false;
@@ -40,19 +74,8 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   const auto scale_rows = [&](double f, bool sum) {
     energy = 0.0;
     for (Eigen::Index m = 0; m < y.rows(); ++m) {
-      double* r = q + m * row;
-      double e4[4] = {0, 0, 0, 0};
-      Eigen::Index j = 0;
-      for (; j + 4 <= row; j += 4)
-        for (int k = 0; k < 4; ++k) {
-          r[j + k] *= f;
-          e4[k] += r[j + k] * r[j + k];
-        }
-      for (; j < row; ++j) {
-        r[j] *= f;
-        e4[0] += r[j] * r[j];
-      }
-      if (sum) energy += (e4[0] + e4[1]) + (e4[2] + e4[3]);
+      const double em = scale_energy(q + m * row, row, f);
+      if (sum) energy += em;
     }
   };
   if (e > -1022 && e < 1023) {

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
+#include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
 
@@ -44,21 +46,70 @@ std::vector<double> kaiser_sinc(int n, int factor) {
   return h;
 }
 
-// Interior outputs (every tap inside the record) of the symmetric filter; in/out interleaved re/im.
-DSRSIC_TARGET_CLONES void fir_interior(const double* in, const double* h, int n_taps, int factor, int offset,
-                                       int n_begin, int n_end, double* out) {
+// Polyphase form of the filter: the zero-extended input x[j] (j = offset + q D2 + p) is split into its D2
+// phases ph_p[q] = x[offset + q D2 + p], q < Q, so that output n reads ph_{i mod D2}[n + i div D2] for tap i:
+// consecutive outputs read consecutive phase samples (one vector load serves two outputs). at[i] is the
+// start of tap i's phase run, (i mod D2) Q + i div D2, in complex samples. Every output sums
+// h[i] (x[i] + x[N-1-i]) over i = 0, 1, ... in order (symmetric taps), eight outputs at a time (four
+// independent add chains; then four, then one by one); ph and out interleaved (re, im).
+DSRSIC_TARGET_CLONES void fir_polyphase(const double* ph, const int* at, const double* h, int n_taps, int n_out,
+                                        double* out) {
+  using simd::V4;
   const int half = n_taps / 2, odd = n_taps % 2;
-  for (int n = n_begin; n < n_end; ++n) {
-    const double* x = in + 2 * (static_cast<std::ptrdiff_t>(n) * factor + offset);
-    double re = 0.0, im = 0.0;
-    for (int i = 0; i < half; ++i) {  // h[i] = h[N-1-i]
-      const int k = n_taps - 1 - i;
-      re += h[i] * (x[2 * i] + x[2 * k]);
-      im += h[i] * (x[2 * i + 1] + x[2 * k + 1]);
+  int n = 0;
+  for (; n + 8 <= n_out; n += 8) {
+    V4 a = simd::splat(0.0), b = a, c = a, d = a;  // outputs (n, n+1), (n+2, n+3), ...
+    for (int i = 0; i < half; ++i) {
+      const double* xi = ph + 2 * (static_cast<std::ptrdiff_t>(at[i]) + n);
+      const double* xk = ph + 2 * (static_cast<std::ptrdiff_t>(at[n_taps - 1 - i]) + n);
+      const V4 hv = simd::splat(h[i]);
+      a += hv * (simd::load(xi) + simd::load(xk));
+      b += hv * (simd::load(xi + 4) + simd::load(xk + 4));
+      c += hv * (simd::load(xi + 8) + simd::load(xk + 8));
+      d += hv * (simd::load(xi + 12) + simd::load(xk + 12));
     }
     if (odd) {
-      re += h[half] * x[2 * half];
-      im += h[half] * x[2 * half + 1];
+      const double* xm = ph + 2 * (static_cast<std::ptrdiff_t>(at[half]) + n);
+      const V4 hv = simd::splat(h[half]);
+      a += hv * simd::load(xm);
+      b += hv * simd::load(xm + 4);
+      c += hv * simd::load(xm + 8);
+      d += hv * simd::load(xm + 12);
+    }
+    simd::store(out + 2 * n, a);
+    simd::store(out + 2 * n + 4, b);
+    simd::store(out + 2 * n + 8, c);
+    simd::store(out + 2 * n + 12, d);
+  }
+  for (; n + 4 <= n_out; n += 4) {
+    V4 a = simd::splat(0.0), b = a;  // outputs (n, n+1) and (n+2, n+3)
+    for (int i = 0; i < half; ++i) {  // h[i] = h[N-1-i]
+      const double* xi = ph + 2 * (static_cast<std::ptrdiff_t>(at[i]) + n);
+      const double* xk = ph + 2 * (static_cast<std::ptrdiff_t>(at[n_taps - 1 - i]) + n);
+      const V4 hv = simd::splat(h[i]);
+      a += hv * (simd::load(xi) + simd::load(xk));
+      b += hv * (simd::load(xi + 4) + simd::load(xk + 4));
+    }
+    if (odd) {
+      const double* xm = ph + 2 * (static_cast<std::ptrdiff_t>(at[half]) + n);
+      a += simd::splat(h[half]) * simd::load(xm);
+      b += simd::splat(h[half]) * simd::load(xm + 4);
+    }
+    simd::store(out + 2 * n, a);
+    simd::store(out + 2 * n + 4, b);
+  }
+  for (; n < n_out; ++n) {
+    double re = 0.0, im = 0.0;
+    for (int i = 0; i < half; ++i) {
+      const double* xi = ph + 2 * (static_cast<std::ptrdiff_t>(at[i]) + n);
+      const double* xk = ph + 2 * (static_cast<std::ptrdiff_t>(at[n_taps - 1 - i]) + n);
+      re += h[i] * (xi[0] + xk[0]);
+      im += h[i] * (xi[1] + xk[1]);
+    }
+    if (odd) {
+      const double* xm = ph + 2 * (static_cast<std::ptrdiff_t>(at[half]) + n);
+      re += h[half] * xm[0];
+      im += h[half] * xm[1];
     }
     out[2 * n] = re;
     out[2 * n + 1] = im;
@@ -72,22 +123,38 @@ void SearchStream::apply(const std::complex<double>* in, std::complex<double>* o
     std::copy(in, in + n_in, out);
     return;
   }
-  const int N = static_cast<int>(taps.size());
-  // outputs whose taps all fall inside [0, K')
-  int n_lo = 0;
-  while (n_lo < n_out && n_lo * factor + offset < 0) ++n_lo;
-  int n_hi = n_out;
-  while (n_hi > n_lo && (n_hi - 1) * factor + offset + N > n_in) --n_hi;
-  auto edge = [&](int n) {
-    std::complex<double> acc = 0.0;
-    const int j0 = n * factor + offset;
-    for (int i = std::max(0, -j0); i < N && j0 + i < n_in; ++i) acc += taps[i] * in[j0 + i];
-    out[n] = acc;
-  };
-  for (int n = 0; n < n_lo; ++n) edge(n);
-  fir_interior(reinterpret_cast<const double*>(in), taps.data(), N, factor, offset, n_lo, n_hi,
-               reinterpret_cast<double*>(out));
-  for (int n = std::max(n_hi, n_lo); n < n_out; ++n) edge(n);
+  const int N = static_cast<int>(taps.size()), F = factor;
+  const int Q = n_out + (N - 1) / F + 1;  // phase samples reached by the last output's last tap, + 1
+  // the calling thread's scratch (the stream is shared by every thread): the phases and the tap starts
+  thread_local std::vector<std::complex<double>> ph;
+  thread_local std::vector<int> at;
+  ph.resize(static_cast<std::size_t>(F) * Q);
+  at.resize(N);
+  std::complex<double>* const buf = ph.data();  // plain pointers: no TLS lookup inside the loops
+  for (int i = 0; i < N; ++i) at[i] = (i % F) * Q + i / F;
+  // one sequential pass over the record: x[j] goes to phase p, sample q, with j - offset = q F + p
+  // (offset <= 0, so j = 0 is q = -offset / F, p = -offset mod F)
+  const int p0 = static_cast<int>((-static_cast<long long>(offset)) % F);
+  const int q0 = static_cast<int>((-static_cast<long long>(offset)) / F);
+  int p = p0, q = q0, j = 0;
+  for (; j < n_in && q < Q; ++j) {
+    buf[static_cast<std::ptrdiff_t>(p) * Q + q] = in[j];
+    if (++p == F) {
+      p = 0;
+      ++q;
+    }
+  }
+  // zero extension: phase r holds record samples from q0 (r >= p0) or q0 + 1 (r < p0) up to, not
+  // including, q (r < p) or q + 1 (r >= p) -- the position where the pass stopped
+  for (int r = 0; r < F; ++r) {
+    std::complex<double>* row = buf + static_cast<std::ptrdiff_t>(r) * Q;
+    const int first = std::min(Q, r >= p0 ? q0 : q0 + 1);
+    const int end = std::max(first, std::min(Q, r < p ? q + 1 : q));
+    std::fill(row, row + first, std::complex<double>(0.0));
+    std::fill(row + end, row + Q, std::complex<double>(0.0));
+  }
+  fir_polyphase(reinterpret_cast<const double*>(ph.data()), at.data(), taps.data(), N, n_out,
+                reinterpret_cast<double*>(out));
 }
 
 SearchStream make_search_stream(const SearchStreamSpec& spec, int factor) {

@@ -7,6 +7,7 @@
 
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/small_products.hpp"
 #include "dsrsic/detail/stages.hpp"
 
 namespace dsrsic::detail {
@@ -24,8 +25,8 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
               Kw, e.data());
   for (int kw = 0; kw < Nw; ++kw) {
     const double w = tables.w_grid[tables.w_search[kw]];
-    if (w == 0.0) {
-      q.col(kw).noalias() = r * e;  // no drift: one matrix-vector product
+    if (w == 0.0) {  // no drift: Q[m] = sum_j R[m, j] E_j
+      for (int m = 0; m < M; ++m) q(m, kw) = dotu(Kw, r.row(m).data(), e.data());
       continue;
     }
     CVector f(Kw), wm = e;
@@ -33,7 +34,7 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
     quad_phasor(QuadPhase{kdw * axis.t0, kdw * axis.dt, 0.0}, Kw, f.data());
     for (int m = 0; m < M; ++m) {
       if (m > 0) wm.array() *= f.array();
-      q(m, kw) = (r.row(m) * wm).value();  // sum_j R[m, j] wm[j] (not dot(): that conjugates)
+      q(m, kw) = dotu(Kw, r.row(m).data(), wm.data());  // sum_j R[m, j] wm[j] (no conjugation)
     }
   }
   const Eigen::MatrixXd p2 = (tables.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);

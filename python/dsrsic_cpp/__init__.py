@@ -82,34 +82,11 @@ def _core_options(values: dict, reference: tuple[float, float]) -> _core.Options
 
 
 def _convert(r: _core.Result) -> Result:
-    targets = [
-        TargetEstimate(
-            theta0_deg=t.theta0_deg,
-            omega_e=t.omega_e,
-            v_r=t.v_r,
-            a_r=t.a_r,
-            amplitude=complex(t.amplitude),
-            residual_energy=t.residual_energy,
-            peak=t.peak,
-            detection_statistic=t.detection_statistic,
-            beam_theta_deg=t.beam_theta_deg,
-            grid_index=tuple(int(i) for i in t.grid_index),
-            refine_status=t.refine_status.name,
-            refine_iterations=t.refine_iterations,
-            crb=TargetCrb(theta0_deg=t.crb.theta0_deg, omega_e=t.crb.omega_e, v_r=t.crb.v_r, a_r=t.crb.a_r,
-                          reference_epoch=r.reference_epoch, reference_element=r.reference_element),
-            unobservable=tuple(bool(f) for f in t.unobservable),
-        )
-        for t in r.targets
-    ]
-    return Result(targets=targets, profile=r.profile.name, decimation=r.decimation,
-                  search_decimation=r.search_decimation, searched_grid=tuple(int(n) for n in r.searched_grid),
-                  map_updates=r.map_updates, backfit_cycles=r.backfit_cycles, joint_clusters=r.joint_clusters,
-                  input_energy=r.input_energy,
-                  residual_energy=r.residual_energy, noise_power=r.noise_power, threshold=r.threshold,
-                  automatic_count=r.automatic_count, status=r.status.name, joint_status=r.joint_status.name,
-                  joint_iterations=r.joint_iterations, joint_targets=r.joint_targets,
-                  reference_epoch=r.reference_epoch, reference_element=r.reference_element)
+    # One call returns every field as plain values, in the dataclasses' field order (bind_estimator.cpp,
+    # result_fields; tests/python/test_result_conversion.py checks it field by field against the attributes).
+    targets, fields = r._fields()
+    epoch, element = fields[-2], fields[-1]
+    return Result([TargetEstimate(*t[:12], TargetCrb(*t[12], epoch, element), t[13]) for t in targets], *fields)
 
 
 class Estimator:

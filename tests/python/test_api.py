@@ -336,3 +336,48 @@ def test_cli_demo_prints_estimates_and_bounds(capsys):
     worst = out.split("worst |theta0 error| = ")[1]
     th, v = float(worst.split(" deg")[0]), float(worst.split("|v_r error| = ")[1].split(" m/s")[0])
     assert th < 0.2 and v < 10.0
+
+
+@pytest.mark.parametrize("uncertainty", [True, False])
+def test_result_conversion_matches_the_core_attributes_field_by_field(uncertainty):
+    """Estimator.estimate builds its dataclasses from one positional tuple (_core.Result._fields); every
+    field must equal the same-named attribute of the compiled Result (enums by name), so that a field added
+    to or reordered in either side cannot shift the values silently."""
+    import dataclasses
+
+    from dsrsic_cpp import _convert
+
+    ula, smp = small_setup()
+    grid = small_grid()
+    x = ds.simulate(ula, smp, [ds.Target(10.0, 0.05, 1500.0, 3.0, 2.0 + 1.0j), ds.Target(-20.0, 0.0, -900.0, 0.0, 1.0)],
+                    noise_power=0.5, seed=3)
+    est = ds.Estimator(ula, smp, grid, uncertainty=uncertainty)
+    raw = est._impl.estimate(x, 2)
+    res = _convert(raw)
+
+    def plain(v):
+        if hasattr(v, "name") and hasattr(v, "value"):  # pybind11 enum
+            return v.name
+        if isinstance(v, (list, tuple)):
+            return tuple(plain(e) for e in v)
+        return v
+
+    for f in dataclasses.fields(res):
+        if f.name in ("targets", "diagnostics"):
+            continue
+        assert getattr(res, f.name) == plain(getattr(raw, f.name)), f.name
+    assert len(res.targets) == len(raw.targets) == 2
+    for got, want in zip(res.targets, raw.targets):
+        for f in dataclasses.fields(got):
+            if f.name == "crb":
+                for p in ("theta0_deg", "omega_e", "v_r", "a_r"):
+                    assert getattr(got.crb, p) == getattr(want.crb, p), p
+                assert (got.crb.reference_epoch, got.crb.reference_element) == (raw.reference_epoch,
+                                                                                raw.reference_element)
+                continue
+            assert getattr(got, f.name) == plain(getattr(want, f.name)), f.name
+        assert isinstance(got.grid_index, tuple) and isinstance(got.unobservable, tuple)
+        assert all(type(i) is int for i in got.grid_index) and all(type(b) is bool for b in got.unobservable)
+        assert type(got.amplitude) is complex and type(got.refine_status) is str
+    if uncertainty:
+        assert all(t.crb.theta0_deg > 0 for t in res.targets)  # the bounds were carried, not left at 0

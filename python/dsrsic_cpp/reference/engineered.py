@@ -943,8 +943,12 @@ class Estimator:
                 # looser tolerance (algorithm.md Sec. 4)
                 refit_later = self.backfit_cycles > 0 and (automatic or cap > 1)
                 tol = max(self.refine_step_tol, _SIC_STEP_TOL) if refit_later else None
+                # the compressed refinement stops at its compressed optimum when the backfitting surely
+                # refines this target again: a fixed count above one, or the automatic count from its second
+                # target on (the refit after each extraction then covers the first one too)
+                polish = not (self.backfit_cycles > 0 and (len(params) >= 1 if automatic else cap > 1))
                 if compressed:
-                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol)
+                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol, polish)
                 else:
                     u, status, n_iter = self._refine(R, t, start, tol)
             else:
@@ -1316,7 +1320,8 @@ class Estimator:
                                         self.refine_step_tol if tol is None else tol, unevaluated_final_step=True)
         return u, status, it
 
-    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None):
+    def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None,
+                           polish: bool = True):
         """Compressed refinement (algorithm.md Sec. 4) of ``Y = R + beta0 A(u0)`` from ``u0``; returns
         ``(u, c, status, iterations)`` with ``c = <A(u), Y>_F``.
 
@@ -1326,6 +1331,9 @@ class Estimator:
         compressed optimum. After an unevaluated final step ``c`` is the second-order Taylor expansion of
         the last evaluation; iterations are those of both runs, the status that of the second. If the final
         ``J`` is below ``J(u0)`` (``|sum z|**2 / (M K')``), the exact ``_refine`` from ``u0`` on ``Y`` instead.
+        ``polish=False`` (the SIC pass when the backfitting refines the target again): the compressed optimum
+        and its ``c`` (the block-sum approximation, same scale) without the second run, unless the compressed
+        ``J`` fell below ``J(u0)``.
         """
         M, Kp = R.shape
         block = self._compression_block
@@ -1356,7 +1364,15 @@ class Estimator:
                                                 on_unevaluated=taylor, strict=True)
             return u, state[3], status, it
 
-        u_c, _, _, it_c = lm(Rc, tau, u0, None)
+        u_c, c_c, status_c, it_c = lm(Rc, tau, u0, None)
+        if not polish and abs(c_c) ** 2 >= abs(z.sum()) ** 2 * (1.0 - 1e-12):
+            # accepted within one Doppler cell of u0 (largest |m d dw + dv + da t| / lambda over the array
+            # corners and the CPI ends, times T), where the compressed cost is accurate
+            dw, dv, da = (float(u_c[i] - u0[i]) for i in (1, 2, 3))
+            T = self._K / self._fs
+            worst = max(abs(md * dw + dv + da * tt) for md in (0.0, (M - 1) * d) for tt in (0.0, T))
+            if worst / self._lam * T <= 1.0:
+                return u_c, complex(c_c), status_c, it_c
         u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (u0, beta0))
         # never below the start's J: otherwise the exact LM from u0 on Y = R + beta0 A(u0)
         if abs(c) ** 2 < abs(z.sum()) ** 2 * (1.0 - 1e-12):

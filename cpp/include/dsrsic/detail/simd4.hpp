@@ -44,6 +44,31 @@ DSRSIC_ALWAYS_INLINE V4 hi(V4 a, V4 b) {
 #endif
 }
 DSRSIC_ALWAYS_INLINE double lane(V4 a, int k) { return a[k]; }
+/// Lane-wise b > a ? b : a (a where either is NaN).
+DSRSIC_ALWAYS_INLINE V4 max(V4 a, V4 b) { return b > a ? b : a; }
+/// (a1, a0, a3, a2): re and im of interleaved complex numbers exchanged.
+DSRSIC_ALWAYS_INLINE V4 swap_pairs(V4 a) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, a, 1, 0, 3, 2);
+#else
+  return __builtin_shuffle(a, V4i{1, 0, 3, 2});
+#endif
+}
+/// (a0, a0, a2, a2) and (a1, a1, a3, a3): the real / imaginary part of each complex number in both slots.
+DSRSIC_ALWAYS_INLINE V4 dup_even(V4 a) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, a, 0, 0, 2, 2);
+#else
+  return __builtin_shuffle(a, V4i{0, 0, 2, 2});
+#endif
+}
+DSRSIC_ALWAYS_INLINE V4 dup_odd(V4 a) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, a, 1, 1, 3, 3);
+#else
+  return __builtin_shuffle(a, V4i{1, 1, 3, 3});
+#endif
+}
 #else
 struct V4 {
   double v[4];
@@ -57,6 +82,14 @@ inline V4 splat(double x) { return {{x, x, x, x}}; }
 inline V4 lo(V4 a, V4 b) { return {{a.v[0], b.v[0], a.v[2], b.v[2]}}; }
 inline V4 hi(V4 a, V4 b) { return {{a.v[1], b.v[1], a.v[3], b.v[3]}}; }
 inline double lane(V4 a, int k) { return a.v[k]; }
+inline V4 max(V4 a, V4 b) {
+  V4 r;
+  for (int k = 0; k < 4; ++k) r.v[k] = b.v[k] > a.v[k] ? b.v[k] : a.v[k];
+  return r;
+}
+inline V4 swap_pairs(V4 a) { return {{a.v[1], a.v[0], a.v[3], a.v[2]}}; }
+inline V4 dup_even(V4 a) { return {{a.v[0], a.v[0], a.v[2], a.v[2]}}; }
+inline V4 dup_odd(V4 a) { return {{a.v[1], a.v[1], a.v[3], a.v[3]}}; }
 #endif
 
 DSRSIC_ALWAYS_INLINE V4 load(const double* p) {
@@ -65,6 +98,11 @@ DSRSIC_ALWAYS_INLINE V4 load(const double* p) {
   return v;
 }
 DSRSIC_ALWAYS_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
+/// (a[0], a[1], b[0], b[1]): two complex numbers from two addresses.
+DSRSIC_ALWAYS_INLINE V4 load2(const double* a, const double* b) {
+  double t[4] = {a[0], a[1], b[0], b[1]};
+  return load(t);
+}
 /// Lane sum in a fixed order.
 DSRSIC_ALWAYS_INLINE double sum(V4 a) { return (lane(a, 0) + lane(a, 1)) + (lane(a, 2) + lane(a, 3)); }
 

@@ -121,8 +121,11 @@ inline constexpr int kMinCompressionBlock = 8;   // below this a compressed iter
 /// expansion over the last, unevaluated step of < step_tol curvature widths) instead of a correlation pass.
 /// block >= 2 divides K'.
 /// iterations: compressed + polishing LM iterations; status: that of the polishing.
+/// polish = false (the SIC pass when backfitting refines the target again): the compressed optimum and its
+/// c_c (the block-sum approximation of c, same scale) are returned without the working-data pass, unless the
+/// compressed J fell below J(u0).
 Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol = 0.0);
+                             int block, double step_tol = 0.0, bool polish = true);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
 double cancel(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha_work);

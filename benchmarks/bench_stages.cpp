@@ -1,0 +1,207 @@
+// Where a Table-1 CPI spends its time, stage by stage: the calls Estimator::estimate makes on the default
+// estimator (10-deg beams, 4 targets, 1 thread), each timed alone on the working data of a simulated Table-1
+// CPI, so that a change to one stage is measured without the others and without Python. The front end reads
+// a fresh CPI from memory on every call (a ring of CPIs larger than the last-level cache); every other stage
+// works on the (L2-resident) working data, as inside the estimator. Each timed sample is the mean of a batch
+// lasting >= ~0.2 ms; stages are interleaved repeat by repeat; the table shows medians and minima.
+//
+// "per CPI" multiplies a stage's time by the number of times a Table-1 CPI calls it (4 targets: 4 Step-1
+// peaks, 1 map build, 3 map updates, 4 Step-2 searches, 4 SIC refinements and 4 cancellations, 4 backfit
+// refinements with their cancellations); the last line times the whole Estimator::estimate on the same CPIs
+// for comparison (the sum of the stages leaves out the small steps: LS amplitude, result assembly).
+//
+// Build: cmake -S . -B build/bench -DDSRSIC_BUILD_BENCHMARKS=ON && cmake --build build/bench --target bench_stages
+// Run:   build/bench/benchmarks/bench_stages [--repeats 31]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dsrsic/estimator.hpp"
+#include "dsrsic/simulate.hpp"
+#include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/scaling.hpp"
+#include "dsrsic/detail/stages.hpp"
+#include "dsrsic/detail/uncertainty.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using dsrsic::CMatrix;
+namespace detail = dsrsic::detail;
+
+volatile double g_sink = 0.0;  // keeps results alive
+
+double time_batch(const std::function<void()>& f, double min_seconds) {
+  int n = 1;
+  for (;;) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < n; ++i) f();
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (s >= min_seconds) return s / n;
+    n *= 2;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 31;
+  std::string only;  // --only TEXT: time only the stages whose name contains TEXT (for perf record)
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      only = argv[++i];
+      continue;
+    }
+    if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
+      char* end = nullptr;
+      const long v = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || v < 1 || v > 100000) {
+        std::fprintf(stderr, "bench_stages: --repeats must be an integer in [1, 100000]\n");
+        return 2;
+      }
+      repeats = static_cast<int>(v);
+    } else {
+      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--only TEXT]\n");
+      return 2;
+    }
+  }
+  // The reference array and the Table-1 targets (experiments/table1.py), SNR -5 / -10 / -10 / -15 dB.
+  const dsrsic::Ula ula(16, 0.1, 0.2);
+  const dsrsic::Sampling sampling(25e6, 25000);
+  const double table1[4][5] = {{25.0, 0.2, 4500.0, 85.0, -5.0},
+                               {-10.0, -0.1, 2000.0, -40.0, -10.0},
+                               {-12.0, 0.15, 2500.0, 10.0, -10.0},
+                               {50.0, 0.05, 1500.0, 5.0, -15.0}};
+  std::vector<dsrsic::Target> targets;
+  for (const auto& t : table1)
+    targets.emplace_back(t[0], t[1], t[2], t[3], std::polar(std::sqrt(std::pow(10.0, t[4] / 10.0)), 0.3 * t[0]));
+  dsrsic::Options opt;
+  opt.beam_spacing_deg = 10.0;
+  opt.n_threads = 1;
+  const dsrsic::Estimator est(ula, sampling, dsrsic::default_grid(ula, sampling), opt);
+  const detail::Plan plan(ula, sampling, dsrsic::default_grid(ula, sampling), opt);
+  constexpr int kRing = 16;  // 16 x 6.4 MB: larger than the last-level cache
+  std::vector<CMatrix> cpis;
+  for (int i = 0; i < kRing; ++i) cpis.push_back(dsrsic::simulate(ula, sampling, targets, 1.0, 100 + i, 1));
+
+  // the working data of CPI 0 and the SIC's estimates, for the stages after the front end
+  CMatrix y = detail::decimate<double>(cpis[0], plan.decimation, 1);
+  const detail::Normalised scale = detail::normalise_scale(y, plan.decimation);
+  const CMatrix r0 = y;
+  const dsrsic::Result ref = est.estimate(cpis[0], 4);
+  const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
+  std::vector<detail::Params> us;
+  std::vector<std::complex<double>> alphas;
+  for (const dsrsic::TargetEstimate& t : ref.targets) {
+    us.push_back({std::sin(t.theta0_deg * 3.141592653589793 / 180.0), t.omega_e, t.v_r, t.a_r});
+    alphas.push_back(detail::correlate(plan, r0, us.back()) / norm);
+  }
+  // the residual after the SIC (every target cancelled), which backfitting starts from
+  CMatrix res = r0;
+  for (std::size_t p = 0; p < us.size(); ++p) detail::cancel(plan, res, us[p], alphas[p]);
+  // the SIC refinement of target 0 starts from its coarse grid point, on data holding it
+  const detail::Params start0 = plan.grid_params(ref.targets[0].grid_index);
+  const int block = detail::compression_block(plan, plan.options.refine_compression);
+  const detail::RadialPeak rp = detail::radial_search(plan, r0);
+  std::vector<dsrsic::Target> paper;
+  for (const dsrsic::TargetEstimate& t : ref.targets)
+    paper.emplace_back(t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude);
+
+  struct Stage {
+    std::string name;
+    int per_cpi;
+    std::function<void()> f;
+    std::vector<double> t;
+  };
+  std::vector<Stage> st;
+  int ring = 0;
+  st.push_back({"front end (block sums, fresh CPI)", 1, [&] {
+                  const CMatrix w = detail::decimate<double>(cpis[ring++ % kRing], plan.decimation, 1);
+                  g_sink = g_sink + w(0, 0).real();
+                }, {}});
+  st.push_back({"normalise_scale", 1, [&] {
+                  CMatrix w = r0;
+                  g_sink = g_sink + detail::normalise_scale(w, plan.decimation).energy;
+                }, {}});
+  st.push_back({"  copy of the working data (in the line above)", 0, [&] {
+                  const CMatrix w = r0;
+                  g_sink = g_sink + w(0, 0).real();
+                }, {}});
+  st.push_back({"Step-1 map build (RadialMap)", 1, [&] {
+                  const detail::RadialMap map(plan, r0);
+                  g_sink = g_sink + map.peak().value;
+                }, {}});
+  std::optional<detail::RadialMap> kept;
+  kept.emplace(plan, r0);
+  st.push_back({"Step-1 peak (map_peak + median)", 4, [&] { g_sink = g_sink + kept->peak().value; }, {}});
+  st.push_back({"Step-1 map update (add_atom)", 3, [&] {
+                  kept->add_atom(us[0], -alphas[0]);
+                  kept->add_atom(us[0], alphas[0]);
+                }, {}});
+  st.push_back({"Step-2 steering search", 4, [&] {
+                  g_sink = g_sink + detail::steering_search(plan, plan, r0, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]).value;
+                }, {}});
+  st.push_back({"SIC refinement (compressed, tol 1e-2)", 4, [&] {
+                  CMatrix w = r0;
+                  // as the estimator calls it for 4 targets: SIC tolerance, no polishing (backfitting follows)
+                  g_sink = g_sink + detail::refine_compressed(plan, w, start0, 0.0, block, 1e-2, false).cost;
+                }, {}});
+  st.push_back({"cancellation (one atom)", 8, [&] {
+                  CMatrix& w = y;  // +alpha then -alpha: two passes
+                  g_sink = g_sink + detail::cancel(plan, w, us[0], alphas[0]);
+                  g_sink = g_sink + detail::cancel(plan, w, us[0], -alphas[0]);
+                }, {}});
+  st.push_back({"backfit refinement (compressed + add-back)", 4, [&] {
+                  CMatrix w = res;  // target 0 is added back by the compression pass
+                  g_sink = g_sink + detail::refine_compressed(plan, w, us[0], alphas[0], block).cost;
+                }, {}});
+  st.push_back({"uncertainty (CRB of 4 targets)", 1, [&] {
+                  dsrsic::Result out = ref;
+                  detail::attach_uncertainty(plan, paper, out);
+                  g_sink = g_sink + out.targets[0].crb.theta0_deg;
+                }, {}});
+  st.push_back({"Estimator::estimate, 0 targets (fresh)", 0, [&] {
+                  g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 0).residual_energy;
+                }, {}});
+  st.push_back({"Estimator::estimate (whole CPI, fresh)", 1, [&] {
+                  g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
+                }, {}});
+  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1};
+  for (int rep = 0; rep < repeats; ++rep)
+    for (Stage& s : st)
+      if (only.empty() || s.name.find(only) != std::string::npos) s.t.push_back(time_batch(s.f, 2e-4));
+  std::printf("Table-1 CPI (M = %d, K = %d, K' = %d, 19 beams, 4 targets), one thread, median of %d repeats\n",
+              plan.n_sensors, sampling.n_snapshots, plan.n_work, repeats);
+  std::printf("plan: D = %d, search stream D2 = %d (%zu taps, K'' = %d), FFT length %d, %d kept a_r, %zu v_r cells, "
+              "%d map terms, beams first %d, compression block %d\n",
+              plan.decimation, plan.stream.factor, plan.stream.taps.size(), plan.stream.n_out, plan.fft_len,
+              static_cast<int>(plan.a_search.size()), plan.v_grid.size(), plan.map_terms, plan.beams_first ? 1 : 0,
+              block);
+  std::printf("%-46s %10s %10s %8s %12s\n", "stage", "us / call", "min us", "calls", "us per CPI");
+  double sum = 0.0;
+  bool summed = false;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    std::vector<double> t = st[i].t;
+    if (t.empty()) continue;  // not selected by --only
+    std::sort(t.begin(), t.end());
+    const double med = t[t.size() / 2] / passes[i] * 1e6, mn = t.front() / passes[i] * 1e6;
+    const bool whole = st[i].name.rfind("Estimator", 0) == 0;  // the whole-CPI lines close the table
+    if (whole && !summed) {
+      std::printf("%-46s %10s %10s %8s %12.1f\n", "sum of the stages", "", "", "", sum);
+      summed = true;
+    }
+    if (!whole) sum += med * st[i].per_cpi;
+    std::printf("%-46s %10.1f %10.1f %8d %12.1f\n", st[i].name.c_str(), med, mn, st[i].per_cpi,
+                med * st[i].per_cpi);
+  }
+  (void)scale;
+  return 0;
+}
