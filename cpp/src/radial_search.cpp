@@ -260,8 +260,21 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
   for (int ka = 0; ka < Na; ++ka) {
     const int ia = plan.tables.a_search[ka];
     CMatrix seq(nt, Kw);
-    for (int n = 0; n < nt; ++n)
-      for (int j = 0; j < Kw; ++j) seq(n, j) = plan.axis.tau_pow(n, j) * common(j) * plan.tables.chirp(ia, j);
+    const bool chirped = plan.tables.a_grid[ia] != 0.0;  // a_r = 0: the chirp is 1
+    for (int j = 0; j < Kw; ++j) {
+      // (tau_j - t_c)^n e^{-i psi_0(j)} chirp_a[j], the complex products written out
+      double cr = common(j).real(), ci = common(j).imag();
+      if (chirped) {
+        const std::complex<double> h = plan.tables.chirp(ia, j);
+        const double r = cr * h.real() - ci * h.imag();
+        ci = cr * h.imag() + ci * h.real();
+        cr = r;
+      }
+      for (int n = 0; n < nt; ++n) {
+        const double p = plan.axis.tau_pow(n, j);
+        seq(n, j) = std::complex<double>(p * cr, p * ci);
+      }
+    }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
 #pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
@@ -269,10 +282,7 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     const int ka = task / nt, n = task % nt;
     transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
   }
-  // B[ka](:, iv) += sum_n (alpha F_n(v_iv)) G_n
-  for (int ka = 0; ka < Na; ++ka)
-    for (int iv = 0; iv < Nv; ++iv)
-      for (int n = 0; n < nt; ++n) caxpy(Nb, alpha * f[ka](n, iv), g.col(n).data(), b_[ka].col(iv).data());
+  for (int ka = 0; ka < Na; ++ka) rank_update(g, f[ka], alpha, b_[ka]);  // B[ka] += alpha G F[ka]
 }
 
 }  // namespace dsrsic::detail

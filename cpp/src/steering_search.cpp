@@ -37,7 +37,11 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
       q(m, kw) = dotu(Kw, r.row(m).data(), wm.data());  // sum_j R[m, j] wm[j] (no conjugation)
     }
   }
-  const Eigen::MatrixXd p2 = (tables.steer * q).cwiseAbs2() / (static_cast<double>(M) * Kw);
+  // P2 = |steer Q|^2 / (M K'): per theta row, one short unconjugated dot product per omega_e point
+  Eigen::MatrixXd p2(tables.steer.rows(), Nw);
+  const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
+  for (Eigen::Index ith = 0; ith < p2.rows(); ++ith)
+    for (int kw = 0; kw < Nw; ++kw) p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
   SteeringPeak best;
   best.value = -1.0;
   int kbest = 0;

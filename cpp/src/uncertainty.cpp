@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "dsrsic/detail/constants.hpp"
+#include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/reference_frame.hpp"
 
@@ -15,6 +16,25 @@ namespace {
 using cd = std::complex<double>;
 constexpr int kMaxTerms = kCentredPowers - kFimMaxL;  // N <= 6: U[r] needs r < N + kFimMaxL <= 10
 constexpr double kSeriesTol = 1e-6;   // first omitted term of the drift series, relative
+
+// U[r] = sum_j tau_pow(r, j) e_j for every r < kCentredPowers (tau_pow column-major: column j holds the
+// kCentredPowers powers of sample j), summed over j in order; e interleaved (re, im).
+DSRSIC_TARGET_CLONES void tau_moments(const double* tau_pow, int Kp, const double* e, double ur[kCentredPowers],
+                                      double ui[kCentredPowers]) {
+  double sr[kCentredPowers] = {}, si[kCentredPowers] = {};
+  for (int j = 0; j < Kp; ++j) {
+    const double* t = tau_pow + static_cast<std::ptrdiff_t>(j) * kCentredPowers;
+    const double er = e[2 * j], ei = e[2 * j + 1];
+    for (int r = 0; r < kCentredPowers; ++r) {
+      sr[r] += t[r] * er;
+      si[r] += t[r] * ei;
+    }
+  }
+  for (int r = 0; r < kCentredPowers; ++r) {
+    ur[r] = sr[r];
+    ui[r] = si[r];
+  }
+}
 
 }  // namespace
 
@@ -33,16 +53,13 @@ FimMoments cross_moments_working(const Plan& plan, const Target& tp,
   ph.c0 = k0 * (dv * t0 + 0.5 * da * t0 * t0);
   ph.c1 = k0 * (dv + da * t0) * dt;
   ph.c2 = 0.5 * k0 * da * dt * dt;
-  // U[r] = sum_j tau_j^r e_j for the phasor e_j of `q` (two real matrix-vector products).
+  // U[r] = sum_j tau_j^r e_j for the phasor e_j of `q` (one pass over the time powers and the phasor).
   Eigen::Matrix<cd, Eigen::Dynamic, 1> e(Kp);
   const auto moments = [&](const QuadPhase& q, int n, cd* U) {
     quad_phasor(q, Kp, e.data());
-    using Strided = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<2>>;
-    const double* ed = reinterpret_cast<const double*>(e.data());
-    Eigen::Matrix<double, kCentredPowers, 1> ur, ui;
-    ur.head(n).noalias() = plan.tau_pow.topRows(n) * Strided(ed, Kp);
-    ui.head(n).noalias() = plan.tau_pow.topRows(n) * Strided(ed + 1, Kp);
-    for (int r = 0; r < n; ++r) U[r] = cd(ur(r), ui(r));
+    double ur[kCentredPowers], ui[kCentredPowers];
+    tau_moments(plan.tau_pow.data(), Kp, reinterpret_cast<const double*>(e.data()), ur, ui);
+    for (int r = 0; r < n; ++r) U[r] = cd(ur[r], ui[r]);
   };
 
   const double tau_max = std::max(tc - t0, t0 + dt * (Kp - 1) - tc);

@@ -2,6 +2,8 @@
 // from 0 to 21 (vector body and scalar tails), odd shapes, and the fixed summation order of combine_rows.
 #include <complex>
 #include <random>
+#include <stdexcept>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -79,6 +81,33 @@ TEST(SmallProducts, CombineRowsIsTheMatrixProduct) {
         EXPECT_NEAR(std::abs(out(b, j) - want), 0.0, 1e-15 * (1.0 + scale)) << n << " " << b << " " << j;
       }
   }
+}
+
+TEST(SmallProducts, RankUpdateAddsAlphaGF) {
+  // B += alpha G F (the map-update series): odd row counts (scalar tail), 1 to 3 terms, and the shape check
+  std::mt19937_64 rng(14);
+  std::normal_distribution<double> g;
+  const cdouble alpha(-0.4, 0.9);
+  for (const auto& [n, cols, nk] : {std::tuple{19, 321, 2}, std::tuple{1, 3, 1}, std::tuple{4, 5, 3}, std::tuple{7, 1, 2}}) {
+    Eigen::MatrixXcd G(n, nk), F(nk, cols), B(n, cols);
+    for (Eigen::Index i = 0; i < G.size(); ++i) G.data()[i] = {g(rng), g(rng)};
+    for (Eigen::Index i = 0; i < F.size(); ++i) F.data()[i] = {g(rng), g(rng)};
+    for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = {g(rng), g(rng)};
+    const Eigen::MatrixXcd B0 = B;
+    dsrsic::detail::rank_update(G, F, alpha, B);
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < cols; ++c) {
+        cdouble want = B0(i, c);
+        double scale = std::abs(B0(i, c));
+        for (int k = 0; k < nk; ++k) {
+          want += (alpha * F(k, c)) * G(i, k);
+          scale += std::abs(alpha) * std::abs(F(k, c)) * std::abs(G(i, k));
+        }
+        EXPECT_NEAR(std::abs(B(i, c) - want), 0.0, 1e-15 * (1.0 + scale)) << n << " " << i << " " << c;
+      }
+  }
+  Eigen::MatrixXcd G(3, 2), F(3, 4), B(3, 4);  // G has 2 terms, F 3
+  EXPECT_THROW(dsrsic::detail::rank_update(G, F, alpha, B), std::invalid_argument);
 }
 
 }  // namespace

@@ -14,6 +14,10 @@ namespace dsrsic::detail {
 /// and imaginary parts of a(b, m) x(m, j) summed separately over m = 0, 1, ... in order (out is resized).
 void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out);
 
+/// b += g (alpha f) for column-major b (n x cols), g (n x nk), f (nk x cols), nk <= 16 (the map-update
+/// series: B[ka] += alpha G F[ka]); per element of b the nk terms are added in order.
+void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble alpha, Eigen::MatrixXcd& b);
+
 /// y[i] += c x[i] for i < n.
 void caxpy(int n, cdouble c, const cdouble* x, cdouble* y);
 
