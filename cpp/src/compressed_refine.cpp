@@ -61,7 +61,8 @@ Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std
   // Without polishing (the SIC pass when backfitting refines the target again on the working data): the
   // compressed optimum and its c, unless the compressed J fell below J(u0) or the optimum lies more than
   // one Doppler cell from u0, where the compressed cost is no longer accurate (then polish after all).
-  if (!polish && std::norm(coarse.c) >= std::norm(c_start) * (1.0 - 1e-12) && cells_apart(plan, u0, coarse.u) <= 1.0) {
+  if (!polish && std::norm(coarse.c) >= std::norm(c_start) * (1.0 - 1e-12) &&
+      cells_apart(plan, u0, coarse.u) <= 1.0) {
     coarse.cost = std::norm(coarse.c) / norm;  // J in working units (c_c approximates c: same scale)
     return coarse;
   }

@@ -132,11 +132,12 @@ void SearchStream::apply(const std::complex<double>* in, std::complex<double>* o
   at.resize(N);
   std::complex<double>* const buf = ph.data();  // plain pointers: no TLS lookup inside the loops
   for (int i = 0; i < N; ++i) at[i] = (i % F) * Q + i / F;
-  // one sequential pass over the record: x[j] goes to phase p, sample q, with j - offset = q F + p
-  // (offset <= 0, so j = 0 is q = -offset / F, p = -offset mod F)
-  const int p0 = static_cast<int>((-static_cast<long long>(offset)) % F);
-  const int q0 = static_cast<int>((-static_cast<long long>(offset)) / F);
-  int p = p0, q = q0, j = 0;
+  // one sequential pass over the record: x[j] goes to phase p, sample q, with j - offset = q F + p; it starts
+  // at j = max(0, offset) (offset < 0 for every designed filter: N_h > D2) and stops at the record's end
+  int j = std::max(0, offset);
+  const long long idx0 = static_cast<long long>(j) - offset;
+  const int p0 = static_cast<int>(idx0 % F), q0 = static_cast<int>(std::min<long long>(idx0 / F, Q));
+  int p = p0, q = q0;
   for (; j < n_in && q < Q; ++j) {
     buf[static_cast<std::ptrdiff_t>(p) * Q + q] = in[j];
     if (++p == F) {
@@ -144,8 +145,8 @@ void SearchStream::apply(const std::complex<double>* in, std::complex<double>* o
       ++q;
     }
   }
-  // zero extension: phase r holds record samples from q0 (r >= p0) or q0 + 1 (r < p0) up to, not
-  // including, q (r < p) or q + 1 (r >= p) -- the position where the pass stopped
+  // zero extension: phase r holds record samples from q0 (r >= p0) or q0 + 1 (r < p0) to q inclusive
+  // (r < p) or q - 1 (r >= p), (p, q) being where the pass stopped; the rest of each phase is zero
   for (int r = 0; r < F; ++r) {
     std::complex<double>* row = buf + static_cast<std::ptrdiff_t>(r) * Q;
     const int first = std::min(Q, r >= p0 ? q0 : q0 + 1);

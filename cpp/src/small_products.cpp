@@ -55,7 +55,8 @@ DSRSIC_TARGET_CLONES void dotu_d(int n, const double* x, const double* y, double
 // out(b, :) = sum_m a(b, m) x(m, :) for one output row of L complex numbers; x row m at x + 2 m ldx. Blocks of
 // four outputs stay in registers across m: acc += re(a) x and acc2 += im(a) swap(x), combined at the end as
 // acc + (-1, 1, -1, 1) acc2 (the same two products and one subtraction / addition per term as caxpy).
-DSRSIC_TARGET_CLONES void combine_row_d(int M, int L, const double* a, const double* x, std::ptrdiff_t ldx, double* out) {
+DSRSIC_TARGET_CLONES void combine_row_d(int M, int L, const double* a, const double* x, std::ptrdiff_t ldx,
+                                        double* out) {
   const V4 sign = V4{-1.0, 1.0, -1.0, 1.0};
   int j = 0;
   for (; j + 4 <= L; j += 4) {

@@ -41,7 +41,8 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
   for (Eigen::Index ith = 0; ith < p2.rows(); ++ith)
-    for (int kw = 0; kw < Nw; ++kw) p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
+    for (int kw = 0; kw < Nw; ++kw)
+      p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
   SteeringPeak best;
   best.value = -1.0;
   int kbest = 0;

@@ -83,7 +83,7 @@ def _core_options(values: dict, reference: tuple[float, float]) -> _core.Options
 
 def _convert(r: _core.Result) -> Result:
     # One call returns every field as plain values, in the dataclasses' field order (bind_estimator.cpp,
-    # result_fields; tests/python/test_result_conversion.py checks it field by field against the attributes).
+    # result_fields; tests/python/test_api.py checks it field by field against the attributes).
     targets, fields = r._fields()
     epoch, element = fields[-2], fields[-1]
     return Result([TargetEstimate(*t[:12], TargetCrb(*t[12], epoch, element), t[13]) for t in targets], *fields)

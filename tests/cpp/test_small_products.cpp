@@ -62,7 +62,8 @@ TEST(SmallProducts, CombineRowsIsTheMatrixProduct) {
   // odd shapes (19 x 16 beams of 125 stream samples as in Table 1, and tiny ones)
   std::mt19937_64 rng(13);
   std::normal_distribution<double> g;
-  for (const auto& [n, M, L] : {std::tuple{19, 16, 125}, std::tuple{1, 1, 1}, std::tuple{3, 5, 7}, std::tuple{2, 1, 0}}) {
+  for (const auto& [n, M, L] :
+       {std::tuple{19, 16, 125}, std::tuple{1, 1, 1}, std::tuple{3, 5, 7}, std::tuple{2, 1, 0}}) {
     CMatrix a(n, M), x(M, L);
     for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = {g(rng), g(rng)};
     for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = {g(rng), g(rng)};
@@ -88,7 +89,8 @@ TEST(SmallProducts, RankUpdateAddsAlphaGF) {
   std::mt19937_64 rng(14);
   std::normal_distribution<double> g;
   const cdouble alpha(-0.4, 0.9);
-  for (const auto& [n, cols, nk] : {std::tuple{19, 321, 2}, std::tuple{1, 3, 1}, std::tuple{4, 5, 3}, std::tuple{7, 1, 2}}) {
+  for (const auto& [n, cols, nk] :
+       {std::tuple{19, 321, 2}, std::tuple{1, 3, 1}, std::tuple{4, 5, 3}, std::tuple{7, 1, 2}}) {
     Eigen::MatrixXcd G(n, nk), F(nk, cols), B(n, cols);
     for (Eigen::Index i = 0; i < G.size(); ++i) G.data()[i] = {g(rng), g(rng)};
     for (Eigen::Index i = 0; i < F.size(); ++i) F.data()[i] = {g(rng), g(rng)};

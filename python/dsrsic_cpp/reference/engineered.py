@@ -1333,7 +1333,7 @@ class Estimator:
         ``J`` is below ``J(u0)`` (``|sum z|**2 / (M K')``), the exact ``_refine`` from ``u0`` on ``Y`` instead.
         ``polish=False`` (the SIC pass when the backfitting refines the target again): the compressed optimum
         and its ``c`` (the block-sum approximation, same scale) without the second run, unless the compressed
-        ``J`` fell below ``J(u0)``.
+        ``J`` fell below ``J(u0)`` or the optimum lies more than one Doppler cell from ``u0``.
         """
         M, Kp = R.shape
         block = self._compression_block
