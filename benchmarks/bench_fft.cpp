@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/FFT>
 
+#include "bench_args.hpp"
 #include "dsrsic/detail/fft.hpp"
 
 namespace {
@@ -143,15 +144,11 @@ int main(int argc, char** argv) {
   int repeats = 201;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
-      repeats = std::atoi(argv[++i]);
+      if (!bench::parse_int("bench_fft", "--repeats", argv[++i], 1, 1000000, repeats)) return 2;
     } else {
       std::fprintf(stderr, "usage: %s [--repeats R]  (R >= 1, default 201)\n", argv[0]);
       return 2;
     }
-  }
-  if (repeats < 1) {
-    std::fprintf(stderr, "--repeats must be >= 1, got %d\n", repeats);
-    return 2;
   }
   std::printf("bench_fft: FftPlan / ChirpZ vs Eigen::FFT (kissfft) %d.%d.%d\ncommand:", EIGEN_WORLD_VERSION,
               EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_args.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/detail/time_axis.hpp"
@@ -48,9 +49,9 @@ int main(int argc, char** argv) {
   int repeats = 101, decimation = 25;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
-      repeats = std::atoi(argv[++i]);
+      if (!bench::parse_int("bench_kernels", "--repeats", argv[++i], 1, 1000000, repeats)) return 2;
     } else if (std::strcmp(argv[i], "--decimation") == 0 && i + 1 < argc) {
-      decimation = std::atoi(argv[++i]);
+      if (!bench::parse_int("bench_kernels", "--decimation", argv[++i], 1, 25000, decimation)) return 2;
     } else {
       std::fprintf(stderr, "usage: bench_kernels [--repeats N] [--decimation D (divides 25000, default 25)]\n");
       return 2;
@@ -58,10 +59,6 @@ int main(int argc, char** argv) {
   }
   if (decimation < 1 || 25000 % decimation != 0 || 25000 / decimation < 100) {
     std::fprintf(stderr, "bench_kernels: --decimation must divide 25000 and leave >= 100 samples\n");
-    return 2;
-  }
-  if (repeats < 1) {
-    std::fprintf(stderr, "bench_kernels: --repeats must be >= 1\n");
     return 2;
   }
   // The reference array (M = 16, lambda = 0.2 m, d = lambda / 2), fs = 25 MHz, K = 25000, working D = 25.

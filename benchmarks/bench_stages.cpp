@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_args.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/simulate.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -61,13 +62,7 @@ int main(int argc, char** argv) {
       continue;
     }
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
-      char* end = nullptr;
-      const long v = std::strtol(argv[++i], &end, 10);
-      if (end == argv[i] || *end != '\0' || v < 1 || v > 100000) {
-        std::fprintf(stderr, "bench_stages: --repeats must be an integer in [1, 100000]\n");
-        return 2;
-      }
-      repeats = static_cast<int>(v);
+      if (!bench::parse_int("bench_stages", "--repeats", argv[++i], 1, 100000, repeats)) return 2;
     } else {
       std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--only TEXT]\n");
       return 2;
