@@ -40,7 +40,9 @@ Acceptance (issue "Fast path"):
 * reference / compiled >= 20 at 1 thread, same settings (automatic decimation), and compiled and reference
   agree on every CPI the reference was timed on (grid indices equal, theta0 within 0.01 deg, v_r within
   0.5 m/s; with ``--full-rate`` also compiled exact path vs reference literal);
-* compiled 1 thread <= 1.0 x NumPy MUSIC (INFO line for the stretch goal 0.5 x);
+* compiled 1 thread <= 1.0 x NumPy MUSIC (INFO line for the stretch goal 0.5 x; INFO lines also for the
+  other per-CPI goals of the real-time issue: <= 4 passes of X.sum(), complex64 <= 0.6 x complex128,
+  2 threads >= 1.5 x 1 thread);
 * with ``--full-rate``: reference literal (decimation = 1, max_thinning_loss_db = 0) / compiled default at
   1 thread >= 1000;
 * every timed compiled call finds all four Table-1 targets within 0.2 deg and 10 m/s;
@@ -392,6 +394,20 @@ def main(args) -> int:
     stretch = rm <= args.stretch_music_ratio
     print(f"INFO: stretch goal compiled 1 thread <= {args.stretch_music_ratio:g} x NumPy MUSIC:"
           f" {'met' if stretch else 'not met'} ({rm:.2f} x)")
+    # the other goals of the real-time issue (INFO, not checks: the machine is shared and they are targets)
+    goals = [
+        ("compiled 1 thread <= 4 passes of X.sum()", "compiled 1 thread / X.sum()", "<=", 4.0),
+        ("complex64 input <= 0.6 x complex128, 1 thread",
+         "compiled complex64 / complex128, 1 thread", "<=", 0.6),
+        ("one CPI on 2 threads >= 1.5 x 1 thread",
+         "compiled 1 thread / compiled 2 threads (speed-up)", ">=", 1.5),
+    ]
+    issue_goals = {}
+    for text, key, op, bound in goals:
+        value = ratios[key]
+        met = value <= bound if op == "<=" else value >= bound
+        issue_goals[text] = {"ratio": key, "value": value, "bound": bound, "met": bool(met)}
+        print(f"INFO: goal {text}: {'met' if met else 'not met'} ({value:.2f})")
     if c2 > cd:
         print(f"INFO: compiled 2 threads ({c2 * 1e3:.1f} ms) slower than 1 thread ({cd * 1e3:.1f} ms): another"
               " process probably held a core (libgomp's default spin-wait makes every barrier wait for the"
@@ -410,7 +426,7 @@ def main(args) -> int:
                                     "rms_ratio_theta0_v_r": [float(acc64[0]), float(acc64[1])]},
         "detection": {k: {"complete": detect[k], "worst_abs_dtheta_deg": worst[k][0],
                           "worst_abs_dv_r": worst[k][1]} for k in estimator_keys},
-        "stretch_music": {"bound": args.stretch_music_ratio, "met": stretch},
+        "stretch_music": {"bound": args.stretch_music_ratio, "met": stretch}, "issue_goals": issue_goals,
         "checks": checks.items, "passed": checks.passed,
     })
     return rc
