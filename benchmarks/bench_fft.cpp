@@ -26,7 +26,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/FFT>
 
-#include "bench_args.hpp"
+#include "bench_common.hpp"
 #include "dsrsic/detail/fft.hpp"
 
 namespace {

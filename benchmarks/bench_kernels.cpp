@@ -17,31 +17,18 @@
 #include <string>
 #include <vector>
 
-#include "bench_args.hpp"
+#include "bench_common.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/detail/time_axis.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using dsrsic::CMatrix;
 using dsrsic::detail::Params;
 using dsrsic::detail::TimeAxis;
 
 volatile double g_sink = 0.0;  // keeps results alive
-
-// Mean time of one call over a batch lasting >= min_seconds.
-double time_batch(const std::function<void()>& f, double min_seconds) {
-  int n = 1;
-  for (;;) {
-    const auto t0 = Clock::now();
-    for (int i = 0; i < n; ++i) f();
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (s >= min_seconds) return s / n;
-    n *= 2;
-  }
-}
 
 }  // namespace
 
@@ -110,7 +97,7 @@ int main(int argc, char** argv) {
   const int passes[] = {1, 1, 2, 1, 2, 1, 1};
 
   for (int rep = 0; rep < repeats; ++rep)
-    for (Kernel& k : ks) k.t.push_back(time_batch(k.f, 2e-4));
+    for (Kernel& k : ks) k.t.push_back(bench::time_batch(k.f, 2e-4));
   if ((r - r0).cwiseAbs().maxCoeff() > 1e-9) {
     std::fprintf(stderr, "bench_kernels: the +/- passes did not restore R\n");
     return 1;

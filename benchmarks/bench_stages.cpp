@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "bench_args.hpp"
+#include "bench_common.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/simulate.hpp"
 #include "dsrsic/detail/plan.hpp"
@@ -34,22 +34,10 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using dsrsic::CMatrix;
 namespace detail = dsrsic::detail;
 
 volatile double g_sink = 0.0;  // keeps results alive
-
-double time_batch(const std::function<void()>& f, double min_seconds) {
-  int n = 1;
-  for (;;) {
-    const auto t0 = Clock::now();
-    for (int i = 0; i < n; ++i) f();
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (s >= min_seconds) return s / n;
-    n *= 2;
-  }
-}
 
 }  // namespace
 
@@ -172,7 +160,7 @@ int main(int argc, char** argv) {
   const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1};
   for (int rep = 0; rep < repeats; ++rep)
     for (Stage& s : st)
-      if (only.empty() || s.name.find(only) != std::string::npos) s.t.push_back(time_batch(s.f, 2e-4));
+      if (only.empty() || s.name.find(only) != std::string::npos) s.t.push_back(bench::time_batch(s.f, 2e-4));
   std::printf("Table-1 CPI (M = %d, K = %d, K' = %d, 19 beams, 4 targets), one thread, median of %d repeats\n",
               plan.n_sensors, sampling.n_snapshots, plan.n_work, repeats);
   std::printf("plan: D = %d, search stream D2 = %d (%zu taps, K'' = %d), FFT length %d, %d kept a_r, %zu v_r cells, "

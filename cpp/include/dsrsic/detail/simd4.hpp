@@ -29,46 +29,18 @@ typedef double V4 __attribute__((vector_size(32)));
 typedef long long V4i __attribute__((vector_size(32)));
 
 DSRSIC_ALWAYS_INLINE V4 splat(double x) { return V4{x, x, x, x}; }
-DSRSIC_ALWAYS_INLINE V4 lo(V4 a, V4 b) {
+/// Lanes I0..I3 of the concatenation (a0, a1, a2, a3, b0, b1, b2, b3).
+template <int I0, int I1, int I2, int I3>
+DSRSIC_ALWAYS_INLINE V4 shuffle(V4 a, V4 b) {
 #if defined(__clang__)
-  return __builtin_shufflevector(a, b, 0, 4, 2, 6);
+  return __builtin_shufflevector(a, b, I0, I1, I2, I3);
 #else
-  return __builtin_shuffle(a, b, V4i{0, 4, 2, 6});
-#endif
-}
-DSRSIC_ALWAYS_INLINE V4 hi(V4 a, V4 b) {
-#if defined(__clang__)
-  return __builtin_shufflevector(a, b, 1, 5, 3, 7);
-#else
-  return __builtin_shuffle(a, b, V4i{1, 5, 3, 7});
+  return __builtin_shuffle(a, b, V4i{I0, I1, I2, I3});
 #endif
 }
 DSRSIC_ALWAYS_INLINE double lane(V4 a, int k) { return a[k]; }
 /// Lane-wise b > a ? b : a (a where either is NaN).
 DSRSIC_ALWAYS_INLINE V4 max(V4 a, V4 b) { return b > a ? b : a; }
-/// (a1, a0, a3, a2): re and im of interleaved complex numbers exchanged.
-DSRSIC_ALWAYS_INLINE V4 swap_pairs(V4 a) {
-#if defined(__clang__)
-  return __builtin_shufflevector(a, a, 1, 0, 3, 2);
-#else
-  return __builtin_shuffle(a, V4i{1, 0, 3, 2});
-#endif
-}
-/// (a0, a0, a2, a2) and (a1, a1, a3, a3): the real / imaginary part of each complex number in both slots.
-DSRSIC_ALWAYS_INLINE V4 dup_even(V4 a) {
-#if defined(__clang__)
-  return __builtin_shufflevector(a, a, 0, 0, 2, 2);
-#else
-  return __builtin_shuffle(a, V4i{0, 0, 2, 2});
-#endif
-}
-DSRSIC_ALWAYS_INLINE V4 dup_odd(V4 a) {
-#if defined(__clang__)
-  return __builtin_shufflevector(a, a, 1, 1, 3, 3);
-#else
-  return __builtin_shuffle(a, V4i{1, 1, 3, 3});
-#endif
-}
 #else
 struct V4 {
   double v[4];
@@ -79,18 +51,26 @@ inline V4 operator-(V4 a, V4 b) { return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v
 inline V4 operator*(V4 a, V4 b) { return {{a.v[0] * b.v[0], a.v[1] * b.v[1], a.v[2] * b.v[2], a.v[3] * b.v[3]}}; }
 inline V4& operator+=(V4& a, V4 b) { return a = a + b; }
 inline V4 splat(double x) { return {{x, x, x, x}}; }
-inline V4 lo(V4 a, V4 b) { return {{a.v[0], b.v[0], a.v[2], b.v[2]}}; }
-inline V4 hi(V4 a, V4 b) { return {{a.v[1], b.v[1], a.v[3], b.v[3]}}; }
+template <int I0, int I1, int I2, int I3>
+inline V4 shuffle(V4 a, V4 b) {
+  const auto pick = [&](int i) { return i < 4 ? a.v[i] : b.v[i - 4]; };
+  return {{pick(I0), pick(I1), pick(I2), pick(I3)}};
+}
 inline double lane(V4 a, int k) { return a.v[k]; }
 inline V4 max(V4 a, V4 b) {
   V4 r;
   for (int k = 0; k < 4; ++k) r.v[k] = b.v[k] > a.v[k] ? b.v[k] : a.v[k];
   return r;
 }
-inline V4 swap_pairs(V4 a) { return {{a.v[1], a.v[0], a.v[3], a.v[2]}}; }
-inline V4 dup_even(V4 a) { return {{a.v[0], a.v[0], a.v[2], a.v[2]}}; }
-inline V4 dup_odd(V4 a) { return {{a.v[1], a.v[1], a.v[3], a.v[3]}}; }
 #endif
+
+DSRSIC_ALWAYS_INLINE V4 lo(V4 a, V4 b) { return shuffle<0, 4, 2, 6>(a, b); }  // lane order, see above
+DSRSIC_ALWAYS_INLINE V4 hi(V4 a, V4 b) { return shuffle<1, 5, 3, 7>(a, b); }
+/// (a1, a0, a3, a2): re and im of interleaved complex numbers exchanged.
+DSRSIC_ALWAYS_INLINE V4 swap_pairs(V4 a) { return shuffle<1, 0, 3, 2>(a, a); }
+/// (a0, a0, a2, a2) and (a1, a1, a3, a3): the real / imaginary part of each complex number in both slots.
+DSRSIC_ALWAYS_INLINE V4 dup_even(V4 a) { return shuffle<0, 0, 2, 2>(a, a); }
+DSRSIC_ALWAYS_INLINE V4 dup_odd(V4 a) { return shuffle<1, 1, 3, 3>(a, a); }
 
 DSRSIC_ALWAYS_INLINE V4 load(const double* p) {
   V4 v;
@@ -98,11 +78,6 @@ DSRSIC_ALWAYS_INLINE V4 load(const double* p) {
   return v;
 }
 DSRSIC_ALWAYS_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
-/// (a[0], a[1], b[0], b[1]): two complex numbers from two addresses.
-DSRSIC_ALWAYS_INLINE V4 load2(const double* a, const double* b) {
-  double t[4] = {a[0], a[1], b[0], b[1]};
-  return load(t);
-}
 /// Lane sum in a fixed order.
 DSRSIC_ALWAYS_INLINE double sum(V4 a) { return (lane(a, 0) + lane(a, 1)) + (lane(a, 2) + lane(a, 3)); }
 
