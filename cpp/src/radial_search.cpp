@@ -27,6 +27,11 @@ constexpr int kVBlock = 32;       // v_r columns per matrix-product task
 constexpr int kTimeChunk = 1024;  // time samples per on-the-fly Doppler block
 constexpr double kParallelFirWork = 65536.0;  // search-stream multiply-adds from which to_stream is threaded
 
+// a b written out: std::complex's operator* adds a NaN-recovery branch (a library call) to every product
+inline std::complex<double> cmul(std::complex<double> a, std::complex<double> b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
 // out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT
 // (the plan's FftPlan, immutable and shared; its scratch is the calling thread's buffer).
 template <class Out>
@@ -39,18 +44,14 @@ void transform(const RadialView& plan, const std::complex<double>* z, Out&& out)
     res.resize(L);
     zero_from = 0;
   }
-  // complex products written out (std::complex's operator* adds a NaN-recovery branch per product)
-  const auto mul = [](std::complex<double> a, std::complex<double> b) {
-    return std::complex<double>(a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real());
-  };
   const std::complex<double>* pre = plan.tables.fft_pre.data();
   const std::complex<double>* post = plan.tables.fft_post.data();
-  for (int n = 0; n < Ks; ++n) in[n] = mul(z[n], pre[n]);
+  for (int n = 0; n < Ks; ++n) in[n] = cmul(z[n], pre[n]);
   if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
   zero_from = Ks;
   plan.tables.fft_plan->inverse(in.data(), res.data());  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
   for (int i = 0, bin = 0; i < Nv; ++i, bin = bin + 1 == L ? 0 : bin + 1)  // bin = i mod L, no division
-    out(i) = mul(res[bin], post[i]);
+    out(i) = cmul(res[bin], post[i]);
 }
 
 // The search stream of every row of `rows` (K' columns -> K'' columns), one row per task (each row is a
@@ -262,17 +263,11 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     CMatrix seq(nt, Kw);
     const bool chirped = plan.tables.a_grid[ia] != 0.0;  // a_r = 0: the chirp is 1
     for (int j = 0; j < Kw; ++j) {
-      // (tau_j - t_c)^n e^{-i psi_0(j)} chirp_a[j], the complex products written out
-      double cr = common(j).real(), ci = common(j).imag();
-      if (chirped) {
-        const std::complex<double> h = plan.tables.chirp(ia, j);
-        const double r = cr * h.real() - ci * h.imag();
-        ci = cr * h.imag() + ci * h.real();
-        cr = r;
-      }
+      // (tau_j - t_c)^n e^{-i psi_0(j)} chirp_a[j]
+      const std::complex<double> e = chirped ? cmul(common(j), plan.tables.chirp(ia, j)) : common(j);
       for (int n = 0; n < nt; ++n) {
         const double p = plan.axis.tau_pow(n, j);
-        seq(n, j) = std::complex<double>(p * cr, p * ci);
+        seq(n, j) = std::complex<double>(p * e.real(), p * e.imag());
       }
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);

@@ -87,45 +87,15 @@ DSRSIC_TARGET_CLONES void combine_row_d(int M, int L, const double* a, const dou
   }
 }
 
-// b(:, c) += sum_k (alpha f(k, c)) g(:, k) for every column c < cols: column-major b (n x cols), g (n x nk),
-// f (nk x cols); two complex numbers of b per vector, the nk terms added in order k = 0, 1, ...
-DSRSIC_TARGET_CLONES void rank_update_d(int n, int cols, int nk, const double* g, const double* f, double ar,
-                                        double ai, double* b) {
-  constexpr int kMaxTerms = 16;
-  double cr[kMaxTerms], ci[kMaxTerms];
-  for (int c = 0; c < cols; ++c) {
-    for (int k = 0; k < nk; ++k) {  // alpha f(k, c)
-      const double fr = f[2 * (c * nk + k)], fi = f[2 * (c * nk + k) + 1];
-      cr[k] = ar * fr - ai * fi;
-      ci[k] = ar * fi + ai * fr;
-    }
-    double* bc = b + 2 * static_cast<std::ptrdiff_t>(c) * n;
-    for (int k = 0; k < nk; ++k) {  // term by term: the updates of the column's elements are independent
-      const V4 vr = simd::splat(cr[k]), vi = V4{-ci[k], ci[k], -ci[k], ci[k]};
-      const double* gk = g + 2 * static_cast<std::ptrdiff_t>(k) * n;
-      int i = 0;
-      for (; i + 2 <= n; i += 2) {
-        const V4 x = simd::load(gk + 2 * i);
-        simd::store(bc + 2 * i, simd::load(bc + 2 * i) + (vr * x + vi * simd::swap_pairs(x)));
-      }
-      for (; i < n; ++i) {
-        const double gr = gk[2 * i], gi = gk[2 * i + 1];
-        bc[2 * i] += cr[k] * gr + (-ci[k]) * gi;
-        bc[2 * i + 1] += cr[k] * gi + ci[k] * gr;
-      }
-    }
-  }
-}
-
 }  // namespace
 
 void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble alpha, Eigen::MatrixXcd& b) {
-  DSRSIC_CHECK(g.cols() == f.rows() && g.rows() == b.rows() && f.cols() == b.cols() && g.cols() <= 16,
-               "rank_update: shapes (", b.rows(), " x ", b.cols(), ") += (", g.rows(), " x ", g.cols(), ") (", f.rows(),
-               " x ", f.cols(), "), at most 16 terms");
-  rank_update_d(static_cast<int>(g.rows()), static_cast<int>(f.cols()), static_cast<int>(g.cols()),
-                reinterpret_cast<const double*>(g.data()), reinterpret_cast<const double*>(f.data()), alpha.real(),
-                alpha.imag(), reinterpret_cast<double*>(b.data()));
+  DSRSIC_CHECK(g.cols() == f.rows() && g.rows() == b.rows() && f.cols() == b.cols(), "rank_update: shapes (",
+               b.rows(), " x ", b.cols(), ") += (", g.rows(), " x ", g.cols(), ") (", f.rows(), " x ", f.cols(), ")");
+  // column by column, term by term: b(:, c) += (alpha f(k, c)) g(:, k), k = 0, 1, ...
+  const int n = static_cast<int>(g.rows());
+  for (Eigen::Index c = 0; c < f.cols(); ++c)
+    for (Eigen::Index k = 0; k < g.cols(); ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
 }
 
 void caxpy(int n, cdouble c, const cdouble* x, cdouble* y) {

@@ -3,7 +3,8 @@
 // sensor sums of Step 2 (Eq. 29: Q[m] = sum_j X_c[m, j] e_j). Eigen's products run these sizes one complex
 // number per SSE2 register in the portable build; these loops work on two complex numbers per four-lane
 // vector (detail/simd4.hpp, AVX2 in the x86-64-v3 clone) and sum in a fixed order, so their results do not
-// depend on the thread count or on the clone that runs.
+// depend on the thread count (the x86-64-v3 clone fuses multiply-adds: its last bits may differ from the
+// portable clone's).
 #pragma once
 
 #include "dsrsic/types.hpp"
@@ -14,8 +15,8 @@ namespace dsrsic::detail {
 /// and imaginary parts of a(b, m) x(m, j) summed separately over m = 0, 1, ... in order (out is resized).
 void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out);
 
-/// b += g (alpha f) for column-major b (n x cols), g (n x nk), f (nk x cols), nk <= 16 (the map-update
-/// series: B[ka] += alpha G F[ka]); per element of b the nk terms are added in order.
+/// b += g (alpha f) for column-major b (n x cols), g (n x nk), f (nk x cols) (the map-update series:
+/// B[ka] += alpha G F[ka]), by caxpy column by column; per element of b the nk terms are added in order.
 void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble alpha, Eigen::MatrixXcd& b);
 
 /// y[i] += c x[i] for i < n.
