@@ -27,6 +27,7 @@
 #include "bench_common.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/simulate.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/scaling.hpp"
 #include "dsrsic/detail/stages.hpp"
@@ -42,7 +43,7 @@ volatile double g_sink = 0.0;  // keeps results alive
 }  // namespace
 
 int main(int argc, char** argv) {
-  int repeats = 31;
+  int repeats = 31, threads = 1;
   std::string only;  // --only TEXT: time only the stages whose name contains TEXT (for perf record)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
@@ -51,8 +52,10 @@ int main(int argc, char** argv) {
     }
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
       if (!bench::parse_int("bench_stages", "--repeats", argv[++i], 1, 100000, repeats)) return 2;
+    } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
+      if (!bench::parse_int("bench_stages", "--threads", argv[++i], 1, 256, threads)) return 2;
     } else {
-      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--only TEXT]\n");
+      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--threads N (default 1)] [--only TEXT]\n");
       return 2;
     }
   }
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
     targets.emplace_back(t[0], t[1], t[2], t[3], std::polar(std::sqrt(std::pow(10.0, t[4] / 10.0)), 0.3 * t[0]));
   dsrsic::Options opt;
   opt.beam_spacing_deg = 10.0;
-  opt.n_threads = 1;
+  opt.n_threads = threads;
   const dsrsic::Estimator est(ula, sampling, dsrsic::default_grid(ula, sampling), opt);
   const detail::Plan plan(ula, sampling, dsrsic::default_grid(ula, sampling), opt);
   constexpr int kRing = 16;  // 16 x 6.4 MB: larger than the last-level cache
@@ -107,7 +110,7 @@ int main(int argc, char** argv) {
   std::vector<Stage> st;
   int ring = 0;
   st.push_back({"front end (block sums, fresh CPI)", 1, [&] {
-                  const CMatrix w = detail::decimate<double>(cpis[ring++ % kRing], plan.decimation, 1);
+                  const CMatrix w = detail::decimate<double>(cpis[ring++ % kRing], plan.decimation, plan.n_threads);
                   g_sink = g_sink + w(0, 0).real();
                 }, {}});
   st.push_back({"normalise_scale", 1, [&] {
@@ -160,9 +163,21 @@ int main(int argc, char** argv) {
   const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1};
   for (int rep = 0; rep < repeats; ++rep)
     for (Stage& s : st)
-      if (only.empty() || s.name.find(only) != std::string::npos) s.t.push_back(bench::time_batch(s.f, 2e-4));
-  std::printf("Table-1 CPI (M = %d, K = %d, K' = %d, 19 beams, 4 targets), one thread, median of %d repeats\n",
-              plan.n_sensors, sampling.n_snapshots, plan.n_work, repeats);
+      if (only.empty() || s.name.find(only) != std::string::npos) {
+        // with --threads N > 1 each stage runs as Estimator::estimate runs it: inside a team whose members
+        // execute the stage's tasks (the region's start is in the time, a few microseconds)
+        const bool team = threads > 1 && s.name.rfind("Estimator", 0) != 0;
+        const std::function<void()> f = team ? std::function<void()>([&] {
+          detail::run_team(threads, [&] {
+            s.f();
+            return 0;
+          });
+        })
+                                             : s.f;
+        s.t.push_back(bench::time_batch(f, 2e-4));
+      }
+  std::printf("Table-1 CPI (M = %d, K = %d, K' = %d, 19 beams, 4 targets), %d thread(s), median of %d repeats\n",
+              plan.n_sensors, sampling.n_snapshots, plan.n_work, threads, repeats);
   std::printf("plan: D = %d, search stream D2 = %d (%zu taps, K'' = %d), FFT length %d, %d kept a_r, %zu v_r cells, "
               "%d map terms, beams first %d, compression block %d\n",
               plan.decimation, plan.stream.factor, plan.stream.taps.size(), plan.stream.n_out, plan.fft_len,

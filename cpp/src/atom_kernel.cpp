@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/detail/simd4.hpp"
 
@@ -22,14 +23,13 @@ struct Chunk {
 
 inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
-// A pass over the working data is ~1.6-3.5 ns per sample (benchmarks/bench_kernels.cpp, 2026-12-20): below
-// this many samples an OpenMP region costs more than it saves, and a spinning team suffers badly when
-// another process holds a core (measured on the shared 2-core machine with the Table-1 passes, M K' = 16000,
-// in parallel: one CPI on 2 threads took a median 232 ms against 2.9 ms on 1 thread; idle, the fastest
-// 2-thread CPI was 1.3 x faster).
-constexpr long long kParallelMinSamples = 1 << 17;
+// A pass over the working data is ~1.6-3.5 ns per sample (benchmarks/bench_kernels.cpp, 2026-12-20). Inside a
+// CPI's team (detail::run_team) the chunks are tasks from this many samples on (the Table-1 passes, M K' =
+// 16000, are four chunks); a task costs a few microseconds, and the caller never waits for a member that
+// has not started one (docs/algorithm.md section 7).
+constexpr long long kParallelMinSamples = 1 << 12;
 inline bool worth_threads(const TimeAxis& plan) {
-  return plan.n_threads > 1 && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
+  return team_tasks() && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
 }
 
 // The two phasor sequences of the separable phase on samples [j0, j0 + len).
@@ -292,7 +292,7 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
+#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     LanePhasors lp;
@@ -334,7 +334,7 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
+#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     LanePhasors lp;
@@ -373,7 +373,7 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
+#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
     const V4 alr = simd::splat(alpha.real()), ali = simd::splat(alpha.imag());
@@ -437,7 +437,7 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
     }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
   using simd::V4;
-#pragma omp parallel for schedule(static) num_threads(plan.n_threads) if (worth_threads(plan))
+#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
   for (int ig = 0; ig < n_groups; ++ig) {
     // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
     const V4 blr = simd::splat(br), bli = simd::splat(bi);

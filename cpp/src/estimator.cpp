@@ -10,6 +10,7 @@
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/interrupt.hpp"
 #include "dsrsic/detail/joint_refine.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/scaling.hpp"
 #include "dsrsic/detail/stages.hpp"
@@ -236,9 +237,23 @@ void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
       extract(plan, r, nullptr, tol, n > 1, est, sic);
       continue;
     }
-    const detail::RadialPeak rp = step1(plan, r, map, out);
-    est.detection_statistic = detection_statistic(plan, rp);
-    extract(plan, r, &rp, tol, n > 1, est, sic);
+    if (!map) {
+      const detail::RadialPeak rp = step1(plan, r, map, out);
+      est.detection_statistic = detection_statistic(plan, rp);
+      extract(plan, r, &rp, tol, n > 1, est, sic);
+    } else {
+      // A fixed count does not stop on the statistic: the median of the map cells (its noise estimate) is
+      // a task that a team member runs alongside Step 2 and the refinement (docs/algorithm.md section 7).
+      out.search_decimation = plan.stream.factor;
+      detail::RadialPeak rp = map->peak(false);
+      {
+        detail::ChildTasks noise_task;  // waits for the task before the scope ends, also when extract throws
+#pragma omp task default(shared) if (detail::team_tasks())
+        rp.noise_work = map->noise();
+        extract(plan, r, &rp, tol, n > 1, est, sic);
+      }
+      sic.out.targets.back().detection_statistic = detection_statistic(plan, rp);
+    }
     if (map && p + 1 < n) {
       map->add_atom(sic.params.back(), -sic.alphas.back());
       ++out.map_updates;
@@ -359,6 +374,10 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
 }  // namespace
 
 namespace {
+// One CPI runs in a team (detail::run_team) whose stages share their chunks as tasks; the Direct-4D search
+// keeps its own parallel region (it would run on one thread inside a team).
+int team_size(const detail::Plan& plan) { return plan.options.search == Search::Direct4D ? 1 : plan.n_threads; }
+
 const Options& checked_reference(const Ula& ula, const Sampling& sampling, const SearchGrid& grid,
                                  const Options& options) {
   check_reference(ula, options.reference_epoch, options.reference_element);
@@ -381,11 +400,11 @@ Estimator::Estimator(const Ula& ula, const Sampling& sampling, const SearchGrid&
 }
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets) const {
-  return estimate_one<double>(*plan_, x, n_targets);
+  return detail::run_team(team_size(*plan_), [&] { return estimate_one<double>(*plan_, x, n_targets); });
 }
 
 Result Estimator::estimate(const Eigen::Ref<const CMatrixF>& x, std::optional<int> n_targets) const {
-  return estimate_one<float>(*plan_, x, n_targets);
+  return detail::run_team(team_size(*plan_), [&] { return estimate_one<float>(*plan_, x, n_targets); });
 }
 
 std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrix>& x,

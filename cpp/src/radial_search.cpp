@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/order_statistic.hpp"
 #include "dsrsic/detail/small_products.hpp"
 #include "dsrsic/detail/stages.hpp"
@@ -25,7 +26,7 @@ namespace {
 
 constexpr int kVBlock = 32;       // v_r columns per matrix-product task
 constexpr int kTimeChunk = 1024;  // time samples per on-the-fly Doppler block
-constexpr double kParallelFirWork = 65536.0;  // search-stream multiply-adds from which to_stream is threaded
+constexpr double kParallelFirWork = 16384.0;  // search-stream multiply-adds from which to_stream makes tasks
 
 // a b written out: std::complex's operator* adds a NaN-recovery branch (a library call) to every product
 inline std::complex<double> cmul(std::complex<double> a, std::complex<double> b) {
@@ -62,7 +63,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   const int R = static_cast<int>(rows.rows());
   CMatrix out(R, plan.tables.stream.n_out);
   const double work = static_cast<double>(R) * plan.tables.stream.n_out * plan.tables.stream.taps.size();
-#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads) if (work >= kParallelFirWork)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks() && work >= kParallelFirWork)
   for (int r = 0; r < R; ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
   return out;
 }
@@ -70,7 +71,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
   for (int task = 0; task < Na * M; ++task) {
     const int ka = task / M, m = task % M;
     transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
@@ -82,7 +83,7 @@ void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& d
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
   const bool table = plan.tables.doppler.size() > 0;
-#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
   for (int task = 0; task < Na * nvb; ++task) {
     const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
     if (table) {
@@ -167,12 +168,13 @@ std::vector<Eigen::MatrixXcd> beam_map(const RadialView& plan, const CMatrix& r)
 // maximum; a second pass over the cells finds the smallest (b, a_r, v_r) index holding that maximum, which
 // is the cell a scan in (b, a_r, v_r) order with a strict '>' would keep. The median of the cells (the
 // noise estimate) does not depend on their order.
-RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>& b) {
+RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>& b, std::vector<double>& cells,
+                    bool with_noise) {
   const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int Nb = static_cast<int>(plan.beams.beam_conj.rows());
   const double* cell_norm = plan.tables.stream.cell_norm.data();
   const std::size_t per_a = static_cast<std::size_t>(Nb) * Nv;
-  thread_local std::vector<double> cells, inv_norm;
+  thread_local std::vector<double> inv_norm;
   cells.resize(per_a * Na);
   inv_norm.resize(Nv);
   for (int iv = 0; iv < Nv; ++iv) inv_norm[iv] = 1.0 / cell_norm[iv];  // N_v divisions, not one per cell
@@ -218,13 +220,20 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
   }
   best.v_interp = plan.tables.v_grid[best.i_v] + off * plan.tables.v_step;
   best.i_a = plan.tables.a_search[kbest];
-  best.noise_work = plan.axis.n_sensors * kth_smallest(cells, cells.size() / 2) / std::log(2.0);
+  if (with_noise) best.noise_work = map_noise(plan.axis, cells);
   return best;
 }
 
 }  // namespace
 
-RadialPeak radial_search(const RadialView& view, const CMatrix& r) { return map_peak(view, beam_map(view, r)); }
+double map_noise(const TimeAxis& axis, std::vector<double>& cells) {
+  return axis.n_sensors * kth_smallest(cells, cells.size() / 2) / std::log(2.0);
+}
+
+RadialPeak radial_search(const RadialView& view, const CMatrix& r) {
+  thread_local std::vector<double> cells;
+  return map_peak(view, beam_map(view, r), cells, true);
+}
 
 RadialPeak radial_search(const Plan& plan, const CMatrix& r) { return radial_search(RadialView{plan, plan, plan}, r); }
 
@@ -232,7 +241,9 @@ RadialMap::RadialMap(const RadialView& view, const CMatrix& r) : plan_(view), b_
 
 RadialMap::RadialMap(const Plan& plan, const CMatrix& r) : RadialMap(RadialView{plan, plan, plan}, r) {}
 
-RadialPeak RadialMap::peak() const { return map_peak(plan_, b_); }
+RadialPeak RadialMap::peak(bool with_noise) const { return map_peak(plan_, b_, cells_, with_noise); }
+
+double RadialMap::noise() const { return map_noise(plan_.axis, cells_); }
 
 void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
   const RadialView& plan = plan_;
@@ -272,7 +283,7 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-#pragma omp parallel for schedule(static) num_threads(plan.axis.n_threads)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
   for (int task = 0; task < Na * nt; ++task) {
     const int ka = task / nt, n = task % nt;
     transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });

@@ -3,6 +3,7 @@
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
@@ -94,8 +95,11 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
                b.rows(), " x ", b.cols(), ") += (", g.rows(), " x ", g.cols(), ") (", f.rows(), " x ", f.cols(), ")");
   // column by column, term by term: b(:, c) += (alpha f(k, c)) g(:, k), k = 0, 1, ...
   const int n = static_cast<int>(g.rows());
-  for (Eigen::Index c = 0; c < f.cols(); ++c)
-    for (Eigen::Index k = 0; k < g.cols(); ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
+  const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
+  // tasks of 64 columns inside a CPI's team (each column alone: the result does not depend on the threads)
+#pragma omp taskloop default(shared) grainsize(64) if (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096)
+  for (int c = 0; c < cols; ++c)
+    for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
 }
 
 void caxpy(int n, cdouble c, const cdouble* x, cdouble* y) {

@@ -7,6 +7,7 @@
 
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/small_products.hpp"
 #include "dsrsic/detail/stages.hpp"
 
@@ -23,6 +24,8 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   quad_phasor(QuadPhase{axis.k0 * (v_r * axis.t0 + 0.5 * a_r * axis.t0 * axis.t0),
                         axis.k0 * axis.dt * (v_r + a_r * axis.t0), 0.5 * axis.k0 * a_r * axis.dt * axis.dt},
               Kw, e.data());
+  // one task per omega_e point (its column of Q alone: the result does not depend on the thread count)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
   for (int kw = 0; kw < Nw; ++kw) {
     const double w = tables.w_grid[tables.w_search[kw]];
     if (w == 0.0) {  // no drift: Q[m] = sum_j R[m, j] E_j

@@ -1,11 +1,14 @@
 // Per-target CRB of the final estimates (dsrsic/detail/uncertainty.hpp, docs/algorithm.md section 8).
 #include "dsrsic/detail/uncertainty.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/reference_frame.hpp"
 
@@ -133,8 +136,16 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
   const FimMoments self = self_moments(plan.n_sensors, plan.n_snapshots, plan.sampling.fs);
   std::vector<std::vector<FimMoments>> cross(P, std::vector<FimMoments>(P));
   if (P > 1) {
+    std::vector<std::array<int, 2>> pairs;  // p < q
     for (int p = 0; p < P; ++p)
-      for (int q = p + 1; q < P; ++q) cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);
+      for (int q = p + 1; q < P; ++q) pairs.push_back({p, q});
+    const int n_pairs = static_cast<int>(pairs.size());
+    // one task per pair (each writes its own entry: the result does not depend on the thread count)
+#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+    for (int k = 0; k < n_pairs; ++k) {
+      const int p = pairs[k][0], q = pairs[k][1];
+      cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);
+    }
   }
   // Unit noise power; the bound scales with sigma^2 (std with sigma).
   const Eigen::MatrixXd fim = assemble_fim(plan.ula, paper, 1.0, self, cross);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/time_axis.hpp"
 
 namespace {
@@ -136,25 +137,43 @@ TEST(AtomKernel, CompressMatchesDirectBlockSumsAndWritesTheAddBack) {
   }
 }
 
-TEST(AtomKernel, ResultsDoNotDependOnTheThreadCount) {
-  // 16 x 10000 = 1.6e5 samples: above the parallel threshold, so 2 threads split the chunks.
-  const Ula ula(16, 0.1, 0.2);
-  const Sampling smp(25e6, 10000);
-  const TimeAxis a1(ula, smp, 1, 1), a2(ula, smp, 1, 2), c1(ula, smp, 25, 1), c2(ula, smp, 25, 2);
-  const CMatrix r = random_data(16, 10000, 9);
+// The passes inside a team of `threads` (as Estimator::estimate runs them) against one thread, bit for bit.
+void expect_passes_independent_of_threads(int M, int K, int threads) {
+  const Ula ula(M, 0.1, 0.2);
+  const Sampling smp(25e6, K);
+  const TimeAxis a1(ula, smp, 1, 1), a2(ula, smp, 1, threads), c1(ula, smp, 25, 1), c2(ula, smp, 25, threads);
+  const CMatrix r = random_data(M, K, 9);
   cd m1[3][5], m2[3][5];
-  dsrsic::detail::atom_moments(a1, r, kU, m1);
-  dsrsic::detail::atom_moments(a2, r, kU, m2);
-  for (int q = 0; q < 3; ++q)
-    for (int l = 0; q + l <= 4; ++l) EXPECT_EQ(m1[q][l], m2[q][l]);
-  EXPECT_EQ(dsrsic::detail::atom_correlate(a1, r, kU), dsrsic::detail::atom_correlate(a2, r, kU));
   CMatrix x1 = r, x2 = r, o1, o2;
-  EXPECT_EQ(dsrsic::detail::atom_add(a1, x1, kU, {0.3, 0.1}), dsrsic::detail::atom_add(a2, x2, kU, {0.3, 0.1}));
-  EXPECT_EQ(x1, x2);
-  EXPECT_EQ(dsrsic::detail::atom_compress(a1, x1, kU, {0.2, -0.5}, 25, c1, o1),
-            dsrsic::detail::atom_compress(a2, x2, kU, {0.2, -0.5}, 25, c2, o2));
+  dsrsic::detail::atom_moments(a1, r, kU, m1);
+  const cd c_one = dsrsic::detail::atom_correlate(a1, r, kU);
+  const double e_one = dsrsic::detail::atom_add(a1, x1, kU, {0.3, 0.1});
+  const cd z_one = dsrsic::detail::atom_compress(a1, x1, kU, {0.2, -0.5}, 25, c1, o1);
+  cd c_team, z_team;
+  double e_team = 0.0;
+  dsrsic::detail::run_team(threads, [&] {
+    EXPECT_TRUE(dsrsic::detail::team_tasks() || threads == 1);
+    dsrsic::detail::atom_moments(a2, r, kU, m2);
+    c_team = dsrsic::detail::atom_correlate(a2, r, kU);
+    e_team = dsrsic::detail::atom_add(a2, x2, kU, {0.3, 0.1});
+    z_team = dsrsic::detail::atom_compress(a2, x2, kU, {0.2, -0.5}, 25, c2, o2);
+    return 0;
+  });
+  for (int q = 0; q < 3; ++q)
+    for (int l = 0; q + l <= 4; ++l) EXPECT_EQ(m1[q][l], m2[q][l]) << "M=" << M << " K=" << K;
+  EXPECT_EQ(c_one, c_team);
+  EXPECT_EQ(e_one, e_team);
+  EXPECT_EQ(z_one, z_team);
   EXPECT_EQ(o1, o2);
   EXPECT_EQ(x1, x2);
+}
+
+TEST(AtomKernel, ResultsDoNotDependOnTheThreadCount) {
+  // 16 x 1000 (the Table-1 working data: four chunks), 16 x 10000 (40 chunks), 5 x 1025 (a partial last
+  // chunk, 5125 samples), on teams of 2 and 3
+  expect_passes_independent_of_threads(16, 1000, 2);
+  expect_passes_independent_of_threads(16, 10000, 2);
+  expect_passes_independent_of_threads(5, 1025, 3);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "dsrsic/dsrsic.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
@@ -160,7 +161,7 @@ TEST(CompressedRefine, AddBackInsideTheRefinement) {
 // The passes split time into fixed chunks (blocks) summed in a fixed order: 1 and 2 threads give the same bits.
 TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   const Ula ula(16, 0.1, 0.2);
-  const Sampling sampling(1.0e6, 10000);  // M K' = 160000 samples: the passes run in parallel on 2 threads
+  const Sampling sampling(1.0e6, 10000);  // M K' = 160000 samples: 625 chunk tasks per pass on 2 threads
   const SearchGrid grid = dsrsic_test::small_grid();
   const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}), Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
   const CMatrix x = simulate(ula, sampling, truth, 1.0, 7, 1);
@@ -173,11 +174,14 @@ TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
   CMatrix r1 = r, r2 = r;
   const detail::Refinement a = detail::refine_compressed(p1, r1, start, {0.1, 0.2}, 25);
-  const detail::Refinement b = detail::refine_compressed(p2, r2, start, {0.1, 0.2}, 25);
+  // the 2-thread plan inside a team, as Estimator::estimate runs it (the chunks are tasks)
+  const detail::Refinement b =
+      detail::run_team(2, [&] { return detail::refine_compressed(p2, r2, start, {0.1, 0.2}, 25); });
   EXPECT_EQ(a.u, b.u);
   EXPECT_EQ(a.c, b.c);
   EXPECT_TRUE(r1 == r2);
-  EXPECT_EQ(detail::cancel(p1, r1, a.u, a.c / 160000.0), detail::cancel(p2, r2, a.u, a.c / 160000.0));
+  const double e_one = detail::cancel(p1, r1, a.u, a.c / 160000.0);
+  EXPECT_EQ(e_one, detail::run_team(2, [&] { return detail::cancel(p2, r2, a.u, a.c / 160000.0); }));
   EXPECT_TRUE(r1 == r2);
   const Estimator e1(ula, sampling, grid, one), e2(ula, sampling, grid, two);
   const Result ra = e1.estimate(x, 2), rb = e2.estimate(x, 2);

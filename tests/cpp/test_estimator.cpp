@@ -154,6 +154,10 @@ void expect_identical(const Result& a, const Result& b) {
     EXPECT_EQ(x.amplitude, y.amplitude) << "target " << p;
     EXPECT_EQ(x.residual_energy, y.residual_energy) << "target " << p;
     EXPECT_EQ(x.peak, y.peak) << "target " << p;
+    // the map median of a fixed count is a task beside Step 2 (docs/algorithm.md section 7)
+    EXPECT_EQ(x.detection_statistic, y.detection_statistic) << "target " << p;
+    EXPECT_EQ(x.crb.theta0_deg, y.crb.theta0_deg) << "target " << p;
+    EXPECT_EQ(x.crb.v_r, y.crb.v_r) << "target " << p;
     EXPECT_EQ(x.beam_theta_deg, y.beam_theta_deg) << "target " << p;
     EXPECT_EQ(x.grid_index, y.grid_index) << "target " << p;
     EXPECT_EQ(x.refine_status, y.refine_status) << "target " << p;

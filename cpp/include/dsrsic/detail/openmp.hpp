@@ -11,6 +11,8 @@
 #pragma once
 
 #include <atomic>
+#include <exception>
+#include <utility>
 
 #include "dsrsic/detail/check.hpp"
 
@@ -81,6 +83,59 @@ inline int resolve_threads(int n) {
   (void)n;
   return 1;
 #endif
+}
+
+/// Runs f() on the calling thread inside a team of n threads (docs/algorithm.md section 7, "Threads"): the
+/// other members do not run f; they wait at the team's closing barrier and execute the tasks f creates
+/// (the kernels' `taskloop`s over fixed chunks). The caller never waits for a member that has not started a
+/// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
+/// chunks itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
+/// directly and every taskloop runs its chunks in turn. Exceptions of f() reach the caller.
+inline bool& team_flag() {
+  thread_local bool flag = false;
+  return flag;
+}
+
+/// True on the thread running run_team's f() with a team: the stages' taskloops then defer their tasks to
+/// the team (`if (team_tasks())`); elsewhere (one thread, estimate_batch's CPIs) they run them in turn.
+inline bool team_tasks() { return team_flag(); }
+
+/// Waits for the child tasks of the current task when it leaves scope (`omp taskwait`), also when an
+/// exception unwinds it, so that no task outlives the data it reads.
+struct ChildTasks {
+  ChildTasks() = default;
+  ChildTasks(const ChildTasks&) = delete;
+  ChildTasks& operator=(const ChildTasks&) = delete;
+  ~ChildTasks() {
+#pragma omp taskwait
+  }
+};
+
+template <class F>
+auto run_team(int n, F&& f) -> decltype(f()) {
+#ifdef _OPENMP
+  if (n > 1 && !forked() && !omp_in_parallel()) {
+    using R = decltype(f());
+    R out{};
+    std::exception_ptr err;
+#pragma omp parallel num_threads(n)
+#pragma omp master
+    {
+      team_flag() = true;
+      try {
+        out = f();
+      } catch (...) {
+        err = std::current_exception();
+      }
+      team_flag() = false;
+    }
+    if (err) std::rethrow_exception(err);
+    return out;
+  }
+#else
+  (void)n;
+#endif
+  return f();
 }
 
 }  // namespace dsrsic::detail

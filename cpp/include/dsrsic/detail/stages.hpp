@@ -48,14 +48,22 @@ class RadialMap {
  public:
   RadialMap(const RadialView& view, const CMatrix& r);
   RadialMap(const Plan& plan, const CMatrix& r);  ///< on the plan's parts
-  RadialPeak peak() const;
+  /// The map's peak; with_noise = false leaves noise_work at 0, for noise() later.
+  RadialPeak peak(bool with_noise = true) const;
+  /// noise_work of the last peak() (the median of its cells; reorders them). Until the next peak() or
+  /// add_atom, it may run concurrently with other work (docs/algorithm.md section 7).
+  double noise() const;
   /// Applies R <- R + alpha A(u) to the map.
   void add_atom(const Params& u, std::complex<double> alpha);
 
  private:
   RadialView plan_;
-  std::vector<Eigen::MatrixXcd> b_;  // per kept a_r: (N_b, N_v)
+  std::vector<Eigen::MatrixXcd> b_;        // per kept a_r: (N_b, N_v)
+  mutable std::vector<double> cells_;      // the cells of the last peak(), for noise()
 };
+
+/// noise_work of RadialPeak from the map cells |B|^2 / ||g_v||^2 (reorders them).
+double map_noise(const TimeAxis& axis, std::vector<double>& cells);
 
 struct SteeringPeak {
   int i_theta = 0, i_omega = 0;
