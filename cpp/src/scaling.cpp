@@ -2,10 +2,13 @@
 #include "dsrsic/detail/scaling.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/multiversion.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
@@ -56,27 +59,35 @@ DSRSIC_TARGET_CLONES double scale_energy(double* r, std::ptrdiff_t n, double f) 
 
 Normalised normalise_scale(CMatrix& y, int decimation) {
   Normalised out;
-  const Eigen::Index n = y.size();
-  double peak4[4] = {0, 0, 0, 0}, poison4[4] = {0, 0, 0, 0};
-  peak_poison(reinterpret_cast<const double*>(y.data()), 2 * n, peak4, poison4);
-  const double poison = (poison4[0] + poison4[1]) + (poison4[2] + poison4[3]);
+  // The data in y.rows() contiguous segments of 2 y.cols() doubles, one task each inside a CPI's team
+  // (per-segment results combined in segment order: the same for any thread count).
+  const int segments = static_cast<int>(y.rows());
+  const Eigen::Index seg = 2 * y.cols();
+  const bool tasks = team_tasks() && y.size() >= 4096;
+  double* q = reinterpret_cast<double*>(y.data());
+  std::vector<std::array<double, 8>> pp(static_cast<std::size_t>(segments));  // peak lanes, poison lanes
+#pragma omp taskloop default(shared) grainsize(4) if (tasks)
+  for (int m = 0; m < segments; ++m) peak_poison(q + m * seg, seg, pp[m].data(), pp[m].data() + 4);
+  double peak = 0.0, poison = 0.0;
+  for (const std::array<double, 8>& a : pp) {
+    peak = std::max({peak, a[0], a[1], a[2], a[3]});
+    poison += (a[4] + a[5]) + (a[6] + a[7]);
+  }
   if (poison != 0.0) {  // NaN (0 * Inf or NaN): the caller reports where
     out.finite = false;
     return out;
   }
-  const double peak = std::max({peak4[0], peak4[1], peak4[2], peak4[3]});
   if (peak == 0.0) return out;
   (void)std::frexp(peak, &out.e);  // peak = f 2^e, f in [0.5, 1)
   const int e = out.e;
-  double* q = reinterpret_cast<double*>(y.data());
-  const Eigen::Index row = 2 * y.cols();
+  std::vector<double> seg_energy(static_cast<std::size_t>(segments));
   double energy = 0.0;
   const auto scale_rows = [&](double f, bool sum) {
+#pragma omp taskloop default(shared) grainsize(4) if (tasks)
+    for (int m = 0; m < segments; ++m) seg_energy[m] = scale_energy(q + m * seg, seg, f);
     energy = 0.0;
-    for (Eigen::Index m = 0; m < y.rows(); ++m) {
-      const double em = scale_energy(q + m * row, row, f);
-      if (sum) energy += em;
-    }
+    if (sum)
+      for (double em : seg_energy) energy += em;
   };
   if (e > -1022 && e < 1023) {
     scale_rows(std::ldexp(1.0, -e), true);  // 2^-e is a normal double: one exact pass

@@ -115,6 +115,8 @@ cdouble dotu(int n, const cdouble* x, const cdouble* y) {
 void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out) {
   const int n = static_cast<int>(a.rows()), M = static_cast<int>(a.cols()), L = static_cast<int>(x.cols());
   out.resize(n, L);
+  // tasks of 4 output rows inside a CPI's team (each row alone: the result does not depend on the threads)
+#pragma omp taskloop default(shared) grainsize(4) if (team_tasks() && static_cast<long long>(n) * M * L >= 16384)
   for (int b = 0; b < n; ++b)
     combine_row_d(M, L, reinterpret_cast<const double*>(a.row(b).data()), reinterpret_cast<const double*>(x.data()),
                   static_cast<std::ptrdiff_t>(x.cols()), reinterpret_cast<double*>(out.row(b).data()));

@@ -3,6 +3,7 @@
 //   P2[ith, iw] = | sum_{m,j} exp(+i k0 m d (s_ith + w_iw t_j)) Xc[m, j] |^2 / (M K').
 // Factorised exactly as sum_m steer[ith, m] Q[m, iw] with Q[m, iw] = sum_j Xc[m, j] exp(+i k0 m d w t_j):
 // O(N_omega M K' + N_theta N_omega M) instead of O(N_theta N_omega M K').
+#include <algorithm>
 #include <cmath>
 
 #include "dsrsic/detail/constants.hpp"
@@ -24,26 +25,39 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   quad_phasor(QuadPhase{axis.k0 * (v_r * axis.t0 + 0.5 * a_r * axis.t0 * axis.t0),
                         axis.k0 * axis.dt * (v_r + a_r * axis.t0), 0.5 * axis.k0 * a_r * axis.dt * axis.dt},
               Kw, e.data());
-  // one task per omega_e point (its column of Q alone: the result does not depend on the thread count)
+  // One task per omega_e point and group of kSensorGroup sensors (each writes its own entries of Q, so the
+  // result does not depend on the thread count): the group's first phasor row is seeded directly,
+  // E_j F_j^m0, and stepped by F_j inside the group.
+  constexpr int kSensorGroup = 4;
+  const int n_groups = (M + kSensorGroup - 1) / kSensorGroup;
 #pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
-  for (int kw = 0; kw < Nw; ++kw) {
+  for (int task = 0; task < Nw * n_groups; ++task) {
+    const int kw = task / n_groups, m0 = (task % n_groups) * kSensorGroup, m1 = std::min(M, m0 + kSensorGroup);
     const double w = tables.w_grid[tables.w_search[kw]];
     if (w == 0.0) {  // no drift: Q[m] = sum_j R[m, j] E_j
-      for (int m = 0; m < M; ++m) q(m, kw) = dotu(Kw, r.row(m).data(), e.data());
+      for (int m = m0; m < m1; ++m) q(m, kw) = dotu(Kw, r.row(m).data(), e.data());
       continue;
     }
-    CVector f(Kw), wm = e;
+    CVector f(Kw), wm(Kw);
     const double kdw = axis.k0 * axis.ula.spacing * w;
     quad_phasor(QuadPhase{kdw * axis.t0, kdw * axis.dt, 0.0}, Kw, f.data());
-    for (int m = 0; m < M; ++m) {
-      if (m > 0) wm.array() *= f.array();
+    if (m0 == 0) {
+      wm = e;
+    } else {
+      quad_phasor(QuadPhase{m0 * kdw * axis.t0, m0 * kdw * axis.dt, 0.0}, Kw, wm.data());  // F_j^m0
+      wm.array() *= e.array();
+    }
+    for (int m = m0; m < m1; ++m) {
+      if (m > m0) wm.array() *= f.array();
       q(m, kw) = dotu(Kw, r.row(m).data(), wm.data());  // sum_j R[m, j] wm[j] (no conjugation)
     }
   }
   // P2 = |steer Q|^2 / (M K'): per theta row, one short unconjugated dot product per omega_e point
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
-  for (Eigen::Index ith = 0; ith < p2.rows(); ++ith)
+  const int n_theta = static_cast<int>(p2.rows());
+#pragma omp taskloop default(shared) grainsize(64) if (team_tasks())
+  for (int ith = 0; ith < n_theta; ++ith)
     for (int kw = 0; kw < Nw; ++kw)
       p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
   SteeringPeak best;
