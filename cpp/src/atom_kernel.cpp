@@ -292,7 +292,7 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     LanePhasors lp;
@@ -334,7 +334,7 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
-#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
     LanePhasors lp;
@@ -373,7 +373,7 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
   for (int ic = 0; ic < nc; ++ic) {
     // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
     const V4 alr = simd::splat(alpha.real()), ali = simd::splat(alpha.imag());
@@ -426,18 +426,25 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
   const bool write_back = beta0 != std::complex<double>(0.0);
   const double br = beta0.real(), bi = beta0.imag();
   out.setZero(M, nb);
-  // Groups of whole blocks (at least one block, about kChunk samples), so that no block straddles two
-  // groups: each group writes only its own blocks, and sums in a fixed order. A group length that is a
-  // multiple of the tile is preferred (no partial tiles inside the data).
+  // Groups of whole blocks (at least one block, up to about 2 kChunk samples), so that no block straddles
+  // two groups: each group writes only its own blocks, and sums in a fixed order. A group length that is a
+  // multiple of the tile is preferred (no partial tiles inside the data), and among those an even number
+  // of equal groups (the Table-1 K' = 1000, D_c = 25: two groups of 500 samples, one per member of a
+  // 2-thread team, instead of 3 + 2 groups of 200). The grouping depends on the sizes alone.
   int blocks_per_group = std::max(1, kChunk / block);
   for (int g = blocks_per_group; g >= 1; --g)
     if (g * block % kTile == 0) {
       blocks_per_group = g;
       break;
     }
+  for (int g = std::max(1, 2 * kChunk / block); g > blocks_per_group; --g)
+    if (g * block % kTile == 0 && nb % g == 0 && (nb / g) % 2 == 0) {
+      blocks_per_group = g;
+      break;
+    }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
   using simd::V4;
-#pragma omp taskloop default(shared) grainsize(1) if (worth_threads(plan))
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
   for (int ig = 0; ig < n_groups; ++ig) {
     // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
     const V4 blr = simd::splat(br), bli = simd::splat(bi);

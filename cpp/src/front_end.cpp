@@ -79,7 +79,7 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
   const int M = static_cast<int>(x.rows());
   const int Kw = static_cast<int>(x.cols()) / D;
   CMatrix y(M, Kw);
-#pragma omp taskloop default(shared) grainsize(1) if (n_threads > 1 && team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (n_threads > 1 && team_tasks())
   for (int m = 0; m < M; ++m)  // Ref of a row-major matrix: unit inner stride
     block_sums_any(x.data() + m * x.outerStride(), Kw, D, y.row(m).data());
   return y;

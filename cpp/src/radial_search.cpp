@@ -63,7 +63,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   const int R = static_cast<int>(rows.rows());
   CMatrix out(R, plan.tables.stream.n_out);
   const double work = static_cast<double>(R) * plan.tables.stream.n_out * plan.tables.stream.taps.size();
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks() && work >= kParallelFirWork)
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && work >= kParallelFirWork)
   for (int r = 0; r < R; ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
   return out;
 }
@@ -71,7 +71,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
   for (int task = 0; task < Na * M; ++task) {
     const int ka = task / M, m = task % M;
     transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
@@ -83,7 +83,7 @@ void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& d
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
   const bool table = plan.tables.doppler.size() > 0;
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
   for (int task = 0; task < Na * nvb; ++task) {
     const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
     if (table) {
@@ -283,7 +283,7 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
   for (int task = 0; task < Na * nt; ++task) {
     const int ka = task / nt, n = task % nt;
     transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });

@@ -66,7 +66,7 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   const bool tasks = team_tasks() && y.size() >= 4096;
   double* q = reinterpret_cast<double*>(y.data());
   std::vector<std::array<double, 8>> pp(static_cast<std::size_t>(segments));  // peak lanes, poison lanes
-#pragma omp taskloop default(shared) grainsize(4) if (tasks)
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (tasks)
   for (int m = 0; m < segments; ++m) peak_poison(q + m * seg, seg, pp[m].data(), pp[m].data() + 4);
   double peak = 0.0, poison = 0.0;
   for (const std::array<double, 8>& a : pp) {
@@ -83,7 +83,7 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   std::vector<double> seg_energy(static_cast<std::size_t>(segments));
   double energy = 0.0;
   const auto scale_rows = [&](double f, bool sum) {
-#pragma omp taskloop default(shared) grainsize(4) if (tasks)
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (tasks)
     for (int m = 0; m < segments; ++m) seg_energy[m] = scale_energy(q + m * seg, seg, f);
     energy = 0.0;
     if (sum)

@@ -97,7 +97,7 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
   const int n = static_cast<int>(g.rows());
   const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
   // tasks of 64 columns inside a CPI's team (each column alone: the result does not depend on the threads)
-#pragma omp taskloop default(shared) grainsize(64) if (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096)
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096)
   for (int c = 0; c < cols; ++c)
     for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
 }
@@ -116,7 +116,7 @@ void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out) {
   const int n = static_cast<int>(a.rows()), M = static_cast<int>(a.cols()), L = static_cast<int>(x.cols());
   out.resize(n, L);
   // tasks of 4 output rows inside a CPI's team (each row alone: the result does not depend on the threads)
-#pragma omp taskloop default(shared) grainsize(4) if (team_tasks() && static_cast<long long>(n) * M * L >= 16384)
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && static_cast<long long>(n) * M * L >= 16384)
   for (int b = 0; b < n; ++b)
     combine_row_d(M, L, reinterpret_cast<const double*>(a.row(b).data()), reinterpret_cast<const double*>(x.data()),
                   static_cast<std::ptrdiff_t>(x.cols()), reinterpret_cast<double*>(out.row(b).data()));

@@ -30,7 +30,7 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   // E_j F_j^m0, and stepped by F_j inside the group.
   constexpr int kSensorGroup = 4;
   const int n_groups = (M + kSensorGroup - 1) / kSensorGroup;
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
   for (int task = 0; task < Nw * n_groups; ++task) {
     const int kw = task / n_groups, m0 = (task % n_groups) * kSensorGroup, m1 = std::min(M, m0 + kSensorGroup);
     const double w = tables.w_grid[tables.w_search[kw]];
@@ -56,7 +56,7 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
   const int n_theta = static_cast<int>(p2.rows());
-#pragma omp taskloop default(shared) grainsize(64) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
   for (int ith = 0; ith < n_theta; ++ith)
     for (int kw = 0; kw < Nw; ++kw)
       p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;

@@ -141,7 +141,7 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
       for (int q = p + 1; q < P; ++q) pairs.push_back({p, q});
     const int n_pairs = static_cast<int>(pairs.size());
     // one task per pair (each writes its own entry: the result does not depend on the thread count)
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
     for (int k = 0; k < n_pairs; ++k) {
       const int p = pairs[k][0], q = pairs[k][1];
       cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);

@@ -111,21 +111,24 @@ void expect_identical(const Result& a, const Result& b);
 
 TEST(Estimator, ConcurrentEstimateCallsAreSafeAndIdentical) {
   // estimate() is const and thread-safe (estimator.hpp): two std::threads sharing one Estimator give
-  // the same bits as a serial call.
-  Options o;
-  o.beam_spacing_deg = 10.0;
-  o.n_threads = 1;
-  const Estimator est(kRefUla, kRefSampling, SearchGrid{}, o);
+  // the same bits as a serial call; with n_threads = 2 each call runs its own team (docs/algorithm.md
+  // section 7).
   const CMatrix x1 = simulate(kRefUla, kRefSampling, table1(), 1.0, 31, 2);
   const CMatrix x2 = simulate(kRefUla, kRefSampling, table1(), 1.0, 32, 2);
-  const Result s1 = est.estimate(x1, 4), s2 = est.estimate(x2, 4);
-  Result c1, c2;
-  std::thread t1([&] { c1 = est.estimate(x1, 4); });
-  std::thread t2([&] { c2 = est.estimate(x2, 4); });
-  t1.join();
-  t2.join();
-  expect_identical(c1, s1);
-  expect_identical(c2, s2);
+  for (int threads : {1, 2}) {
+    Options o;
+    o.beam_spacing_deg = 10.0;
+    o.n_threads = threads;
+    const Estimator est(kRefUla, kRefSampling, SearchGrid{}, o);
+    const Result s1 = est.estimate(x1, 4), s2 = est.estimate(x2, 4);
+    Result c1, c2;
+    std::thread t1([&] { c1 = est.estimate(x1, 4); });
+    std::thread t2([&] { c2 = est.estimate(x2, 4); });
+    t1.join();
+    t2.join();
+    expect_identical(c1, s1);
+    expect_identical(c2, s2);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -17,24 +17,29 @@ namespace {
 using dsrsic::detail::ChildTasks;
 using dsrsic::detail::run_team;
 using dsrsic::detail::team_tasks;
+using dsrsic::detail::team_width;
 
 TEST(Team, RunsOnTheCallingThreadAndReturnsTheValue) {
   for (int n : {1, 2, 3}) {
     const std::thread::id caller = std::this_thread::get_id();
     bool same = false, in_team = false;
+    int width = 0;
     const int v = run_team(n, [&] {
       same = std::this_thread::get_id() == caller;
       in_team = team_tasks();
+      width = team_width();
       return 7 * n;
     });
     EXPECT_EQ(v, 7 * n);
     EXPECT_TRUE(same) << "n = " << n;
 #ifdef _OPENMP
     EXPECT_EQ(in_team, n > 1) << "n = " << n;
+    EXPECT_EQ(width, n) << "one task per member";
 #else
     EXPECT_FALSE(in_team);
 #endif
     EXPECT_FALSE(team_tasks()) << "the flag is cleared after the team";
+    EXPECT_EQ(team_width(), 1);
   }
 }
 
@@ -54,7 +59,7 @@ TEST(Team, EveryTaskRunsExactlyOnce) {
   for (int n : {1, 2, 4}) {
     std::vector<std::atomic<int>> hits(1000);
     run_team(n, [&] {
-#pragma omp taskloop default(shared) grainsize(1) if (team_tasks())
+#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
       for (int i = 0; i < 1000; ++i) {
         volatile double x = 0.0;
         for (int k = 0; k < (i % 7) * 100; ++k) x = x + 1.0;

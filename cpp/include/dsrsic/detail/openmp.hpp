@@ -91,14 +91,20 @@ inline int resolve_threads(int n) {
 /// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
 /// chunks itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
 /// directly and every taskloop runs its chunks in turn. Exceptions of f() reach the caller.
-inline bool& team_flag() {
-  thread_local bool flag = false;
-  return flag;
+inline int& team_size_slot() {
+  thread_local int size = 0;
+  return size;
 }
 
 /// True on the thread running run_team's f() with a team: the stages' taskloops then defer their tasks to
 /// the team (`if (team_tasks())`); elsewhere (one thread, estimate_batch's CPIs) they run them in turn.
-inline bool team_tasks() { return team_flag(); }
+inline bool team_tasks() { return team_size_slot() > 1; }
+
+/// Tasks per taskloop (`num_tasks(team_width())`): one per member of the caller's team, 1 outside one. A
+/// task costs about a microsecond to create and run, so the loops are cut in as many pieces as there are
+/// threads; every iteration computes the same thing whatever task runs it, so the cut does not change the
+/// result.
+inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 
 /// Waits for the child tasks of the current task when it leaves scope (`omp taskwait`), also when an
 /// exception unwinds it, so that no task outlives the data it reads.
@@ -121,13 +127,13 @@ auto run_team(int n, F&& f) -> decltype(f()) {
 #pragma omp parallel num_threads(n)
 #pragma omp master
     {
-      team_flag() = true;
+      team_size_slot() = n;
       try {
         out = f();
       } catch (...) {
         err = std::current_exception();
       }
-      team_flag() = false;
+      team_size_slot() = 0;
     }
     if (err) std::rethrow_exception(err);
     return out;
