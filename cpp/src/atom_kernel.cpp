@@ -292,36 +292,39 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
-  for (int ic = 0; ic < nc; ++ic) {
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    LanePhasors lp;
-    make_lane_phasors(plan, u, c, lp);
-    alignas(64) double tp[5][kChunk];  // t^l in lane order (0 past the chunk's end)
-    for (int l = 0; l < 5; ++l)
-      for (int i = 0; i < lp.n_tiles * kTile; ++i) {
-        const int n = (i / kTile) * kTile + simd::kLaneSample[i % kTile];
-        tp[l][i] = n < c.len ? plan.t_pow(l, c.j0 + n) : 0.0;
-      }
-    V4 ar[3][5], ai[3][5];
-    for (int q = 0; q < 3; ++q)
-      for (int l = 0; l < 5; ++l) ar[q][l] = ai[q][l] = simd::splat(0.0);
-    Tiles tiles(r, c, lp, false);
-    for (int t = 0; t < lp.n_tiles; ++t) {
-      V4 sr[3], si[3];
-      tile_sums<3>(M, tiles.at(t), lp, t, sr, si);
-      for (int l = 0; l < 5; ++l) {  // the 12 moments the gradient and Hessian use
-        const V4 tl = simd::load(tp[l] + kTile * t);
-        for (int q = 0; q < 3 && q + l <= 4; ++q) {
-          ar[q][l] += sr[q] * tl;
-          ai[q][l] += si[q] * tl;
+  const int width = worth_threads(plan) ? team_width() : 1;
+  const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
+    for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
+      const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+      LanePhasors lp;
+      make_lane_phasors(plan, u, c, lp);
+      alignas(64) double tp[5][kChunk];  // t^l in lane order (0 past the chunk's end)
+      for (int l = 0; l < 5; ++l)
+        for (int i = 0; i < lp.n_tiles * kTile; ++i) {
+          const int n = (i / kTile) * kTile + simd::kLaneSample[i % kTile];
+          tp[l][i] = n < c.len ? plan.t_pow(l, c.j0 + n) : 0.0;
+        }
+      V4 ar[3][5], ai[3][5];
+      for (int q = 0; q < 3; ++q)
+        for (int l = 0; l < 5; ++l) ar[q][l] = ai[q][l] = simd::splat(0.0);
+      Tiles tiles(r, c, lp, false);
+      for (int t = 0; t < lp.n_tiles; ++t) {
+        V4 sr[3], si[3];
+        tile_sums<3>(M, tiles.at(t), lp, t, sr, si);
+        for (int l = 0; l < 5; ++l) {  // the 12 moments the gradient and Hessian use
+          const V4 tl = simd::load(tp[l] + kTile * t);
+          for (int q = 0; q < 3 && q + l <= 4; ++q) {
+            ar[q][l] += sr[q] * tl;
+            ai[q][l] += si[q] * tl;
+          }
         }
       }
-    }
-    for (int q = 0; q < 3; ++q)
-      for (int l = 0; l < 5; ++l)
-        part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {simd::sum(ar[q][l]), simd::sum(ai[q][l])};
-  }
+      for (int q = 0; q < 3; ++q)
+        for (int l = 0; l < 5; ++l)
+          part[static_cast<std::size_t>(ic) * 15 + q * 5 + l] = {simd::sum(ar[q][l]), simd::sum(ai[q][l])};
+      }
+  };
+  DSRSIC_TEAM_PIECES(width, piece);
   for (int q = 0; q < 3; ++q)
     for (int l = 0; l < 5; ++l) mu[q][l] = 0.0;
   for (int ic = 0; ic < nc; ++ic)
@@ -334,21 +337,24 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
-  for (int ic = 0; ic < nc; ++ic) {
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    LanePhasors lp;
-    make_lane_phasors(plan, u, c, lp);
-    V4 ar = simd::splat(0.0), ai = simd::splat(0.0);
-    Tiles tiles(r, c, lp, false);
-    for (int t = 0; t < lp.n_tiles; ++t) {
-      V4 sr[3], si[3];
-      tile_sums<1>(M, tiles.at(t), lp, t, sr, si);
-      ar += sr[0];
-      ai += si[0];
-    }
-    part[ic] = {simd::sum(ar), simd::sum(ai)};
-  }
+  const int width = worth_threads(plan) ? team_width() : 1;
+  const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
+    for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
+      const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+      LanePhasors lp;
+      make_lane_phasors(plan, u, c, lp);
+      V4 ar = simd::splat(0.0), ai = simd::splat(0.0);
+      Tiles tiles(r, c, lp, false);
+      for (int t = 0; t < lp.n_tiles; ++t) {
+        V4 sr[3], si[3];
+        tile_sums<1>(M, tiles.at(t), lp, t, sr, si);
+        ar += sr[0];
+        ai += si[0];
+      }
+      part[ic] = {simd::sum(ar), simd::sum(ai)};
+      }
+  };
+  DSRSIC_TEAM_PIECES(width, piece);
   std::complex<double> acc = 0.0;
   for (const auto& p : part) acc += p;
   return acc;
@@ -373,35 +379,38 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
-  for (int ic = 0; ic < nc; ++ic) {
-    // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
-    const V4 alr = simd::splat(alpha.real()), ali = simd::splat(alpha.imag());
-    const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
-    LanePhasors lp;
-    make_lane_phasors(plan, u, c, lp);
-    V4 e = simd::splat(0.0);
-    Tiles tiles(r, c, lp, true);
-    for (int t = 0; t < lp.n_tiles; ++t) {
-      const Rows x = tiles.at(t);
-      SensorChains w(lp, t);
-      int m = 0;
-      for (; m + 2 <= M; m += 2) {
-        V4 a, b, c, d;
-        add_conj(x(m), w.er, w.ei, alr, ali, a, b);
-        add_conj(x(m + 1), w.or_, w.oi, alr, ali, c, d);
-        e += (a * a + b * b) + (c * c + d * d);
-        w.step();
+  const int width = worth_threads(plan) ? team_width() : 1;
+  const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
+    for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
+      // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
+      const V4 alr = simd::splat(alpha.real()), ali = simd::splat(alpha.imag());
+      const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
+      LanePhasors lp;
+      make_lane_phasors(plan, u, c, lp);
+      V4 e = simd::splat(0.0);
+      Tiles tiles(r, c, lp, true);
+      for (int t = 0; t < lp.n_tiles; ++t) {
+        const Rows x = tiles.at(t);
+        SensorChains w(lp, t);
+        int m = 0;
+        for (; m + 2 <= M; m += 2) {
+          V4 a, b, c, d;
+          add_conj(x(m), w.er, w.ei, alr, ali, a, b);
+          add_conj(x(m + 1), w.or_, w.oi, alr, ali, c, d);
+          e += (a * a + b * b) + (c * c + d * d);
+          w.step();
+        }
+        if (m < M) {
+          V4 a, b;
+          add_conj(x(m), w.er, w.ei, alr, ali, a, b);
+          e += a * a + b * b;
+        }
+        tiles.done(t);
       }
-      if (m < M) {
-        V4 a, b;
-        add_conj(x(m), w.er, w.ei, alr, ali, a, b);
-        e += a * a + b * b;
+      part[ic] = simd::sum(e);
       }
-      tiles.done(t);
-    }
-    part[ic] = simd::sum(e);
-  }
+  };
+  DSRSIC_TEAM_PIECES(width, piece);
   double e = 0.0;
   for (double p : part) e += p;
   return e;
@@ -444,70 +453,73 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
     }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
   using simd::V4;
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (worth_threads(plan))
-  for (int ig = 0; ig < n_groups; ++ig) {
-    // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
-    const V4 blr = simd::splat(br), bli = simd::splat(bi);
-    const int b_end = std::min(nb, (ig + 1) * blocks_per_group);
-    const int j_end = b_end * block;
-    // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4
-    // (plain double storage: std::vector does not keep the vector type's alignment)
-    std::vector<double> acc(8 * static_cast<std::size_t>(M), 0.0), z(8 * static_cast<std::size_t>(M));
-    double* const ap = acc.data();
-    double* const zp = z.data();
-    for (int j0 = ig * blocks_per_group * block; j0 < j_end; j0 += kChunk) {
-      const Chunk c{j0, std::min(kChunk, j_end - j0)};
-      LanePhasors lp;
-      make_lane_phasors(plan, u0, c, lp);
-      Tiles tiles(r, c, lp, write_back);
-      for (int t = 0; t < lp.n_tiles; ++t) {
-        const Rows x = tiles.at(t);
-        // the tile's samples j .. j + valid - 1 fall into blocks b_first .. b_last
-        const int j = c.j0 + kTile * t, valid = t + 1 == lp.n_tiles ? lp.tail : kTile;
-        const int b_first = j / block, b_last = (j + valid - 1) / block;
-        const bool one_block = b_first == b_last;
-        // z = R w before the write-back R += beta0 conj(w): into the block sums directly when the tile lies
-        // in one block, else kept for the per-block masks below
-        SensorChains w(lp, t);
-        for (int m = 0; m < M; ++m) {
-          const bool even = m % 2 == 0;
-          const V4 wr = even ? w.er : w.or_, wi = even ? w.ei : w.oi;
-          double* px = x(m);
-          const V4 va = simd::load(px), vb = simd::load(px + kTile);
-          V4 zr, zi;
-          cmul(simd::lo(va, vb), simd::hi(va, vb), wr, wi, zr, zi);
-          double* dst = (one_block ? ap : zp) + 8 * m;
-          if (one_block) {
-            zr += simd::load(dst);
-            zi += simd::load(dst + 4);
-          }
-          simd::store(dst, zr);
-          simd::store(dst + 4, zi);
-          if (write_back) {
-            const V4 yr = blr * wr + bli * wi, yi = bli * wr - blr * wi;
-            simd::store(px, va + simd::lo(yr, yi));
-            simd::store(px + kTile, vb + simd::hi(yr, yi));
-          }
-          if (!even) w.step();
-        }
-        if (!one_block) {
-          for (int bk = b_first; bk <= b_last; ++bk) {
-            alignas(32) double mk[kTile];
-            for (int k = 0; k < kTile; ++k) {
-              const int n = simd::kLaneSample[k];
-              mk[k] = n < valid && (j + n) / block == bk ? 1.0 : 0.0;
+  const int width = worth_threads(plan) ? team_width() : 1;
+  const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
+    for (int ig = piece_begin(k, width, n_groups); ig < piece_begin(k + 1, width, n_groups); ++ig) {
+      // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
+      const V4 blr = simd::splat(br), bli = simd::splat(bi);
+      const int b_end = std::min(nb, (ig + 1) * blocks_per_group);
+      const int j_end = b_end * block;
+      // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4
+      // (plain double storage: std::vector does not keep the vector type's alignment)
+      std::vector<double> acc(8 * static_cast<std::size_t>(M), 0.0), z(8 * static_cast<std::size_t>(M));
+      double* const ap = acc.data();
+      double* const zp = z.data();
+      for (int j0 = ig * blocks_per_group * block; j0 < j_end; j0 += kChunk) {
+        const Chunk c{j0, std::min(kChunk, j_end - j0)};
+        LanePhasors lp;
+        make_lane_phasors(plan, u0, c, lp);
+        Tiles tiles(r, c, lp, write_back);
+        for (int t = 0; t < lp.n_tiles; ++t) {
+          const Rows x = tiles.at(t);
+          // the tile's samples j .. j + valid - 1 fall into blocks b_first .. b_last
+          const int j = c.j0 + kTile * t, valid = t + 1 == lp.n_tiles ? lp.tail : kTile;
+          const int b_first = j / block, b_last = (j + valid - 1) / block;
+          const bool one_block = b_first == b_last;
+          // z = R w before the write-back R += beta0 conj(w): into the block sums directly when the tile lies
+          // in one block, else kept for the per-block masks below
+          SensorChains w(lp, t);
+          for (int m = 0; m < M; ++m) {
+            const bool even = m % 2 == 0;
+            const V4 wr = even ? w.er : w.or_, wi = even ? w.ei : w.oi;
+            double* px = x(m);
+            const V4 va = simd::load(px), vb = simd::load(px + kTile);
+            V4 zr, zi;
+            cmul(simd::lo(va, vb), simd::hi(va, vb), wr, wi, zr, zi);
+            double* dst = (one_block ? ap : zp) + 8 * m;
+            if (one_block) {
+              zr += simd::load(dst);
+              zi += simd::load(dst + 4);
             }
-            const V4 mask = simd::load(mk);
-            for (int i = 0; i < 2 * M; ++i)
-              simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i) * mask);
-            if (bk < b_last) flush_block(ap, M, bk, out);
+            simd::store(dst, zr);
+            simd::store(dst + 4, zi);
+            if (write_back) {
+              const V4 yr = blr * wr + bli * wi, yi = bli * wr - blr * wi;
+              simd::store(px, va + simd::lo(yr, yi));
+              simd::store(px + kTile, vb + simd::hi(yr, yi));
+            }
+            if (!even) w.step();
           }
+          if (!one_block) {
+            for (int bk = b_first; bk <= b_last; ++bk) {
+              alignas(32) double mk[kTile];
+              for (int k = 0; k < kTile; ++k) {
+                const int n = simd::kLaneSample[k];
+                mk[k] = n < valid && (j + n) / block == bk ? 1.0 : 0.0;
+              }
+              const V4 mask = simd::load(mk);
+              for (int i = 0; i < 2 * M; ++i)
+                simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i) * mask);
+              if (bk < b_last) flush_block(ap, M, bk, out);
+            }
+          }
+          if ((j + valid) % block == 0) flush_block(ap, M, b_last, out);
+          tiles.done(t);
         }
-        if ((j + valid) % block == 0) flush_block(ap, M, b_last, out);
-        tiles.done(t);
       }
-    }
-  }
+      }
+  };
+  DSRSIC_TEAM_PIECES(width, piece);
   // Back to the absolute frame on the block centres: out *= exp(-i psi_m(tau_b; u0)), after adding beta0
   // per sample of the block (the added atom in the de-rotated frame).
   const std::complex<double> added = beta0 * static_cast<double>(block);

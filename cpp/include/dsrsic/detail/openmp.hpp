@@ -106,6 +106,37 @@ inline bool team_tasks() { return team_size_slot() > 1; }
 /// result.
 inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 
+/// Runs PIECE(k) for k = 0 .. WIDTH-1, a lambda over a fixed share of a loop (piece_begin): pieces 1 ..
+/// WIDTH-1 as tasks of the team, piece 0 on the calling thread, then waits for this group of tasks only
+/// (`taskgroup`, not the caller's other tasks). With an idle member, member k keeps running piece k, so
+/// consecutive passes find their share of the working data in that core's cache; a member that has not
+/// started its piece leaves it to the caller. A macro, so that the task body is outlined from (and
+/// target-cloned with) the kernel that uses it; PIECE should be an always-inline lambda
+/// (DSRSIC_INLINE_LAMBDA).
+#define DSRSIC_TEAM_PIECES(WIDTH, PIECE)                             \
+  do {                                                               \
+    const int dsrsic_width_ = (WIDTH);                               \
+    _Pragma("omp taskgroup")                                         \
+    {                                                                \
+      for (int dsrsic_k_ = 1; dsrsic_k_ < dsrsic_width_; ++dsrsic_k_) { \
+        _Pragma("omp task default(shared) firstprivate(dsrsic_k_)")  \
+        PIECE(dsrsic_k_);                                            \
+      }                                                              \
+      PIECE(0);                                                      \
+    }                                                                \
+  } while (0)
+
+#if defined(__GNUC__) || defined(__clang__)
+#define DSRSIC_INLINE_LAMBDA __attribute__((always_inline))
+#else
+#define DSRSIC_INLINE_LAMBDA
+#endif
+
+/// First index of piece k of `width` equal shares of [0, n) (piece k is [piece_begin(k), piece_begin(k+1))).
+inline int piece_begin(int k, int width, int n) {
+  return static_cast<int>(static_cast<long long>(n) * k / width);
+}
+
 /// Waits for the child tasks of the current task when it leaves scope (`omp taskwait`), also when an
 /// exception unwinds it, so that no task outlives the data it reads.
 struct ChildTasks {
