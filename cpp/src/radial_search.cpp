@@ -63,19 +63,27 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   const int R = static_cast<int>(rows.rows());
   CMatrix out(R, plan.tables.stream.n_out);
   const double work = static_cast<double>(R) * plan.tables.stream.n_out * plan.tables.stream.taps.size();
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && work >= kParallelFirWork)
-  for (int r = 0; r < R; ++r) plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
+  const int tw = (team_tasks() && work >= kParallelFirWork) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int r = piece_begin(pk, tw, R); r < piece_begin(pk + 1, tw, R); ++r) {
+      plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
   return out;
 }
 
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-  for (int task = 0; task < Na * M; ++task) {
-    const int ka = task / M, m = task % M;
-    transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
-  }
+  const int tw = (team_tasks()) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int task = piece_begin(pk, tw, Na * M); task < piece_begin(pk + 1, tw, Na * M); ++task) {
+      const int ka = task / M, m = task % M;
+      transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
 }
 
 void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
@@ -83,26 +91,29 @@ void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& d
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
   const bool table = plan.tables.doppler.size() > 0;
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-  for (int task = 0; task < Na * nvb; ++task) {
-    const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
-    if (table) {
-      z[ka].middleCols(v0, nv).noalias() = *dechirped[ka] * plan.tables.doppler.middleCols(v0, nv);
-    } else {
-      Eigen::MatrixXcd acc = Eigen::MatrixXcd::Zero(M, nv);
-      Eigen::MatrixXcd e(kTimeChunk, nv);
-      for (int j0 = 0; j0 < Ks; j0 += kTimeChunk) {
-        const int len = std::min(kTimeChunk, Ks - j0);
-        for (int c = 0; c < nv; ++c) {
-          const double w = plan.axis.k0 * plan.tables.v_grid[v0 + c];
-          quad_phasor(QuadPhase{w * (plan.tables.stream.t0 + plan.tables.stream.dt * j0), w * plan.tables.stream.dt, 0.0}, len,
-                      e.col(c).data());
+  const int tw = (team_tasks()) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int task = piece_begin(pk, tw, Na * nvb); task < piece_begin(pk + 1, tw, Na * nvb); ++task) {
+      const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
+      if (table) {
+        z[ka].middleCols(v0, nv).noalias() = *dechirped[ka] * plan.tables.doppler.middleCols(v0, nv);
+      } else {
+        Eigen::MatrixXcd acc = Eigen::MatrixXcd::Zero(M, nv);
+        Eigen::MatrixXcd e(kTimeChunk, nv);
+        for (int j0 = 0; j0 < Ks; j0 += kTimeChunk) {
+          const int len = std::min(kTimeChunk, Ks - j0);
+          for (int c = 0; c < nv; ++c) {
+            const double w = plan.axis.k0 * plan.tables.v_grid[v0 + c];
+            quad_phasor(QuadPhase{w * (plan.tables.stream.t0 + plan.tables.stream.dt * j0), w * plan.tables.stream.dt, 0.0}, len,
+                        e.col(c).data());
+          }
+          acc.noalias() += dechirped[ka]->middleCols(j0, len) * e.topRows(len);
         }
-        acc.noalias() += dechirped[ka]->middleCols(j0, len) * e.topRows(len);
+        z[ka].middleCols(v0, nv) = acc;
       }
-      z[ka].middleCols(v0, nv) = acc;
     }
-  }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
 }
 
 }  // namespace
@@ -283,11 +294,14 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-  for (int task = 0; task < Na * nt; ++task) {
-    const int ka = task / nt, n = task % nt;
-    transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
-  }
+  const int tw = (team_tasks()) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int task = piece_begin(pk, tw, Na * nt); task < piece_begin(pk + 1, tw, Na * nt); ++task) {
+      const int ka = task / nt, n = task % nt;
+      transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
   for (int ka = 0; ka < Na; ++ka) rank_update(g, f[ka], alpha, b_[ka]);  // B[ka] += alpha G F[ka]
 }
 

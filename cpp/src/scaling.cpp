@@ -66,8 +66,13 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   const bool tasks = team_tasks() && y.size() >= 4096;
   double* q = reinterpret_cast<double*>(y.data());
   std::vector<std::array<double, 8>> pp(static_cast<std::size_t>(segments));  // peak lanes, poison lanes
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (tasks)
-  for (int m = 0; m < segments; ++m) peak_poison(q + m * seg, seg, pp[m].data(), pp[m].data() + 4);
+  const int tw = (tasks) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int m = piece_begin(pk, tw, segments); m < piece_begin(pk + 1, tw, segments); ++m) {
+      peak_poison(q + m * seg, seg, pp[m].data(), pp[m].data() + 4);
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
   double peak = 0.0, poison = 0.0;
   for (const std::array<double, 8>& a : pp) {
     peak = std::max({peak, a[0], a[1], a[2], a[3]});
@@ -83,8 +88,11 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   std::vector<double> seg_energy(static_cast<std::size_t>(segments));
   double energy = 0.0;
   const auto scale_rows = [&](double f, bool sum) {
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (tasks)
-    for (int m = 0; m < segments; ++m) seg_energy[m] = scale_energy(q + m * seg, seg, f);
+    const auto scale = [&](int pk) DSRSIC_INLINE_LAMBDA {
+      for (int m = piece_begin(pk, tw, segments); m < piece_begin(pk + 1, tw, segments); ++m)
+        seg_energy[m] = scale_energy(q + m * seg, seg, f);
+    };
+    DSRSIC_TEAM_PIECES(tw, scale);
     energy = 0.0;
     if (sum)
       for (double em : seg_energy) energy += em;

@@ -97,9 +97,13 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
   const int n = static_cast<int>(g.rows());
   const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
   // tasks of 64 columns inside a CPI's team (each column alone: the result does not depend on the threads)
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096)
-  for (int c = 0; c < cols; ++c)
-    for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
+  const int tw = (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int c = piece_begin(pk, tw, cols); c < piece_begin(pk + 1, tw, cols); ++c) {
+      for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
 }
 
 void caxpy(int n, cdouble c, const cdouble* x, cdouble* y) {
@@ -116,10 +120,14 @@ void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out) {
   const int n = static_cast<int>(a.rows()), M = static_cast<int>(a.cols()), L = static_cast<int>(x.cols());
   out.resize(n, L);
   // tasks of 4 output rows inside a CPI's team (each row alone: the result does not depend on the threads)
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks() && static_cast<long long>(n) * M * L >= 16384)
-  for (int b = 0; b < n; ++b)
-    combine_row_d(M, L, reinterpret_cast<const double*>(a.row(b).data()), reinterpret_cast<const double*>(x.data()),
-                  static_cast<std::ptrdiff_t>(x.cols()), reinterpret_cast<double*>(out.row(b).data()));
+  const int tw = (team_tasks() && static_cast<long long>(n) * M * L >= 16384) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int b = piece_begin(pk, tw, n); b < piece_begin(pk + 1, tw, n); ++b) {
+      combine_row_d(M, L, reinterpret_cast<const double*>(a.row(b).data()), reinterpret_cast<const double*>(x.data()),
+                    static_cast<std::ptrdiff_t>(x.cols()), reinterpret_cast<double*>(out.row(b).data()));
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
 }
 
 }  // namespace dsrsic::detail

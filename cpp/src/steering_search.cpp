@@ -30,36 +30,42 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   // E_j F_j^m0, and stepped by F_j inside the group.
   constexpr int kSensorGroup = 4;
   const int n_groups = (M + kSensorGroup - 1) / kSensorGroup;
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-  for (int task = 0; task < Nw * n_groups; ++task) {
-    const int kw = task / n_groups, m0 = (task % n_groups) * kSensorGroup, m1 = std::min(M, m0 + kSensorGroup);
-    const double w = tables.w_grid[tables.w_search[kw]];
-    if (w == 0.0) {  // no drift: Q[m] = sum_j R[m, j] E_j
-      for (int m = m0; m < m1; ++m) q(m, kw) = dotu(Kw, r.row(m).data(), e.data());
-      continue;
+  const int tw = (team_tasks()) ? team_width() : 1;
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int task = piece_begin(pk, tw, Nw * n_groups); task < piece_begin(pk + 1, tw, Nw * n_groups); ++task) {
+      const int kw = task / n_groups, m0 = (task % n_groups) * kSensorGroup, m1 = std::min(M, m0 + kSensorGroup);
+      const double w = tables.w_grid[tables.w_search[kw]];
+      if (w == 0.0) {  // no drift: Q[m] = sum_j R[m, j] E_j
+        for (int m = m0; m < m1; ++m) q(m, kw) = dotu(Kw, r.row(m).data(), e.data());
+        continue;
+      }
+      CVector f(Kw), wm(Kw);
+      const double kdw = axis.k0 * axis.ula.spacing * w;
+      quad_phasor(QuadPhase{kdw * axis.t0, kdw * axis.dt, 0.0}, Kw, f.data());
+      if (m0 == 0) {
+        wm = e;
+      } else {
+        quad_phasor(QuadPhase{m0 * kdw * axis.t0, m0 * kdw * axis.dt, 0.0}, Kw, wm.data());  // F_j^m0
+        wm.array() *= e.array();
+      }
+      for (int m = m0; m < m1; ++m) {
+        if (m > m0) wm.array() *= f.array();
+        q(m, kw) = dotu(Kw, r.row(m).data(), wm.data());  // sum_j R[m, j] wm[j] (no conjugation)
+      }
     }
-    CVector f(Kw), wm(Kw);
-    const double kdw = axis.k0 * axis.ula.spacing * w;
-    quad_phasor(QuadPhase{kdw * axis.t0, kdw * axis.dt, 0.0}, Kw, f.data());
-    if (m0 == 0) {
-      wm = e;
-    } else {
-      quad_phasor(QuadPhase{m0 * kdw * axis.t0, m0 * kdw * axis.dt, 0.0}, Kw, wm.data());  // F_j^m0
-      wm.array() *= e.array();
-    }
-    for (int m = m0; m < m1; ++m) {
-      if (m > m0) wm.array() *= f.array();
-      q(m, kw) = dotu(Kw, r.row(m).data(), wm.data());  // sum_j R[m, j] wm[j] (no conjugation)
-    }
-  }
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
   // P2 = |steer Q|^2 / (M K'): per theta row, one short unconjugated dot product per omega_e point
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
   const int n_theta = static_cast<int>(p2.rows());
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-  for (int ith = 0; ith < n_theta; ++ith)
-    for (int kw = 0; kw < Nw; ++kw)
-      p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
+  const auto rows = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int ith = piece_begin(pk, tw, n_theta); ith < piece_begin(pk + 1, tw, n_theta); ++ith) {
+      for (int kw = 0; kw < Nw; ++kw)
+        p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
+    }
+  };
+  DSRSIC_TEAM_PIECES(tw, rows);
   SteeringPeak best;
   best.value = -1.0;
   int kbest = 0;

@@ -141,11 +141,14 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
       for (int q = p + 1; q < P; ++q) pairs.push_back({p, q});
     const int n_pairs = static_cast<int>(pairs.size());
     // one task per pair (each writes its own entry: the result does not depend on the thread count)
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-    for (int k = 0; k < n_pairs; ++k) {
-      const int p = pairs[k][0], q = pairs[k][1];
-      cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);
-    }
+    const int tw = (team_tasks()) ? team_width() : 1;
+    const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+      for (int k = piece_begin(pk, tw, n_pairs); k < piece_begin(pk + 1, tw, n_pairs); ++k) {
+        const int p = pairs[k][0], q = pairs[k][1];
+        cross[p][q] = cross_moments_working(plan, paper[p], paper[q]);
+      }
+    };
+    DSRSIC_TEAM_PIECES(tw, piece);
   }
   // Unit noise power; the bound scales with sigma^2 (std with sigma).
   const Eigen::MatrixXd fim = assemble_fim(plan.ula, paper, 1.0, self, cross);

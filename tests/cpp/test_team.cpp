@@ -15,6 +15,7 @@
 namespace {
 
 using dsrsic::detail::ChildTasks;
+using dsrsic::detail::piece_begin;
 using dsrsic::detail::run_team;
 using dsrsic::detail::team_tasks;
 using dsrsic::detail::team_width;
@@ -54,21 +55,55 @@ TEST(Team, PassesExceptionsOnAndClearsTheFlag) {
   EXPECT_EQ(run_team(2, [] { return 1; }), 1) << "a team forms again after an exception";
 }
 
-TEST(Team, EveryTaskRunsExactlyOnce) {
-  // 1000 tasks of unequal length on teams of 1-4: each index is counted once, whatever member ran it
-  for (int n : {1, 2, 4}) {
-    std::vector<std::atomic<int>> hits(1000);
-    run_team(n, [&] {
-#pragma omp taskloop default(shared) num_tasks(team_width()) if (team_tasks())
-      for (int i = 0; i < 1000; ++i) {
-        volatile double x = 0.0;
-        for (int k = 0; k < (i % 7) * 100; ++k) x = x + 1.0;
-        hits[i].fetch_add(1);
-      }
-      return 0;
-    });
-    for (int i = 0; i < 1000; ++i) ASSERT_EQ(hits[i].load(), 1) << "n = " << n << ", task " << i;
-  }
+TEST(Team, EveryPieceIndexRunsExactlyOnce) {
+  // DSRSIC_TEAM_PIECES over n = 0, 1, 3, 1000 iterations of unequal length on teams of 1-4: each index is
+  // counted once, whatever member ran its piece
+  for (int n : {0, 1, 3, 1000})
+    for (int threads : {1, 2, 4}) {
+      std::vector<std::atomic<int>> hits(static_cast<std::size_t>(n));
+      run_team(threads, [&] {
+        const int tw = team_width();
+        EXPECT_EQ(tw, threads);
+        const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+          for (int i = piece_begin(pk, tw, n); i < piece_begin(pk + 1, tw, n); ++i) {
+            volatile double x = 0.0;
+            for (int k = 0; k < (i % 7) * 100; ++k) x = x + 1.0;
+            hits[i].fetch_add(1);
+          }
+        };
+        DSRSIC_TEAM_PIECES(tw, piece);
+        return 0;
+      });
+      for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "n = " << n << ", threads " << threads << ", i " << i;
+    }
+  EXPECT_EQ(piece_begin(0, 3, 10), 0);
+  EXPECT_EQ(piece_begin(1, 3, 10), 3);
+  EXPECT_EQ(piece_begin(3, 3, 10), 10);
+}
+
+TEST(Team, PiecesDoNotWaitForTheCallersOtherTasks) {
+  // the pieces' taskgroup waits for the pieces only: a slow task created before them is still running
+  // when they are done (a taskwait there would have waited for it)
+#ifndef _OPENMP
+  GTEST_SKIP() << "without OpenMP every task runs when it is created";
+#endif
+  std::atomic<bool> slow_done{false};
+  bool done_after_pieces = true;
+  run_team(2, [&] {
+    ChildTasks guard;
+#pragma omp task default(shared) if (team_tasks())
+    {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      slow_done.store(true);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the member start the slow task
+    const auto piece = [&](int) DSRSIC_INLINE_LAMBDA {};
+    DSRSIC_TEAM_PIECES(2, piece);
+    done_after_pieces = slow_done.load();
+    return 0;
+  });
+  EXPECT_FALSE(done_after_pieces);
+  EXPECT_TRUE(slow_done.load()) << "ChildTasks waited for it at the end";
 }
 
 TEST(Team, InsideAParallelRegionFIsCalledDirectly) {

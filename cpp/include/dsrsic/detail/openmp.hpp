@@ -87,23 +87,23 @@ inline int resolve_threads(int n) {
 
 /// Runs f() on the calling thread inside a team of n threads (docs/algorithm.md section 7, "Threads"): the
 /// other members do not run f; they wait at the team's closing barrier and execute the tasks f creates
-/// (the kernels' `taskloop`s over fixed chunks). The caller never waits for a member that has not started a
+/// (the stages' pieces, DSRSIC_TEAM_PIECES). The caller never waits for a member that has not started a
 /// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
 /// chunks itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
-/// directly and every taskloop runs its chunks in turn. Exceptions of f() reach the caller.
+/// directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
 inline int& team_size_slot() {
   thread_local int size = 0;
   return size;
 }
 
-/// True on the thread running run_team's f() with a team: the stages' taskloops then defer their tasks to
-/// the team (`if (team_tasks())`); elsewhere (one thread, estimate_batch's CPIs) they run them in turn.
+/// True on the thread running run_team's f() with a team: the stages then cut their loops in team_width()
+/// pieces for the team; elsewhere (one thread, estimate_batch's CPIs) they run one piece.
 inline bool team_tasks() { return team_size_slot() > 1; }
 
-/// Tasks per taskloop (`num_tasks(team_width())`): one per member of the caller's team, 1 outside one. A
-/// task costs about a microsecond to create and run, so the loops are cut in as many pieces as there are
-/// threads; every iteration computes the same thing whatever task runs it, so the cut does not change the
-/// result.
+/// Pieces per loop: one per member of the caller's team, 1 outside one. A task costs about a microsecond
+/// to create and run (a taskloop of 16 empty tasks in a team of 2: 15 us), so the loops are cut in as many
+/// pieces as there are threads; every iteration computes the same thing whatever piece runs it, so the cut
+/// does not change the result.
 inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 
 /// Runs PIECE(k) for k = 0 .. WIDTH-1, a lambda over a fixed share of a loop (piece_begin): pieces 1 ..
