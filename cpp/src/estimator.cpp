@@ -156,11 +156,12 @@ double detection_statistic(const detail::Plan& plan, const detail::RadialPeak& r
   return rp.noise_work > 0 ? rp.value * plan.n_sensors / rp.noise_work : (rp.value > 0 ? HUGE_VAL : 0.0);
 }
 
-// Step 1 of the current residual: the kept map (updated by series) or a new map by Eq. 26.
+// Step 1 of the current residual: the kept map (updated by series) or a new map by Eq. 26. with_noise =
+// false: a kept map's peak without its noise estimate (RadialMap::noise() gives it later).
 detail::RadialPeak step1(const detail::Plan& plan, const CMatrix& r, const std::optional<detail::RadialMap>& map,
-                         Result& out) {
+                         Result& out, bool with_noise = true) {
   out.search_decimation = plan.stream.factor;
-  return map ? map->peak() : detail::radial_search(plan, r);
+  return map ? map->peak(with_noise) : detail::radial_search(plan, r);
 }
 
 // One SIC iteration after Step 1 (rp; nullptr for the Direct-4D search, which needs none): the coarse peak
@@ -237,23 +238,19 @@ void run_fixed(const detail::Plan& plan, CMatrix& r, int n, Sic& sic) {
       extract(plan, r, nullptr, tol, n > 1, est, sic);
       continue;
     }
-    if (!map) {
-      const detail::RadialPeak rp = step1(plan, r, map, out);
-      est.detection_statistic = detection_statistic(plan, rp);
-      extract(plan, r, &rp, tol, n > 1, est, sic);
-    } else {
-      // A fixed count does not stop on the statistic: the median of the map cells (its noise estimate) is
-      // a task that a team member runs alongside Step 2 and the refinement (docs/algorithm.md section 7).
-      out.search_decimation = plan.stream.factor;
-      detail::RadialPeak rp = map->peak(false);
-      {
-        detail::ChildTasks noise_task;  // waits for the task before the scope ends, also when extract throws
+    // A fixed count does not stop on the statistic: with a kept map, the median of its cells (the noise
+    // estimate) is a task that a team member runs beside Step 2 and the refinement (docs/algorithm.md
+    // section 7).
+    detail::RadialPeak rp = step1(plan, r, map, out, !map);
+    {
+      detail::ChildTasks noise_task;  // waits for the task at the end of the scope, also when extract throws
+      if (map) {
 #pragma omp task default(shared) if (detail::team_tasks())
         rp.noise_work = map->noise();
-        extract(plan, r, &rp, tol, n > 1, est, sic);
       }
-      sic.out.targets.back().detection_statistic = detection_statistic(plan, rp);
+      extract(plan, r, &rp, tol, n > 1, est, sic);
     }
+    sic.out.targets.back().detection_statistic = detection_statistic(plan, rp);
     if (map && p + 1 < n) {
       map->add_atom(sic.params.back(), -sic.alphas.back());
       ++out.map_updates;

@@ -81,9 +81,8 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
   CMatrix y(M, Kw);
   const int tw = (n_threads > 1 && team_tasks()) ? team_width() : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int m = piece_begin(pk, tw, M); m < piece_begin(pk + 1, tw, M); ++m) {  // Ref of a row-major matrix: unit inner stride
+    for (int m = piece_begin(pk, tw, M); m < piece_begin(pk + 1, tw, M); ++m)  // row-major Ref: unit inner stride
       block_sums_any(x.data() + m * x.outerStride(), Kw, D, y.row(m).data());
-    }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
   return y;

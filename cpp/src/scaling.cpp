@@ -59,8 +59,8 @@ DSRSIC_TARGET_CLONES double scale_energy(double* r, std::ptrdiff_t n, double f) 
 
 Normalised normalise_scale(CMatrix& y, int decimation) {
   Normalised out;
-  // The data in y.rows() contiguous segments of 2 y.cols() doubles, one task each inside a CPI's team
-  // (per-segment results combined in segment order: the same for any thread count).
+  // The data in y.rows() contiguous segments of 2 y.cols() doubles, in pieces of segments inside a CPI's
+  // team (per-segment results combined in segment order: the same for any thread count).
   const int segments = static_cast<int>(y.rows());
   const Eigen::Index seg = 2 * y.cols();
   const bool tasks = team_tasks() && y.size() >= 4096;

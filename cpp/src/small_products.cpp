@@ -96,7 +96,7 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
   // column by column, term by term: b(:, c) += (alpha f(k, c)) g(:, k), k = 0, 1, ...
   const int n = static_cast<int>(g.rows());
   const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
-  // tasks of 64 columns inside a CPI's team (each column alone: the result does not depend on the threads)
+  // in pieces of columns inside a CPI's team (each column alone: the result does not depend on the threads)
   const int tw = (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096) ? team_width() : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int c = piece_begin(pk, tw, cols); c < piece_begin(pk + 1, tw, cols); ++c) {
@@ -119,7 +119,7 @@ cdouble dotu(int n, const cdouble* x, const cdouble* y) {
 void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out) {
   const int n = static_cast<int>(a.rows()), M = static_cast<int>(a.cols()), L = static_cast<int>(x.cols());
   out.resize(n, L);
-  // tasks of 4 output rows inside a CPI's team (each row alone: the result does not depend on the threads)
+  // in pieces of output rows inside a CPI's team (each row alone: the result does not depend on the threads)
   const int tw = (team_tasks() && static_cast<long long>(n) * M * L >= 16384) ? team_width() : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int b = piece_begin(pk, tw, n); b < piece_begin(pk + 1, tw, n); ++b) {

@@ -25,9 +25,9 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   quad_phasor(QuadPhase{axis.k0 * (v_r * axis.t0 + 0.5 * a_r * axis.t0 * axis.t0),
                         axis.k0 * axis.dt * (v_r + a_r * axis.t0), 0.5 * axis.k0 * a_r * axis.dt * axis.dt},
               Kw, e.data());
-  // One task per omega_e point and group of kSensorGroup sensors (each writes its own entries of Q, so the
-  // result does not depend on the thread count): the group's first phasor row is seeded directly,
-  // E_j F_j^m0, and stepped by F_j inside the group.
+  // In pieces of (omega_e point, group of kSensorGroup sensors) inside a CPI's team (each writes its own
+  // entries of Q, so the result does not depend on the thread count): the group's first phasor row is
+  // seeded directly, E_j F_j^m0, and stepped by F_j inside the group.
   constexpr int kSensorGroup = 4;
   const int n_groups = (M + kSensorGroup - 1) / kSensorGroup;
   const int tw = (team_tasks()) ? team_width() : 1;

@@ -1,4 +1,5 @@
-// OpenMP shims so that a build without OpenMP compiles and runs serially, and fork safety.
+// OpenMP shims so that a build without OpenMP compiles and runs serially, fork safety, and the team in which
+// one CPI runs on several threads (run_team, DSRSIC_TEAM_PIECES; docs/algorithm.md section 7).
 //
 // Fork: libgomp keeps its thread pool across fork(), but the pool threads do not exist in the child, so the
 // first multi-threaded parallel region of a child forked after any multi-threaded region of the parent blocks
@@ -12,7 +13,6 @@
 
 #include <atomic>
 #include <exception>
-#include <utility>
 
 #include "dsrsic/detail/check.hpp"
 
@@ -85,12 +85,7 @@ inline int resolve_threads(int n) {
 #endif
 }
 
-/// Runs f() on the calling thread inside a team of n threads (docs/algorithm.md section 7, "Threads"): the
-/// other members do not run f; they wait at the team's closing barrier and execute the tasks f creates
-/// (the stages' pieces, DSRSIC_TEAM_PIECES). The caller never waits for a member that has not started a
-/// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
-/// chunks itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
-/// directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
+/// Size of the team whose run_team f() runs on this thread (0 outside one).
 inline int& team_size_slot() {
   thread_local int size = 0;
   return size;
@@ -148,6 +143,12 @@ struct ChildTasks {
   }
 };
 
+/// Runs f() on the calling thread inside a team of n threads (docs/algorithm.md section 7, "Threads"): the
+/// other members do not run f; they wait at the team's closing barrier and execute the tasks f creates
+/// (the stages' pieces, DSRSIC_TEAM_PIECES). The caller never waits for a member that has not started a
+/// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
+/// pieces itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
+/// directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
 template <class F>
 auto run_team(int n, F&& f) -> decltype(f()) {
 #ifdef _OPENMP
