@@ -200,6 +200,31 @@ int main(int argc, char** argv) {
     std::printf("%-46s %10.1f %10.1f %8d %12.1f\n", st[i].name.c_str(), med, mn, st[i].per_cpi,
                 med * st[i].per_cpi);
   }
+  if (threads > 1 && only.empty()) {
+    // What the team itself costs (docs/algorithm.md section 7): the parallel region of one estimate, and
+    // inside one team the empty pieces of one loop against a taskloop of 16 empty tasks
+    std::vector<double> region, pieces, taskloop;
+    for (int rep = 0; rep < repeats; ++rep) {
+      region.push_back(bench::time_batch([&] { detail::run_team(threads, [] { return 0; }); }, 2e-4));
+      detail::run_team(threads, [&] {
+        pieces.push_back(bench::time_batch([&] {
+          const int tw = detail::team_width();
+          const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA { g_sink = g_sink + pk; };
+          DSRSIC_TEAM_PIECES(tw, piece);
+        }, 2e-4));
+        taskloop.push_back(bench::time_batch([&] {
+#pragma omp taskloop default(shared) grainsize(1)
+          for (int i = 0; i < 16; ++i) g_sink = g_sink + i;
+        }, 2e-4));
+        return 0;
+      });
+    }
+    for (auto* v : {&region, &pieces, &taskloop}) std::sort(v->begin(), v->end());
+    std::printf("team of %d: start and end of one team %.2f us; one loop in %d empty pieces %.2f us; a taskloop "
+                "of 16 empty tasks %.2f us (medians)\n",
+                threads, region[region.size() / 2] * 1e6, threads, pieces[pieces.size() / 2] * 1e6,
+                taskloop[taskloop.size() / 2] * 1e6);
+  }
   (void)scale;
   return 0;
 }
