@@ -95,8 +95,9 @@ inline int& team_size_slot() {
 /// pieces for the team; elsewhere (one thread, estimate_batch's CPIs) they run one piece.
 inline bool team_tasks() { return team_size_slot() > 1; }
 
-/// Pieces per loop: one per member of the caller's team, 1 outside one. A task costs about a microsecond
-/// to create and run (a taskloop of 16 empty tasks in a team of 2: 15 us), so the loops are cut in as many
+/// Pieces per loop: one per member of the caller's team, 1 outside one. A task costs a few tenths of a
+/// microsecond to create and run (in a team of 2, a taskloop of 16 empty tasks 6 us, one loop in 2 empty
+/// pieces 0.7 us: `bench_stages --threads 2`), so the loops are cut in as many
 /// pieces as there are threads; every iteration computes the same thing whatever piece runs it, so the cut
 /// does not change the result.
 inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
