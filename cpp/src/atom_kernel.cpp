@@ -28,8 +28,10 @@ inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 // 16000, are four chunks); a task costs a few microseconds, and the caller never waits for a member that
 // has not started one (docs/algorithm.md section 7).
 constexpr long long kParallelMinSamples = 1 << 12;
-inline bool worth_threads(const TimeAxis& plan) {
-  return team_tasks() && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
+// Pieces of a pass (DSRSIC_TEAM_PIECES): one per team member from kParallelMinSamples on, else one.
+inline int pass_pieces(const TimeAxis& plan) {
+  const bool split = team_tasks() && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
+  return split ? team_width() : 1;
 }
 
 // The two phasor sequences of the separable phase on samples [j0, j0 + len).
@@ -292,7 +294,7 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-  const int width = worth_threads(plan) ? team_width() : 1;
+  const int width = pass_pieces(plan);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
@@ -337,7 +339,7 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
-  const int width = worth_threads(plan) ? team_width() : 1;
+  const int width = pass_pieces(plan);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
@@ -379,7 +381,7 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-  const int width = worth_threads(plan) ? team_width() : 1;
+  const int width = pass_pieces(plan);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
@@ -453,7 +455,7 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
     }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
   using simd::V4;
-  const int width = worth_threads(plan) ? team_width() : 1;
+  const int width = pass_pieces(plan);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ig = piece_begin(k, width, n_groups); ig < piece_begin(k + 1, width, n_groups); ++ig) {
       // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
