@@ -9,10 +9,14 @@
 // peaks, 1 map build, 3 map updates, 4 Step-2 searches, 4 SIC refinements and 4 cancellations, 4 backfit
 // refinements with their cancellations); the last line times the whole Estimator::estimate on the same CPIs
 // for comparison (the sum of the stages leaves out the small steps: LS amplitude, result assembly).
+// With --threads N > 1 every stage runs inside a team of N as in the estimator, the whole CPI is also timed
+// on 1 thread right after the N-thread call at every repeat (the paired speed-up line), and the cache-line
+// round trip between the caller and a team member is printed (what a piece's hand-over costs here).
 //
 // Build: cmake -S . -B build/bench -DDSRSIC_BUILD_BENCHMARKS=ON && cmake --build build/bench --target bench_stages
-// Run:   build/bench/benchmarks/bench_stages [--repeats 31]
+// Run:   build/bench/benchmarks/bench_stages [--repeats 31] [--threads 2] [--only TEXT]
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -160,7 +164,16 @@ int main(int argc, char** argv) {
   st.push_back({"Estimator::estimate (whole CPI, fresh)", 1, [&] {
                   g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
                 }, {}});
-  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1};
+  // with --threads N > 1, the same on 1 thread, timed right after it at every repeat (the speed-up below)
+  dsrsic::Options opt1 = opt;
+  opt1.n_threads = 1;
+  const dsrsic::Estimator est1(ula, sampling, dsrsic::default_grid(ula, sampling), opt1);
+  const std::string one_thread = "Estimator::estimate (whole CPI, fresh), 1 thread";
+  if (threads > 1)
+    st.push_back({one_thread, 0, [&] {
+                    g_sink = g_sink + est1.estimate(cpis[ring++ % kRing], 4).residual_energy;
+                  }, {}});
+  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1, 1};
   for (int rep = 0; rep < repeats; ++rep)
     for (Stage& s : st)
       if (only.empty() || s.name.find(only) != std::string::npos) {
@@ -199,6 +212,59 @@ int main(int argc, char** argv) {
     if (!whole) sum += med * st[i].per_cpi;
     std::printf("%-46s %10.1f %10.1f %8d %12.1f\n", st[i].name.c_str(), med, mn, st[i].per_cpi,
                 med * st[i].per_cpi);
+  }
+  if (threads > 1) {
+    // The cost of moving a cache line between the caller and a member (the hardware under every 2-thread
+    // figure; a VM's two vCPUs may sit on one die or far apart, and the hypervisor moves them): a
+    // ping-pong on one atomic between the caller and the member that runs a task, 20000 round trips
+    std::atomic<int> flag{0}, started{0};
+    std::atomic<bool> abandoned{false};
+    double rtt_ns = -1.0;
+    constexpr int kTrips = 20000;
+    detail::run_team(threads, [&] {
+      if (!detail::team_tasks()) return 0;  // no team formed: a task would run at once, on the caller
+      detail::ChildTasks wait_for_it;
+#pragma omp task default(shared)
+      {
+        if (!abandoned.exchange(true)) {  // not run by the caller after it gave up
+          started = 1;
+          for (int i = 0; i < kTrips; ++i) {
+            while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
+            }
+            flag.store(2 * i + 2, std::memory_order_release);
+          }
+        }
+      }
+      const auto t_wait = std::chrono::steady_clock::now();
+      while (!started.load() && std::chrono::steady_clock::now() - t_wait < std::chrono::milliseconds(200)) {
+      }
+      if (!started.load() && !abandoned.exchange(true)) return 0;  // no member came: no figure
+      while (!started.load()) {
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < kTrips; ++i) {
+        flag.store(2 * i + 1, std::memory_order_release);
+        while (flag.load(std::memory_order_acquire) != 2 * i + 2) {
+        }
+      }
+      rtt_ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kTrips;
+      return 0;
+    });
+    if (rtt_ns > 0)
+      std::printf("cache-line round trip between the caller and a member: %.0f ns\n", rtt_ns);
+    else
+      std::printf("cache-line round trip between the caller and a member: not measured (no member took the task)\n");
+  }
+  if (threads > 1 && st.back().name == one_thread && !st.back().t.empty()) {
+    // paired: the N-thread and 1-thread calls of one repeat ran back to back, so a slow phase of the host
+    // hits both; the median of the per-repeat ratios
+    const std::vector<double>& tn = st[st.size() - 2].t;
+    const std::vector<double>& t1 = st.back().t;
+    std::vector<double> ratio;
+    for (std::size_t i = 0; i < t1.size() && i < tn.size(); ++i) ratio.push_back(t1[i] / tn[i]);
+    std::sort(ratio.begin(), ratio.end());
+    std::printf("speed-up of the whole CPI, %d threads vs 1 (median of %zu paired repeats): %.2f (quartiles %.2f, %.2f)\n",
+                threads, ratio.size(), ratio[ratio.size() / 2], ratio[ratio.size() / 4], ratio[3 * ratio.size() / 4]);
   }
   if (threads > 1 && only.empty()) {
     // What the team itself costs (docs/algorithm.md section 7): the parallel region of one estimate, and

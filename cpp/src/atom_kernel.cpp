@@ -24,14 +24,16 @@ struct Chunk {
 inline int n_chunks(int n) { return (n + kChunk - 1) / kChunk; }
 
 // A pass over the working data is ~1.6-3.5 ns per sample (benchmarks/bench_kernels.cpp, 2026-12-20). Inside a
-// CPI's team (detail::run_team) the chunks are tasks from this many samples on (the Table-1 passes, M K' =
-// 16000, are four chunks); a task costs a few microseconds, and the caller never waits for a member that
-// has not started one (docs/algorithm.md section 7).
+// CPI's team (detail::run_team) a pass is cut into pieces of whole chunks (or block groups) from this many
+// samples on (the Table-1 passes, M K' = 16000, are four chunks); a piece costs a claim and, for the
+// pieces a member runs, its share of one task per member (~1-2 us in a team of 2, `bench_stages
+// --threads 2`), and the caller never waits for a member that has not started (docs/algorithm.md section 7).
 constexpr long long kParallelMinSamples = 1 << 12;
-// Pieces of a pass (DSRSIC_TEAM_PIECES): one per team member from kParallelMinSamples on, else one.
-inline int pass_pieces(const TimeAxis& plan) {
+// Pieces of a pass over n_items chunks or block groups (DSRSIC_TEAM_PIECES): team_pieces(n_items) from
+// kParallelMinSamples on, else one.
+inline int pass_pieces(const TimeAxis& plan, int n_items) {
   const bool split = team_tasks() && static_cast<long long>(plan.n_sensors) * plan.n_work >= kParallelMinSamples;
-  return split ? team_width() : 1;
+  return split ? team_pieces(n_items) : 1;
 }
 
 // The two phasor sequences of the separable phase on samples [j0, j0 + len).
@@ -294,7 +296,7 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(static_cast<std::size_t>(nc) * 15);
-  const int width = pass_pieces(plan);
+  const int width = pass_pieces(plan, nc);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
@@ -339,7 +341,7 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<std::complex<double>> part(nc);
-  const int width = pass_pieces(plan);
+  const int width = pass_pieces(plan, nc);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
@@ -381,7 +383,7 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
   using simd::V4;
   const int nc = n_chunks(plan.n_work), M = plan.n_sensors;
   std::vector<double> part(nc);
-  const int width = pass_pieces(plan);
+  const int width = pass_pieces(plan, nc);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ic = piece_begin(k, width, nc); ic < piece_begin(k + 1, width, nc); ++ic) {
       // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
@@ -437,25 +439,19 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
   const bool write_back = beta0 != std::complex<double>(0.0);
   const double br = beta0.real(), bi = beta0.imag();
   out.setZero(M, nb);
-  // Groups of whole blocks (at least one block, up to about 2 kChunk samples), so that no block straddles
-  // two groups: each group writes only its own blocks, and sums in a fixed order. A group length that is a
-  // multiple of the tile is preferred (no partial tiles inside the data), and among those an even number
-  // of equal groups (the Table-1 K' = 1000, D_c = 25: two groups of 500 samples, one per member of a
-  // 2-thread team, instead of 3 + 2 groups of 200). The grouping depends on the sizes alone.
+  // Groups of whole blocks (at least one block, up to kChunk samples), so that no block straddles two
+  // groups: each group writes only its own blocks, and sums in a fixed order. A group length that is a
+  // multiple of the tile is preferred (no partial tiles inside the data). The grouping depends on the
+  // sizes alone (the Table-1 K' = 1000, D_c = 25: five groups of 200 samples, the pieces of a team).
   int blocks_per_group = std::max(1, kChunk / block);
   for (int g = blocks_per_group; g >= 1; --g)
     if (g * block % kTile == 0) {
       blocks_per_group = g;
       break;
     }
-  for (int g = std::max(1, 2 * kChunk / block); g > blocks_per_group; --g)
-    if (g * block % kTile == 0 && nb % g == 0 && (nb / g) % 2 == 0) {
-      blocks_per_group = g;
-      break;
-    }
   const int n_groups = (nb + blocks_per_group - 1) / blocks_per_group;
   using simd::V4;
-  const int width = pass_pieces(plan);
+  const int width = pass_pieces(plan, n_groups);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
     for (int ig = piece_begin(k, width, n_groups); ig < piece_begin(k + 1, width, n_groups); ++ig) {
       // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment

@@ -63,7 +63,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   const int R = static_cast<int>(rows.rows());
   CMatrix out(R, plan.tables.stream.n_out);
   const double work = static_cast<double>(R) * plan.tables.stream.n_out * plan.tables.stream.taps.size();
-  const int tw = (team_tasks() && work >= kParallelFirWork) ? team_width() : 1;
+  const int tw = (team_tasks() && work >= kParallelFirWork) ? team_pieces(R) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int r = piece_begin(pk, tw, R); r < piece_begin(pk + 1, tw, R); ++r) {
       plan.tables.stream.apply(rows.row(r).data(), out.row(r).data());
@@ -76,7 +76,7 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-  const int tw = (team_tasks()) ? team_width() : 1;
+  const int tw = (team_tasks()) ? team_pieces(Na * M) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int task = piece_begin(pk, tw, Na * M); task < piece_begin(pk + 1, tw, Na * M); ++task) {
       const int ka = task / M, m = task % M;
@@ -91,7 +91,7 @@ void spectra_direct(const RadialView& plan, const std::vector<const CMatrix*>& d
   const int Na = static_cast<int>(dechirped.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
   const int nvb = (Nv + kVBlock - 1) / kVBlock;
   const bool table = plan.tables.doppler.size() > 0;
-  const int tw = (team_tasks()) ? team_width() : 1;
+  const int tw = (team_tasks()) ? team_pieces(Na * nvb) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int task = piece_begin(pk, tw, Na * nvb); task < piece_begin(pk + 1, tw, Na * nvb); ++task) {
       const int ka = task / nvb, v0 = (task % nvb) * kVBlock, nv = std::min(kVBlock, Nv - v0);
@@ -294,7 +294,7 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-  const int tw = (team_tasks()) ? team_width() : 1;
+  const int tw = (team_tasks()) ? team_pieces(Na * nt) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int task = piece_begin(pk, tw, Na * nt); task < piece_begin(pk + 1, tw, Na * nt); ++task) {
       const int ka = task / nt, n = task % nt;

@@ -66,7 +66,7 @@ Normalised normalise_scale(CMatrix& y, int decimation) {
   const bool tasks = team_tasks() && y.size() >= 4096;
   double* q = reinterpret_cast<double*>(y.data());
   std::vector<std::array<double, 8>> pp(static_cast<std::size_t>(segments));  // peak lanes, poison lanes
-  const int tw = (tasks) ? team_width() : 1;
+  const int tw = (tasks) ? team_pieces(segments) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int m = piece_begin(pk, tw, segments); m < piece_begin(pk + 1, tw, segments); ++m) {
       peak_poison(q + m * seg, seg, pp[m].data(), pp[m].data() + 4);

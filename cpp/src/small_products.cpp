@@ -97,7 +97,7 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
   const int n = static_cast<int>(g.rows());
   const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
   // in pieces of columns inside a CPI's team (each column alone: the result does not depend on the threads)
-  const int tw = (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096) ? team_width() : 1;
+  const int tw = (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096) ? team_pieces(cols) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int c = piece_begin(pk, tw, cols); c < piece_begin(pk + 1, tw, cols); ++c) {
       for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
@@ -120,7 +120,7 @@ void combine_rows(const CMatrix& a, const CMatrix& x, CMatrix& out) {
   const int n = static_cast<int>(a.rows()), M = static_cast<int>(a.cols()), L = static_cast<int>(x.cols());
   out.resize(n, L);
   // in pieces of output rows inside a CPI's team (each row alone: the result does not depend on the threads)
-  const int tw = (team_tasks() && static_cast<long long>(n) * M * L >= 16384) ? team_width() : 1;
+  const int tw = (team_tasks() && static_cast<long long>(n) * M * L >= 16384) ? team_pieces(n) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int b = piece_begin(pk, tw, n); b < piece_begin(pk + 1, tw, n); ++b) {
       combine_row_d(M, L, reinterpret_cast<const double*>(a.row(b).data()), reinterpret_cast<const double*>(x.data()),

@@ -30,7 +30,7 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   // seeded directly, E_j F_j^m0, and stepped by F_j inside the group.
   constexpr int kSensorGroup = 4;
   const int n_groups = (M + kSensorGroup - 1) / kSensorGroup;
-  const int tw = (team_tasks()) ? team_width() : 1;
+  const int tw = (team_tasks()) ? team_pieces(Nw * n_groups) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int task = piece_begin(pk, tw, Nw * n_groups); task < piece_begin(pk + 1, tw, Nw * n_groups); ++task) {
       const int kw = task / n_groups, m0 = (task % n_groups) * kSensorGroup, m1 = std::min(M, m0 + kSensorGroup);
@@ -59,13 +59,14 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);
   const int n_theta = static_cast<int>(p2.rows());
+  const int tw_rows = team_tasks() ? team_pieces(n_theta) : 1;
   const auto rows = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int ith = piece_begin(pk, tw, n_theta); ith < piece_begin(pk + 1, tw, n_theta); ++ith) {
+    for (int ith = piece_begin(pk, tw_rows, n_theta); ith < piece_begin(pk + 1, tw_rows, n_theta); ++ith) {
       for (int kw = 0; kw < Nw; ++kw)
         p2(ith, kw) = std::norm(dotu(M, tables.steer.row(ith).data(), q.col(kw).data())) * inv_norm;
     }
   };
-  DSRSIC_TEAM_PIECES(tw, rows);
+  DSRSIC_TEAM_PIECES(tw_rows, rows);
   SteeringPeak best;
   best.value = -1.0;
   int kbest = 0;

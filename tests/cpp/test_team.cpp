@@ -1,6 +1,8 @@
 // One CPI's team (detail/openmp.hpp, docs/algorithm.md section 7): run_team runs f on the calling thread,
 // returns its value, passes its exceptions on, falls back to a direct call where no team can form; the
-// tasks f creates all run exactly once; ChildTasks waits for a deferred task when an exception unwinds.
+// tasks f creates all run exactly once, also with more pieces than members; a slow member's pieces go to the
+// caller (PieceClaims); ChildTasks waits for a deferred task when an exception unwinds.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -16,7 +18,9 @@ namespace {
 
 using dsrsic::detail::ChildTasks;
 using dsrsic::detail::piece_begin;
+using dsrsic::detail::PieceClaims;
 using dsrsic::detail::run_team;
+using dsrsic::detail::team_pieces;
 using dsrsic::detail::team_tasks;
 using dsrsic::detail::team_width;
 
@@ -56,29 +60,100 @@ TEST(Team, PassesExceptionsOnAndClearsTheFlag) {
 }
 
 TEST(Team, EveryPieceIndexRunsExactlyOnce) {
-  // DSRSIC_TEAM_PIECES over n = 0, 1, 3, 1000 iterations of unequal length on teams of 1-4: each index is
-  // counted once, whatever member ran its piece
+  // DSRSIC_TEAM_PIECES over n = 0, 1, 3, 1000 iterations of unequal length, cut into 1, 2, 3, team_width()
+  // and team_pieces(n) pieces, on teams of 1-4: each index is counted once, whatever member ran its piece
   for (int n : {0, 1, 3, 1000})
-    for (int threads : {1, 2, 4}) {
-      std::vector<std::atomic<int>> hits(static_cast<std::size_t>(n));
-      run_team(threads, [&] {
-        const int tw = team_width();
-        EXPECT_EQ(tw, threads);
-        const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-          for (int i = piece_begin(pk, tw, n); i < piece_begin(pk + 1, tw, n); ++i) {
-            volatile double x = 0.0;
-            for (int k = 0; k < (i % 7) * 100; ++k) x = x + 1.0;
-            hits[i].fetch_add(1);
-          }
-        };
-        DSRSIC_TEAM_PIECES(tw, piece);
-        return 0;
-      });
-      for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "n = " << n << ", threads " << threads << ", i " << i;
-    }
+    for (int threads : {1, 2, 4})
+      for (int cut : {1, 2, 3, -1, -2}) {
+        std::vector<std::atomic<int>> hits(static_cast<std::size_t>(n));
+        std::atomic<int> pieces_run{0};
+        int pieces = 0;
+        run_team(threads, [&] {
+          EXPECT_EQ(team_width(), threads);
+          pieces = cut == -1 ? team_width() : cut == -2 ? team_pieces(n) : cut;
+          const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+            pieces_run.fetch_add(1);
+            for (int i = piece_begin(pk, pieces, n); i < piece_begin(pk + 1, pieces, n); ++i) {
+              volatile double x = 0.0;
+              for (int k = 0; k < (i % 7) * 100; ++k) x = x + 1.0;
+              hits[i].fetch_add(1);
+            }
+          };
+          DSRSIC_TEAM_PIECES(pieces, piece);
+          return 0;
+        });
+        EXPECT_EQ(pieces_run.load(), pieces) << "n = " << n << ", threads " << threads;
+        for (int i = 0; i < n; ++i)
+          ASSERT_EQ(hits[i].load(), 1) << "n = " << n << ", threads " << threads << ", pieces " << pieces << ", i " << i;
+      }
   EXPECT_EQ(piece_begin(0, 3, 10), 0);
   EXPECT_EQ(piece_begin(1, 3, 10), 3);
   EXPECT_EQ(piece_begin(3, 3, 10), 10);
+}
+
+TEST(Team, TeamPiecesIsOneOutsideATeamAndAtMostFourPerMember) {
+  EXPECT_EQ(team_pieces(1000), 1);
+  run_team(2, [] {
+    EXPECT_EQ(team_pieces(0), 1);
+    EXPECT_EQ(team_pieces(1), 1);
+    EXPECT_EQ(team_pieces(5), 5);
+    EXPECT_EQ(team_pieces(1000), team_tasks() ? 8 : 1);
+    return 0;
+  });
+}
+
+TEST(Team, PieceClaimsTakeTheOwnShareFromTheFrontThenTheOthersFromTheBack) {
+  // shares of 10 pieces for 3 runners: [0, 3), [3, 6), [6, 10)
+  PieceClaims claims(10, 3);
+  std::vector<int> order;
+  for (int k; (k = claims.next(0)) >= 0;) order.push_back(k);
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 2, 5, 4, 3, 9, 8, 7, 6}));
+  EXPECT_EQ(claims.next(1), -1);
+  EXPECT_EQ(claims.next(2), -1);
+  PieceClaims two(5, 2);  // [0, 2), [2, 5)
+  EXPECT_EQ(two.next(1), 2);
+  EXPECT_EQ(two.next(0), 0);
+  EXPECT_EQ(two.next(0), 1);
+  EXPECT_EQ(two.next(0), 4);  // runner 0 is done with its share: the back of runner 1's
+  EXPECT_EQ(two.next(1), 3);
+  EXPECT_EQ(two.next(1), -1);
+  EXPECT_EQ(two.next(0), -1);
+  PieceClaims wide(7, 9);  // more runners than the inline shares, some with empty shares
+  std::vector<int> seen;
+  for (int s = 8; s >= 0; --s)
+    for (int k; (k = wide.next(s)) >= 0;) seen.push_back(k);
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+}
+
+TEST(Team, ASlowMembersPiecesGoToTheCaller) {
+  // 8 pieces on a team of 2 whose member takes 100 ms per piece: the caller, done with its own share in
+  // microseconds, takes the member's unstarted pieces from the back, so the member runs at most the one it
+  // started
+#ifndef _OPENMP
+  GTEST_SKIP() << "without OpenMP the caller runs every piece";
+#else
+  std::atomic<int> by_caller{0}, by_member{0};
+  std::vector<std::atomic<int>> hits(8);
+  run_team(2, [&] {
+    if (!team_tasks()) return 0;  // no team could form (a forked child): nothing to test
+    const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+      hits[pk].fetch_add(1);
+      if (omp_get_thread_num() == 0) {
+        by_caller.fetch_add(1);
+      } else {
+        by_member.fetch_add(1);
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    };
+    DSRSIC_TEAM_PIECES(8, piece);
+    return 0;
+  });
+  if (by_caller.load() + by_member.load() == 0) GTEST_SKIP() << "no team formed";
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(hits[k].load(), 1) << "piece " << k;
+  EXPECT_LE(by_member.load(), 1);
+  EXPECT_GE(by_caller.load(), 7);
+#endif
 }
 
 TEST(Team, PiecesDoNotWaitForTheCallersOtherTasks) {
@@ -132,7 +207,7 @@ TEST(Team, ChildTasksWaitsForTheTaskAlsoWhenAnExceptionUnwinds) {
         ChildTasks guard;
 #pragma omp task default(shared) if (team_tasks())
         {
-          std::this_thread::sleep_for(std::chrono::milliseconds(30));
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
           done.store(true);
         }
         if (throws) throw std::runtime_error("interrupted");

@@ -12,7 +12,9 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <exception>
+#include <memory>
 
 #include "dsrsic/detail/check.hpp"
 
@@ -91,35 +93,102 @@ inline int& team_size_slot() {
   return size;
 }
 
-/// True on the thread running run_team's f() with a team: the stages then cut their loops in team_width()
-/// pieces for the team; elsewhere (one thread, estimate_batch's CPIs) they run one piece.
+/// True on the thread running run_team's f() with a team: the stages then cut their loops in pieces for
+/// the team (team_pieces); elsewhere (one thread, estimate_batch's CPIs) they run one piece.
 inline bool team_tasks() { return team_size_slot() > 1; }
 
-/// Pieces per loop: one per member of the caller's team, 1 outside one. A task costs a few tenths of a
-/// microsecond to create and run (in a team of 2, a taskloop of 16 empty tasks 6 us, one loop in 2 empty
-/// pieces 0.7 us: `bench_stages --threads 2`), so the loops are cut in as many
-/// pieces as there are threads; every iteration computes the same thing whatever piece runs it, so the cut
-/// does not change the result.
+/// First index of piece k of `width` equal shares of [0, n) (piece k is [piece_begin(k), piece_begin(k+1))).
+inline int piece_begin(int k, int width, int n) {
+  return static_cast<int>(static_cast<long long>(n) * k / width);
+}
+
+/// Members of the caller's team: team_size_slot() inside run_team's f(), 1 outside one.
 inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 
-/// Runs PIECE(k) for k = 0 .. WIDTH-1, a lambda over a fixed share of a loop (piece_begin): pieces 1 ..
-/// WIDTH-1 as tasks of the team, piece 0 on the calling thread, then waits for this group of tasks only
-/// (`taskgroup`, not the caller's other tasks). With an idle member, member k keeps running piece k, so
-/// consecutive passes find their share of the working data in that core's cache; a member that has not
-/// started its piece leaves it to the caller. A macro, so that the task body is outlined from (and
-/// target-cloned with) the kernel that uses it; PIECE should be an always-inline lambda
+/// Pieces a loop over n_items independent items is cut into: up to kPiecesPerMember per member inside a
+/// CPI's team, 1 outside one. Several pieces per member let the members that finish first take the
+/// pieces of a slower one (PieceClaims); a piece costs one atomic claim (~0.1 us without contention).
+inline constexpr int kPiecesPerMember = 4;
+inline int team_pieces(long long n_items) {
+  if (team_width() <= 1 || n_items <= 1) return 1;
+  const long long cap = static_cast<long long>(kPiecesPerMember) * team_width();
+  return static_cast<int>(n_items < cap ? n_items : cap);
+}
+
+/// The claims of the pieces 0 .. n-1 of one DSRSIC_TEAM_PIECES loop by `width` runners (the caller and
+/// width - 1 tasks). The pieces are cut into `width` contiguous shares (piece_begin); runner s takes the
+/// pieces of share s from the front, then those of the other shares from the back (the pieces their
+/// runner would have reached last), so that every runner first works on the same data at every pass and
+/// a slow or descheduled runner's remaining pieces go to whoever is free. Every piece is claimed exactly
+/// once. Which runner runs a piece never changes what the piece computes.
+class PieceClaims {
+ public:
+  PieceClaims(int n, int width) : width_(width) {
+    shares_ = width <= kInline ? inline_ : (heap_ = std::make_unique<Share[]>(static_cast<std::size_t>(width))).get();
+    for (int s = 0; s < width; ++s)
+      shares_[s].range.store(pack(piece_begin(s, width, n), piece_begin(s + 1, width, n)), std::memory_order_relaxed);
+  }
+  PieceClaims(const PieceClaims&) = delete;
+  PieceClaims& operator=(const PieceClaims&) = delete;
+
+  /// The next piece for runner s, -1 when every piece is claimed.
+  int next(int s) {
+    int k = take(shares_[s], true);
+    for (int j = 1; k < 0 && j < width_; ++j) k = take(shares_[(s + j) % width_], false);
+    return k;
+  }
+
+ private:
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> range{0};  // unclaimed pieces [front, back): front << 32 | back
+  };
+  static constexpr int kInline = 4;
+  static std::uint64_t pack(int front, int back) {
+    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(front)) << 32 | static_cast<std::uint32_t>(back);
+  }
+  static int take(Share& sh, bool front) {
+    std::uint64_t r = sh.range.load(std::memory_order_relaxed);
+    for (;;) {
+      const int f = static_cast<int>(r >> 32), b = static_cast<int>(r & 0xffffffffu);
+      if (f >= b) return -1;
+      // relaxed: the pieces' data are ordered by task creation and the taskgroup's end, not by the claims
+      if (sh.range.compare_exchange_weak(r, front ? pack(f + 1, b) : pack(f, b - 1), std::memory_order_relaxed))
+        return front ? f : b - 1;
+    }
+  }
+  int width_;
+  Share inline_[kInline];
+  std::unique_ptr<Share[]> heap_;
+  Share* shares_ = nullptr;
+};
+
+/// Runs PIECE(k) for k = 0 .. PIECES-1, a lambda over a fixed share of a loop (piece_begin(k, PIECES, n)):
+/// inside a CPI's team on min(PIECES, team_width()) runners, the caller and one task per other member,
+/// which claim the pieces through a PieceClaims; then waits for this group of tasks only (`taskgroup`, not
+/// the caller's other tasks). Outside a team the pieces run in order on the caller. With an idle member,
+/// member s keeps running the first pieces of share s, so consecutive passes find their share of the
+/// working data in that core's cache; pieces that a member has not reached (it started late, it was
+/// descheduled, its core is slower) are taken by the others. A macro, so that the task body is outlined
+/// from (and target-cloned with) the kernel that uses it; PIECE should be an always-inline lambda
 /// (DSRSIC_INLINE_LAMBDA).
-#define DSRSIC_TEAM_PIECES(WIDTH, PIECE)                             \
-  do {                                                               \
-    const int dsrsic_width_ = (WIDTH);                               \
-    _Pragma("omp taskgroup")                                         \
-    {                                                                \
-      for (int dsrsic_k_ = 1; dsrsic_k_ < dsrsic_width_; ++dsrsic_k_) { \
-        _Pragma("omp task default(shared) firstprivate(dsrsic_k_)")  \
-        PIECE(dsrsic_k_);                                            \
-      }                                                              \
-      PIECE(0);                                                      \
-    }                                                                \
+#define DSRSIC_TEAM_PIECES(PIECES, PIECE)                                                        \
+  do {                                                                                           \
+    const int dsrsic_n_ = (PIECES);                                                              \
+    const int dsrsic_w_ = dsrsic_n_ < ::dsrsic::detail::team_width() ? dsrsic_n_                 \
+                                                                      : ::dsrsic::detail::team_width(); \
+    if (dsrsic_w_ <= 1) {                                                                        \
+      for (int dsrsic_k_ = 0; dsrsic_k_ < dsrsic_n_; ++dsrsic_k_) PIECE(dsrsic_k_);              \
+    } else {                                                                                     \
+      ::dsrsic::detail::PieceClaims dsrsic_claims_(dsrsic_n_, dsrsic_w_);                        \
+      _Pragma("omp taskgroup")                                                                   \
+      {                                                                                          \
+        for (int dsrsic_s_ = 1; dsrsic_s_ < dsrsic_w_; ++dsrsic_s_) {                            \
+          _Pragma("omp task default(shared) firstprivate(dsrsic_s_)")                            \
+          for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(dsrsic_s_)) >= 0;) PIECE(dsrsic_k_); \
+        }                                                                                        \
+        for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(0)) >= 0;) PIECE(dsrsic_k_);        \
+      }                                                                                          \
+    }                                                                                            \
   } while (0)
 
 #if defined(__GNUC__) || defined(__clang__)
@@ -127,11 +196,6 @@ inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 #else
 #define DSRSIC_INLINE_LAMBDA
 #endif
-
-/// First index of piece k of `width` equal shares of [0, n) (piece k is [piece_begin(k), piece_begin(k+1))).
-inline int piece_begin(int k, int width, int n) {
-  return static_cast<int>(static_cast<long long>(n) * k / width);
-}
 
 /// Waits for the child tasks of the current task when it leaves scope (`omp taskwait`), also when an
 /// exception unwinds it, so that no task outlives the data it reads.
