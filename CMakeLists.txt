@@ -29,6 +29,7 @@ option(DSRSIC_BUILD_PYTHON "Build the pybind11 module dsrsic_cpp._core" OFF)
 option(DSRSIC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors on dsrsic targets" OFF)
 option(DSRSIC_MULTIVERSION "Build AVX2/FMA clones of the hot kernels, chosen at load time (GCC, x86-64 Linux)" ON)
 option(DSRSIC_BUILD_BENCHMARKS "Build the C++ benchmark executables (benchmarks/bench_*.cpp)" OFF)
+option(DSRSIC_TEAM_PROFILE "Time every team loop of a CPI (detail/team_profile.hpp; bench_stages --team-profile); slower, for diagnosis only" OFF)
 
 # Never derive DSRSIC_BUILD_PYTHON from ${SKBUILD}: a wheel without _core would
 # build "successfully".  pyproject.toml sets it ON; refuse anything else.
@@ -47,7 +48,9 @@ function(dsrsic_set_warnings target)
   if(MSVC)
     target_compile_options(${target} PRIVATE /W4 $<$<BOOL:${DSRSIC_WARNINGS_AS_ERRORS}>:/WX>)
   else()
+    # a serial build (no OpenMP) ignores the omp pragmas by design: no warning for each of them
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+                           $<$<NOT:$<BOOL:${DSRSIC_HAVE_OPENMP}>>:-Wno-unknown-pragmas>
                            $<$<BOOL:${DSRSIC_WARNINGS_AS_ERRORS}>:-Werror>)
   endif()
 endfunction()
@@ -90,7 +93,8 @@ target_link_libraries(dsrsic_core PUBLIC Eigen3::Eigen)
 target_compile_definitions(dsrsic_core
   PUBLIC EIGEN_DONT_PARALLELIZE
   PRIVATE $<$<BOOL:${DSRSIC_MULTIVERSION}>:DSRSIC_USE_MULTIVERSION>
-  PRIVATE DSRSIC_VERSION_STRING="${PROJECT_VERSION}")  # for dsrsic::version()
+  PRIVATE DSRSIC_VERSION_STRING="${PROJECT_VERSION}"  # for dsrsic::version()
+  PUBLIC $<$<BOOL:${DSRSIC_TEAM_PROFILE}>:DSRSIC_TEAM_PROFILE>)
 if(DSRSIC_HAVE_OPENMP)
   target_link_libraries(dsrsic_core PUBLIC OpenMP::OpenMP_CXX)
 endif()
@@ -237,6 +241,7 @@ message(STATUS "  C++ compiler ............. ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CX
 message(STATUS "  Eigen3 ................... ${Eigen3_VERSION} (${Eigen3_DIR})")
 message(STATUS "  DSRSIC_USE_OPENMP ........ ${DSRSIC_USE_OPENMP} (found: ${DSRSIC_HAVE_OPENMP})")
 message(STATUS "  DSRSIC_MULTIVERSION ...... ${DSRSIC_MULTIVERSION}")
+message(STATUS "  DSRSIC_TEAM_PROFILE ...... ${DSRSIC_TEAM_PROFILE}")
 message(STATUS "  DSRSIC_BUILD_TESTS ....... ${DSRSIC_BUILD_TESTS}")
 message(STATUS "  DSRSIC_BUILD_PYTHON ...... ${DSRSIC_BUILD_PYTHON}")
 message(STATUS "  DSRSIC_BUILD_BENCHMARKS .. ${DSRSIC_BUILD_BENCHMARKS}")

@@ -49,9 +49,14 @@ volatile double g_sink = 0.0;  // keeps results alive
 int main(int argc, char** argv) {
   int repeats = 31, threads = 1;
   std::string only;  // --only TEXT: time only the stages whose name contains TEXT (for perf record)
+  bool team_profile = false;  // --team-profile: the per-loop table of a DSRSIC_TEAM_PROFILE build
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
       only = argv[++i];
+      continue;
+    }
+    if (std::strcmp(argv[i], "--team-profile") == 0) {
+      team_profile = true;
       continue;
     }
     if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
@@ -59,7 +64,7 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
       if (!bench::parse_int("bench_stages", "--threads", argv[++i], 1, 256, threads)) return 2;
     } else {
-      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--threads N (default 1)] [--only TEXT]\n");
+      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--threads N (default 1)] [--only TEXT] [--team-profile]\n");
       return 2;
     }
   }
@@ -290,6 +295,31 @@ int main(int argc, char** argv) {
                 "of 16 empty tasks %.2f us (medians)\n",
                 threads, region[region.size() / 2] * 1e6, threads, pieces[pieces.size() / 2] * 1e6,
                 taskloop[taskloop.size() / 2] * 1e6);
+  }
+  if (team_profile) {
+#ifdef DSRSIC_TEAM_PROFILE
+    // every team loop of kProfiled whole CPIs on the N-thread estimator (docs/algorithm.md section 7)
+    constexpr int kProfiled = 50;
+    detail::team_profile_reset();
+    for (int i = 0; i < kProfiled; ++i) g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
+    const std::vector<detail::TeamLoopStats> prof = detail::team_profile();
+    std::printf("team loops of %d whole CPIs on %d threads, per CPI (us): caller = the caller's time in its pieces, "
+                "wait = its wait for members at the loop's end, delay = loop start to a member's first claim, "
+                "member = the members' time in their pieces\n", kProfiled, threads);
+    std::printf("%-28s %7s %9s %9s %9s %9s %14s\n", "loop (file:line)", "loops", "caller", "wait", "delay", "member",
+                "pieces c / m");
+    double tc = 0.0, tw = 0.0;
+    for (const detail::TeamLoopStats& p : prof) {
+      std::printf("%-28s %7.1f %9.1f %9.1f %9.1f %9.1f %7ld / %ld\n", p.site.c_str(), double(p.loops) / kProfiled,
+                  p.caller_s / kProfiled * 1e6, p.wait_s / kProfiled * 1e6, p.delay_s / kProfiled * 1e6,
+                  p.member_s / kProfiled * 1e6, p.caller_pieces, p.member_pieces);
+      tc += p.caller_s;
+      tw += p.wait_s;
+    }
+    std::printf("%-28s %7s %9.1f %9.1f\n", "all loops", "", tc / kProfiled * 1e6, tw / kProfiled * 1e6);
+#else
+    std::printf("--team-profile: this build has no loop profile (configure with -DDSRSIC_TEAM_PROFILE=ON)\n");
+#endif
   }
   (void)scale;
   return 0;

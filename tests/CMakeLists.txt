@@ -44,3 +44,14 @@ add_test(NAME cmake_consume
                  "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake_consume/run_consume.cmake")
 set_tests_properties(cmake_consume PROPERTIES LABELS cmake TIMEOUT 600)
+
+# --- Serial build: the library and GoogleTests without OpenMP, warnings as errors, profile hooks on -----
+add_test(NAME serial_build
+         COMMAND "${CMAKE_COMMAND}"
+                 "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                 "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/serial_build"
+                 "-DCMAKE_GENERATOR=${CMAKE_GENERATOR}"
+                 "-DCMAKE_MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
+                 "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/serial_build/run_serial.cmake")
+set_tests_properties(serial_build PROPERTIES LABELS cmake TIMEOUT 1800)

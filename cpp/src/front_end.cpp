@@ -92,6 +92,7 @@ template CMatrix decimate<double>(const Eigen::Ref<const RowMatrix<std::complex<
 template CMatrix decimate<float>(const Eigen::Ref<const RowMatrix<std::complex<float>>>&, int, int);
 
 double energy(const CMatrix& r, int n_threads) {
+  (void)n_threads;  // used by the pragma only (a serial build ignores it)
   const int M = static_cast<int>(r.rows());
   std::vector<double> row(M);
 #pragma omp parallel for schedule(static) num_threads(n_threads) if (r.size() >= (1 << 17))

@@ -37,6 +37,7 @@ CMatrix simulate(const Ula& ula, const Sampling& sampling, const std::vector<Tar
   CMatrix x = CMatrix::Zero(M, K);
   const double sigma = std::sqrt(noise_power);
   const int nt = detail::resolve_threads(n_threads);
+  (void)nt;  // used by the pragma only (a serial build ignores it)
   detail::RegionInterrupt stop;  // polled per (sensor, target): K samples apart
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (int m = 0; m < M; ++m) {

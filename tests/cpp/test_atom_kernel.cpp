@@ -152,7 +152,9 @@ void expect_passes_independent_of_threads(int M, int K, int threads) {
   cd c_team, z_team;
   double e_team = 0.0;
   dsrsic::detail::run_team(threads, [&] {
-    EXPECT_TRUE(dsrsic::detail::team_tasks() || threads == 1);
+#ifdef _OPENMP
+    EXPECT_TRUE(dsrsic::detail::team_tasks() || threads == 1);  // a serial build runs the passes directly
+#endif
     dsrsic::detail::atom_moments(a2, r, kU, m2);
     c_team = dsrsic::detail::atom_correlate(a2, r, kU);
     e_team = dsrsic::detail::atom_add(a2, x2, kU, {0.3, 0.1});

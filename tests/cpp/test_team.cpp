@@ -69,7 +69,9 @@ TEST(Team, EveryPieceIndexRunsExactlyOnce) {
         std::atomic<int> pieces_run{0};
         int pieces = 0;
         run_team(threads, [&] {
+#ifdef _OPENMP
           EXPECT_EQ(team_width(), threads);
+#endif
           pieces = cut == -1 ? team_width() : cut == -2 ? team_pieces(n) : cut;
           const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
             pieces_run.fetch_add(1);
@@ -94,10 +96,11 @@ TEST(Team, EveryPieceIndexRunsExactlyOnce) {
 TEST(Team, TeamPiecesIsOneOutsideATeamAndAtMostFourPerMember) {
   EXPECT_EQ(team_pieces(1000), 1);
   run_team(2, [] {
+    const bool team = team_tasks();  // false in a serial build: one piece everywhere
     EXPECT_EQ(team_pieces(0), 1);
     EXPECT_EQ(team_pieces(1), 1);
-    EXPECT_EQ(team_pieces(5), 5);
-    EXPECT_EQ(team_pieces(1000), team_tasks() ? 8 : 1);
+    EXPECT_EQ(team_pieces(5), team ? 5 : 1);
+    EXPECT_EQ(team_pieces(1000), team ? 8 : 1);
     return 0;
   });
 }

@@ -118,6 +118,7 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
   const int n_pairs = grid_.theta0_deg.n * Nw;
   const double kd = ula_.wavenumber() * ula_.spacing;
   const OperatorThreads ot = operator_threads(n_pairs, K, M, Na, Nv, n_threads);
+  (void)ot;  // used by the pragma only (a serial build ignores it)
 #ifdef _OPENMP
 #pragma omp parallel num_threads(ot.n_threads) if (ot.parallel)
 #endif
@@ -196,6 +197,7 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
     }
   }
   const OperatorThreads ot = operator_threads(n_pairs, K, M, Na, Nv, n_threads);
+  (void)ot;  // used by the pragma only (a serial build ignores it)
 #ifdef _OPENMP
 #pragma omp parallel num_threads(ot.n_threads) if (ot.parallel)
 #endif

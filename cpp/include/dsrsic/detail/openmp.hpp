@@ -17,6 +17,9 @@
 #include <memory>
 
 #include "dsrsic/detail/check.hpp"
+#ifdef DSRSIC_TEAM_PROFILE
+#include "dsrsic/detail/team_profile.hpp"  // the hooks of DSRSIC_TEAM_PIECES
+#endif
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -180,16 +183,34 @@ class PieceClaims {
       for (int dsrsic_k_ = 0; dsrsic_k_ < dsrsic_n_; ++dsrsic_k_) PIECE(dsrsic_k_);              \
     } else {                                                                                     \
       ::dsrsic::detail::PieceClaims dsrsic_claims_(dsrsic_n_, dsrsic_w_);                        \
+      DSRSIC_TEAM_PROFILE_LOOP(dsrsic_rec_);                                                     \
       _Pragma("omp taskgroup")                                                                   \
       {                                                                                          \
         for (int dsrsic_s_ = 1; dsrsic_s_ < dsrsic_w_; ++dsrsic_s_) {                            \
           _Pragma("omp task default(shared) firstprivate(dsrsic_s_)")                            \
-          for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(dsrsic_s_)) >= 0;) PIECE(dsrsic_k_); \
+          {                                                                                      \
+            DSRSIC_TEAM_PROFILE_MEMBER_START(dsrsic_rec_, dsrsic_t_);                            \
+            int dsrsic_ran_ = 0;                                                                 \
+            for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(dsrsic_s_)) >= 0; ++dsrsic_ran_) \
+              PIECE(dsrsic_k_);                                                                  \
+            DSRSIC_TEAM_PROFILE_MEMBER_END(dsrsic_rec_, dsrsic_t_, dsrsic_ran_);                 \
+          }                                                                                      \
         }                                                                                        \
-        for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(0)) >= 0;) PIECE(dsrsic_k_);        \
+        int dsrsic_ran_ = 0;                                                                     \
+        for (int dsrsic_k_; (dsrsic_k_ = dsrsic_claims_.next(0)) >= 0; ++dsrsic_ran_) PIECE(dsrsic_k_); \
+        DSRSIC_TEAM_PROFILE_CALLER_DONE(dsrsic_rec_, dsrsic_ran_);                               \
       }                                                                                          \
     }                                                                                            \
   } while (0)
+
+// Hooks of the loop profile (dsrsic/detail/team_profile.hpp, included above), empty unless
+// DSRSIC_TEAM_PROFILE is defined.
+#ifndef DSRSIC_TEAM_PROFILE
+#define DSRSIC_TEAM_PROFILE_LOOP(REC)
+#define DSRSIC_TEAM_PROFILE_MEMBER_START(REC, T)
+#define DSRSIC_TEAM_PROFILE_MEMBER_END(REC, T, N) (void)(N)
+#define DSRSIC_TEAM_PROFILE_CALLER_DONE(REC, N) (void)(N)
+#endif
 
 #if defined(__GNUC__) || defined(__clang__)
 #define DSRSIC_INLINE_LAMBDA __attribute__((always_inline))
