@@ -15,8 +15,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/order_statistic.hpp"
+#include "dsrsic/detail/simd4.hpp"
 #include "dsrsic/detail/small_products.hpp"
 #include "dsrsic/detail/stages.hpp"
 
@@ -175,10 +177,12 @@ std::vector<Eigen::MatrixXcd> beam_map(const RadialView& plan, const CMatrix& r)
 }
 
 // Global maximum of |B|^2 / ||g_v||^2 (ties: smallest b, then a_r, then v_r) and the parabolic v_r offset.
-// One pass in the storage order of B (column-major N_b x N_v per kept a_r) forms the cells and their
-// maximum; a second pass over the cells finds the smallest (b, a_r, v_r) index holding that maximum, which
-// is the cell a scan in (b, a_r, v_r) order with a strict '>' would keep. The median of the cells (the
+// One pass in the storage order of B (column-major N_b x N_v per kept a_r) forms the cells and the maximum
+// of every row of N_b cells; a second pass over the rows whose maximum is the global one finds the smallest
+// (b, a_r, v_r) index holding it, which is the cell a scan in (b, a_r, v_r) order with a strict '>' would
+// keep. The median of the cells (the
 // noise estimate) does not depend on their order.
+DSRSIC_TARGET_CLONES
 RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>& b, std::vector<double>& cells,
                     bool with_noise) {
   const int Na = static_cast<int>(b.size()), Nv = static_cast<int>(plan.tables.v_grid.size());
@@ -189,28 +193,57 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
   cells.resize(per_a * Na);
   inv_norm.resize(Nv);
   for (int iv = 0; iv < Nv; ++iv) inv_norm[iv] = 1.0 / cell_norm[iv];  // N_v divisions, not one per cell
+  // cell = (re re + im im) g, 4 beams at a time; the last Nb % 4 beams of a row from a zero-padded copy,
+  // so that every cell comes from the same operations (the x86-64-v3 clone may fuse products and sum into
+  // FMAs: a last-bit difference to the default clone, as in the other kernels). NaN cells never win.
+  using simd::V4;
+  const auto cells4 = [](const double* zk, V4 g4) DSRSIC_INLINE_LAMBDA {
+    const V4 a = simd::load(zk), q = simd::load(zk + 4);  // cells k, k+1 | k+2, k+3 (interleaved)
+    const V4 aa = a * a, qq = q * q;
+    const V4 sum = simd::lo(aa, qq) + simd::hi(aa, qq);  // cells k, k+2, k+1, k+3
+    return simd::shuffle<0, 2, 1, 3>(sum, sum) * g4;
+  };
+  thread_local std::vector<double> row_top;  // the maximum of each (a_r, v_r) row of N_b cells
+  row_top.resize(static_cast<std::size_t>(Na) * Nv);
   double top = -1.0;
   for (int ka = 0; ka < Na; ++ka) {
     const double* z = reinterpret_cast<const double*>(b[ka].data());  // interleaved (re, im)
     double* c = cells.data() + ka * per_a;
     for (int iv = 0; iv < Nv; ++iv) {
-      const double g = inv_norm[iv];
-      for (int ib = 0; ib < Nb; ++ib) {
-        const std::size_t k = static_cast<std::size_t>(iv) * Nb + ib;
-        const double re = z[2 * k], im = z[2 * k + 1];
-        const double x = (re * re + im * im) * g;  // = std::norm(B(ib, iv)) / ||g_v||^2 (within 1 ulp)
-        c[k] = x;
-        top = top < x ? x : top;
+      const V4 g4 = simd::splat(inv_norm[iv]);
+      const std::size_t k0 = static_cast<std::size_t>(iv) * Nb;
+      V4 top4 = simd::splat(-1.0);
+      int ib = 0;
+      for (; ib + 4 <= Nb; ib += 4) {  // = std::norm(B(ib, iv)) / ||g_v||^2 (within 1 ulp)
+        const V4 x = cells4(z + 2 * (k0 + ib), g4);
+        simd::store(c + k0 + ib, x);
+        top4 = simd::max(top4, x);
       }
+      double t = -1.0;
+      if (ib < Nb) {
+        const int rest = Nb - ib;
+        alignas(32) double zp[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, xp[4];
+        std::copy(z + 2 * (k0 + ib), z + 2 * (k0 + Nb), zp);
+        simd::store(xp, cells4(zp, g4));
+        for (int l = 0; l < rest; ++l) {
+          c[k0 + ib + l] = xp[l];
+          t = t < xp[l] ? xp[l] : t;
+        }
+      }
+      for (int l = 0; l < 4; ++l) t = t < simd::lane(top4, l) ? simd::lane(top4, l) : t;
+      row_top[static_cast<std::size_t>(ka) * Nv + iv] = t;
+      top = top < t ? t : top;
     }
   }
   RadialPeak best;
   best.value = top;
   int kbest = 0;
   bool found = false;
+  // only the rows whose maximum is the global one hold a cell equal to it
   for (int ka = 0; ka < Na; ++ka) {
     const double* c = cells.data() + ka * per_a;
-    for (int iv = 0; iv < Nv; ++iv)
+    for (int iv = 0; iv < Nv; ++iv) {
+      if (row_top[static_cast<std::size_t>(ka) * Nv + iv] != top) continue;
       for (int ib = 0; ib < Nb; ++ib)
         if (c[static_cast<std::size_t>(iv) * Nb + ib] == top &&
             (!found || ib < best.beam || (ib == best.beam && (ka < kbest || (ka == kbest && iv < best.i_v))))) {
@@ -219,6 +252,7 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
           kbest = ka;
           found = true;
         }
+    }
   }
   if (!found) {  // no cell compares >= -1 (NaN map): the first cell, as the ordered scan reports it
     best.beam = best.i_v = kbest = 0;
