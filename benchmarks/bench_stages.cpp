@@ -26,6 +26,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench_common.hpp"
@@ -166,19 +167,33 @@ int main(int argc, char** argv) {
   st.push_back({"Estimator::estimate, 0 targets (fresh)", 0, [&] {
                   g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 0).residual_energy;
                 }, {}});
-  st.push_back({"Estimator::estimate (whole CPI, fresh)", 1, [&] {
+  const std::string whole_name = "Estimator::estimate (whole CPI, fresh)";
+  st.push_back({whole_name, 1, [&] {
                   g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
                 }, {}});
-  // with --threads N > 1, the same on 1 thread, timed right after it at every repeat (the speed-up below)
+  // with --threads N > 1: the same on 1 thread, timed right after it at every repeat (the speed-ups below),
+  // and on N threads with the members taken as near (every loop in pieces) and as far (the front end and
+  // the CRB pairs only) instead of the per-CPI measurement (docs/algorithm.md section 7)
   dsrsic::Options opt1 = opt;
   opt1.n_threads = 1;
   const dsrsic::Estimator est1(ula, sampling, dsrsic::default_grid(ula, sampling), opt1);
-  const std::string one_thread = "Estimator::estimate (whole CPI, fresh), 1 thread";
-  if (threads > 1)
+  const std::string one_thread = whole_name + ", 1 thread";
+  const std::string whole_near = whole_name + ", members near";
+  const std::string whole_far = whole_name + ", members far";
+  if (threads > 1) {
     st.push_back({one_thread, 0, [&] {
                     g_sink = g_sink + est1.estimate(cpis[ring++ % kRing], 4).residual_energy;
                   }, {}});
-  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1, 1};
+    st.push_back({whole_near, 0, [&] {
+                    const detail::ScopedTeamLocality near(detail::TeamLocality::Near);
+                    g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
+                  }, {}});
+    st.push_back({whole_far, 0, [&] {
+                    const detail::ScopedTeamLocality far(detail::TeamLocality::Far);
+                    g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
+                  }, {}});
+  }
+  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1, 1, 1, 1};
   for (int rep = 0; rep < repeats; ++rep)
     for (Stage& s : st)
       if (only.empty() || s.name.find(only) != std::string::npos) {
@@ -220,56 +235,38 @@ int main(int argc, char** argv) {
   }
   if (threads > 1) {
     // The cost of moving a cache line between the caller and a member (the hardware under every 2-thread
-    // figure; a VM's two vCPUs may sit on one die or far apart, and the hypervisor moves them): a
-    // ping-pong on one atomic between the caller and the member that runs a task, 20000 round trips
-    std::atomic<int> flag{0}, started{0};
-    std::atomic<bool> abandoned{false};
-    double rtt_ns = -1.0;
-    constexpr int kTrips = 20000;
+    // figure; a VM's two vCPUs may sit on one die or far apart, and the hypervisor moves them): the probe
+    // run_team makes per CPI (detail::member_round_trip), here with 20000 round trips
+    double rtt = -1.0;
     detail::run_team(threads, [&] {
-      if (!detail::team_tasks()) return 0;  // no team formed: a task would run at once, on the caller
-      detail::ChildTasks wait_for_it;
-#pragma omp task default(shared)
-      {
-        if (!abandoned.exchange(true)) {  // not run by the caller after it gave up
-          started = 1;
-          for (int i = 0; i < kTrips; ++i) {
-            while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
-            }
-            flag.store(2 * i + 2, std::memory_order_release);
-          }
-        }
-      }
-      const auto t_wait = std::chrono::steady_clock::now();
-      while (!started.load() && std::chrono::steady_clock::now() - t_wait < std::chrono::milliseconds(200)) {
-      }
-      if (!started.load() && !abandoned.exchange(true)) return 0;  // no member came: no figure
-      while (!started.load()) {
-      }
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int i = 0; i < kTrips; ++i) {
-        flag.store(2 * i + 1, std::memory_order_release);
-        while (flag.load(std::memory_order_acquire) != 2 * i + 2) {
-        }
-      }
-      rtt_ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kTrips;
+      rtt = detail::member_round_trip(20000, 0.5);
       return 0;
     });
-    if (rtt_ns > 0)
-      std::printf("cache-line round trip between the caller and a member: %.0f ns\n", rtt_ns);
+    if (rtt > 0)
+      std::printf("cache-line round trip between the caller and a member: %.0f ns (members count as near below %.0f ns)\n",
+                  rtt * 1e9, detail::kNearRoundTrip * 1e9);
     else
-      std::printf("cache-line round trip between the caller and a member: not measured (no member took the task)\n");
+      std::printf("cache-line round trip between the caller and a member: not measured (no member took the probe)\n");
   }
-  if (threads > 1 && st.back().name == one_thread && !st.back().t.empty()) {
-    // paired: the N-thread and 1-thread calls of one repeat ran back to back, so a slow phase of the host
-    // hits both; the median of the per-repeat ratios
-    const std::vector<double>& tn = st[st.size() - 2].t;
-    const std::vector<double>& t1 = st.back().t;
+  // paired: the N-thread and 1-thread calls of one repeat ran back to back, so a slow phase of the host
+  // hits both; the median of the per-repeat ratios
+  const auto times_of = [&](const std::string& name) -> const std::vector<double>* {
+    for (const Stage& s : st)
+      if (s.name == name && !s.t.empty()) return &s.t;
+    return nullptr;
+  };
+  const std::vector<double>* t1 = times_of(one_thread);
+  const std::pair<std::string, const char*> paired[] = {
+      {whole_name, "members measured per CPI"}, {whole_near, "members taken as near"}, {whole_far, "members taken as far"}};
+  for (const auto& [name, label] : paired) {
+    const std::vector<double>* tn = times_of(name);
+    if (threads < 2 || !t1 || !tn) continue;
     std::vector<double> ratio;
-    for (std::size_t i = 0; i < t1.size() && i < tn.size(); ++i) ratio.push_back(t1[i] / tn[i]);
+    for (std::size_t i = 0; i < t1->size() && i < tn->size(); ++i) ratio.push_back((*t1)[i] / (*tn)[i]);
     std::sort(ratio.begin(), ratio.end());
-    std::printf("speed-up of the whole CPI, %d threads vs 1 (median of %zu paired repeats): %.2f (quartiles %.2f, %.2f)\n",
-                threads, ratio.size(), ratio[ratio.size() / 2], ratio[ratio.size() / 4], ratio[3 * ratio.size() / 4]);
+    std::printf("speed-up vs 1 thread, %s (median of %zu paired repeats): %.2f (quartiles %.2f, %.2f)\n",
+                label, ratio.size(), ratio[ratio.size() / 2], ratio[ratio.size() / 4],
+                ratio[3 * ratio.size() / 4]);
   }
   if (threads > 1 && only.empty()) {
     // What the team itself costs (docs/algorithm.md section 7): the parallel region of one estimate, and

@@ -79,7 +79,7 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
   const int M = static_cast<int>(x.rows());
   const int Kw = static_cast<int>(x.cols()) / D;
   CMatrix y(M, Kw);
-  const int tw = (n_threads > 1 && team_tasks()) ? team_pieces(M) : 1;
+  const int tw = (n_threads > 1 && team_tasks()) ? team_pieces_any(M) : 1;  // one read of the CPI
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int m = piece_begin(pk, tw, M); m < piece_begin(pk + 1, tw, M); ++m)  // row-major Ref: unit inner stride
       block_sums_any(x.data() + m * x.outerStride(), Kw, D, y.row(m).data());

@@ -141,7 +141,7 @@ void attach_uncertainty(const Plan& plan, const std::vector<Target>& paper, Resu
       for (int q = p + 1; q < P; ++q) pairs.push_back({p, q});
     const int n_pairs = static_cast<int>(pairs.size());
     // in pieces of pairs (each writes its own entry: the result does not depend on the thread count)
-    const int tw = (team_tasks()) ? team_pieces(n_pairs) : 1;
+    const int tw = (team_tasks()) ? team_pieces_any(n_pairs) : 1;  // compute on the estimates only
     const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
       for (int k = piece_begin(pk, tw, n_pairs); k < piece_begin(pk + 1, tw, n_pairs); ++k) {
         const int p = pairs[k][0], q = pairs[k][1];

@@ -151,6 +151,8 @@ void expect_passes_independent_of_threads(int M, int K, int threads) {
   const cd z_one = dsrsic::detail::atom_compress(a1, x1, kU, {0.2, -0.5}, 25, c1, o1);
   cd c_team, z_team;
   double e_team = 0.0;
+  // members taken as near (whatever this machine measures), so that the passes are cut into pieces
+  const dsrsic::detail::ScopedTeamLocality near(dsrsic::detail::TeamLocality::Near);
   dsrsic::detail::run_team(threads, [&] {
 #ifdef _OPENMP
     EXPECT_TRUE(dsrsic::detail::team_tasks() || threads == 1);  // a serial build runs the passes directly

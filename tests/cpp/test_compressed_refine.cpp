@@ -174,7 +174,9 @@ TEST(CompressedRefine, ThreadCountDoesNotChangeResults) {
   const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
   CMatrix r1 = r, r2 = r;
   const detail::Refinement a = detail::refine_compressed(p1, r1, start, {0.1, 0.2}, 25);
-  // the 2-thread plan inside a team, as Estimator::estimate runs it (the chunks are tasks)
+  // the 2-thread plan inside a team, as Estimator::estimate runs it (the chunks are pieces; members taken
+  // as near whatever this machine measures)
+  const detail::ScopedTeamLocality near(detail::TeamLocality::Near);
   const detail::Refinement b =
       detail::run_team(2, [&] { return detail::refine_compressed(p2, r2, start, {0.1, 0.2}, 25); });
   EXPECT_EQ(a.u, b.u);

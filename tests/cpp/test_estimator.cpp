@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/plan.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
@@ -168,10 +169,35 @@ void expect_identical(const Result& a, const Result& b) {
   }
 }
 
+// With threads > 1 the team's members are taken as near (whatever this machine measures), so that every
+// working-data loop is cut into pieces.
 Result run_threads(const Ula& ula, const Sampling& s, const SearchGrid& g, Options o, const CMatrix& x, int n,
                    int threads) {
   o.n_threads = threads;
+  const dsrsic::detail::ScopedTeamLocality near(dsrsic::detail::TeamLocality::Near);
   return Estimator(ula, s, g, o).estimate(x, n);
+}
+
+TEST(Estimator, TeamLocalityDoesNotChangeResults) {
+  // near members cut every loop into pieces, far ones only the front end and the CRB pairs, and the
+  // default measures it per CPI: the same bits in every case, and as on one thread
+  const CMatrix x = simulate(kRefUla, kRefSampling, table1(), 1.0, 11, 2);
+  Options o;
+  o.n_threads = 2;
+  const Estimator est(kRefUla, kRefSampling, SearchGrid{}, o);
+  const Result measured = est.estimate(x, 4);
+  Result near, far;
+  {
+    const dsrsic::detail::ScopedTeamLocality scope(dsrsic::detail::TeamLocality::Near);
+    near = est.estimate(x, 4);
+  }
+  {
+    const dsrsic::detail::ScopedTeamLocality scope(dsrsic::detail::TeamLocality::Far);
+    far = est.estimate(x, 4);
+  }
+  expect_identical(near, far);
+  expect_identical(near, measured);
+  expect_identical(near, run_threads(kRefUla, kRefSampling, SearchGrid{}, Options{}, x, 4, 1));
 }
 
 TEST(Estimator, ThreadCountInvarianceDecomposedBroadside) {

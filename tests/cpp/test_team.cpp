@@ -20,11 +20,18 @@ using dsrsic::detail::ChildTasks;
 using dsrsic::detail::piece_begin;
 using dsrsic::detail::PieceClaims;
 using dsrsic::detail::run_team;
+using dsrsic::detail::member_round_trip;
+using dsrsic::detail::ScopedTeamLocality;
+using dsrsic::detail::set_team_locality;
+using dsrsic::detail::team_near;
 using dsrsic::detail::team_pieces;
+using dsrsic::detail::team_pieces_any;
+using dsrsic::detail::TeamLocality;
 using dsrsic::detail::team_tasks;
 using dsrsic::detail::team_width;
 
 TEST(Team, RunsOnTheCallingThreadAndReturnsTheValue) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   for (int n : {1, 2, 3}) {
     const std::thread::id caller = std::this_thread::get_id();
     bool same = false, in_team = false;
@@ -49,6 +56,7 @@ TEST(Team, RunsOnTheCallingThreadAndReturnsTheValue) {
 }
 
 TEST(Team, PassesExceptionsOnAndClearsTheFlag) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   try {
     run_team(2, []() -> int { throw std::invalid_argument("X: expected shape (16, 25000), got (16, 3)"); });
     FAIL() << "no exception";
@@ -60,8 +68,9 @@ TEST(Team, PassesExceptionsOnAndClearsTheFlag) {
 }
 
 TEST(Team, EveryPieceIndexRunsExactlyOnce) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   // DSRSIC_TEAM_PIECES over n = 0, 1, 3, 1000 iterations of unequal length, cut into 1, 2, 3, team_width()
-  // and team_pieces(n) pieces, on teams of 1-4: each index is counted once, whatever member ran its piece
+  // and team_pieces_any(n) pieces, on teams of 1-4: each index is counted once, whatever member ran its piece
   for (int n : {0, 1, 3, 1000})
     for (int threads : {1, 2, 4})
       for (int cut : {1, 2, 3, -1, -2}) {
@@ -72,7 +81,7 @@ TEST(Team, EveryPieceIndexRunsExactlyOnce) {
 #ifdef _OPENMP
           EXPECT_EQ(team_width(), threads);
 #endif
-          pieces = cut == -1 ? team_width() : cut == -2 ? team_pieces(n) : cut;
+          pieces = cut == -1 ? team_width() : cut == -2 ? team_pieces_any(n) : cut;
           const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
             pieces_run.fetch_add(1);
             for (int i = piece_begin(pk, pieces, n); i < piece_begin(pk + 1, pieces, n); ++i) {
@@ -95,14 +104,75 @@ TEST(Team, EveryPieceIndexRunsExactlyOnce) {
 
 TEST(Team, TeamPiecesIsOneOutsideATeamAndAtMostFourPerMember) {
   EXPECT_EQ(team_pieces(1000), 1);
-  run_team(2, [] {
-    const bool team = team_tasks();  // false in a serial build: one piece everywhere
-    EXPECT_EQ(team_pieces(0), 1);
-    EXPECT_EQ(team_pieces(1), 1);
-    EXPECT_EQ(team_pieces(5), team ? 5 : 1);
-    EXPECT_EQ(team_pieces(1000), team ? 8 : 1);
+  EXPECT_EQ(team_pieces_any(1000), 1);
+  {
+    const ScopedTeamLocality near(TeamLocality::Near);
+    run_team(2, [] {
+      const bool team = team_tasks();  // false in a serial build: one piece everywhere
+      EXPECT_EQ(team_near(), team);
+      EXPECT_EQ(team_pieces(0), 1);
+      EXPECT_EQ(team_pieces(1), 1);
+      EXPECT_EQ(team_pieces(5), team ? 5 : 1);
+      EXPECT_EQ(team_pieces(1000), team ? 8 : 1);
+      return 0;
+    });
+  }
+  {
+    // far members: one piece for the working-data loops, all of them for the loops of team_pieces_any
+    const ScopedTeamLocality far(TeamLocality::Far);
+    run_team(2, [] {
+      const bool team = team_tasks();
+      EXPECT_FALSE(team_near());
+      EXPECT_EQ(team_pieces(1000), 1);
+      EXPECT_EQ(team_pieces_any(5), team ? 5 : 1);
+      EXPECT_EQ(team_pieces_any(1000), team ? 8 : 1);
+      return 0;
+    });
+  }
+  EXPECT_FALSE(team_near()) << "cleared after the team";
+}
+
+TEST(Team, AnUnansweredProbeRunsTheNextCallsWithoutATeam) {
+  // a probe no member answers (the other cores busy) skips the team for the next kTeamsSkipped calls,
+  // then a team forms again
+  bool first = false;
+  dsrsic::detail::teams_to_skip().store(0);
+  set_team_locality(TeamLocality::Unresponsive);  // not scoped: a scope's end would clear the skips
+  run_team(2, [&] {
+    first = team_tasks();
+    EXPECT_FALSE(team_near());
     return 0;
   });
+  if (!first) {  // no team at all (serial build, forked child): nothing to skip
+    EXPECT_EQ(dsrsic::detail::teams_to_skip().load(), 0);
+    set_team_locality(TeamLocality::Measure);
+    return;
+  }
+  set_team_locality(TeamLocality::Near);  // no probe below: only the skips decide (kept by this call)
+  for (int i = 0; i < dsrsic::detail::kTeamsSkipped; ++i)
+    ASSERT_FALSE(run_team(2, [] { return team_tasks(); })) << "call " << i << " after the unanswered probe";
+  EXPECT_TRUE(run_team(2, [] { return team_tasks() && team_near(); })) << "a team again after the skips";
+  EXPECT_EQ(dsrsic::detail::teams_to_skip().load(), 0);
+  set_team_locality(TeamLocality::Measure);
+}
+
+TEST(Team, MemberRoundTripIsMeasuredInsideATeamOnly) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // the team forms; the test's own probe measures
+  EXPECT_EQ(member_round_trip(8, 0.1), -1.0) << "outside a team";
+  double rt = -2.0;
+  bool team = false;
+  run_team(2, [&] {
+    team = team_tasks();
+    rt = member_round_trip(100, 1.0);  // a generous timeout: a member of an idle team takes the probe
+    return 0;
+  });
+  if (!team) {
+    EXPECT_EQ(rt, -1.0);
+    return;
+  }
+  if (rt < 0.0) GTEST_SKIP() << "no member answered within 1 s (a loaded machine)";
+  EXPECT_GT(rt, 0.0);
+  EXPECT_LT(rt, 1e-3) << "a cache-line round trip takes nanoseconds to microseconds";
 }
 
 TEST(Team, PieceClaimsTakeTheOwnShareFromTheFrontThenTheOthersFromTheBack) {
@@ -130,6 +200,7 @@ TEST(Team, PieceClaimsTakeTheOwnShareFromTheFrontThenTheOthersFromTheBack) {
 }
 
 TEST(Team, ASlowMembersPiecesGoToTheCaller) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   // 8 pieces on a team of 2 whose member takes 100 ms per piece: the caller, done with its own share in
   // microseconds, takes the member's unstarted pieces from the back, so the member runs at most the one it
   // started
@@ -160,6 +231,7 @@ TEST(Team, ASlowMembersPiecesGoToTheCaller) {
 }
 
 TEST(Team, PiecesDoNotWaitForTheCallersOtherTasks) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   // the pieces' taskgroup waits for the pieces only: a slow task created before them is still running
   // when they are done (a taskwait there would have waited for it)
 #ifndef _OPENMP
@@ -200,6 +272,7 @@ TEST(Team, InsideAParallelRegionFIsCalledDirectly) {
 }
 
 TEST(Team, ChildTasksWaitsForTheTaskAlsoWhenAnExceptionUnwinds) {
+  const ScopedTeamLocality near(TeamLocality::Near);  // teams form, whatever this machine measures
   // the deferred task writes to the caller's frame; after the guard's scope (left normally or by an
   // exception) it has finished
   for (bool throws : {false, true}) {

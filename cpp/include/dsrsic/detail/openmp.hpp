@@ -12,6 +12,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <memory>
@@ -108,11 +109,59 @@ inline int piece_begin(int k, int width, int n) {
 /// Members of the caller's team: team_size_slot() inside run_team's f(), 1 outside one.
 inline int team_width() { return team_size_slot() > 1 ? team_size_slot() : 1; }
 
+/// Whether the members of a CPI's team count as near one another (docs/algorithm.md section 7): run_team
+/// measures it per team by default; tests and benchmarks may fix it (set_team_locality).
+/// Unresponsive: as if no member had taken the probe (tests of the fallback below).
+enum class TeamLocality { Measure = 0, Near = 1, Far = 2, Unresponsive = 3 };
+inline std::atomic<int>& team_locality_setting() {
+  static std::atomic<int> setting{static_cast<int>(TeamLocality::Measure)};
+  return setting;
+}
+/// Process-wide; for tests and benchmarks (the default, Measure, is what estimates use).
+inline void set_team_locality(TeamLocality l) { team_locality_setting().store(static_cast<int>(l)); }
+
+inline std::atomic<int>& teams_to_skip();
+
+/// set_team_locality(l) for a scope, then back to Measure (tests, benchmarks); both also clear the skips
+/// an unanswered probe left (teams_to_skip), so that the next calls form teams.
+struct ScopedTeamLocality {
+  explicit ScopedTeamLocality(TeamLocality l) {
+    set_team_locality(l);
+    teams_to_skip().store(0);
+  }
+  ~ScopedTeamLocality() {
+    set_team_locality(TeamLocality::Measure);
+    teams_to_skip().store(0);
+  }
+  ScopedTeamLocality(const ScopedTeamLocality&) = delete;
+  ScopedTeamLocality& operator=(const ScopedTeamLocality&) = delete;
+};
+
+/// Set by run_team on the caller: the team's members are near (the measured cache-line round trip between
+/// the caller and a member is below kNearRoundTrip).
+inline bool& team_near_slot() {
+  thread_local bool near = false;
+  return near;
+}
+/// True on the thread running run_team's f() with a team whose members are near.
+inline bool team_near() { return team_tasks() && team_near_slot(); }
+
+/// Cache-line round trip [s] below which the members count as near: one die here (~0.09-0.13 us, the
+/// 2026-12-22 VM when its vCPUs shared a die), against ~0.4-0.5 us when the hypervisor had put them far
+/// apart, where every pass over the working data that the members share cost more in moved cache lines
+/// than the second core saved (benchmarks/README.md, bench_stages).
+inline constexpr double kNearRoundTrip = 0.3e-6;
+
 /// Pieces a loop over n_items independent items is cut into: up to kPiecesPerMember per member inside a
-/// CPI's team, 1 outside one. Several pieces per member let the members that finish first take the
-/// pieces of a slower one (PieceClaims); a piece costs one atomic claim (~0.1 us without contention).
+/// CPI's team whose members are near, 1 otherwise. Several pieces per member let the members that finish
+/// first take the pieces of a slower one (PieceClaims); a piece costs one atomic claim (~0.1 us without
+/// contention). For the loops over the CPI's working data, which the next pass reads again.
 inline constexpr int kPiecesPerMember = 4;
-inline int team_pieces(long long n_items) {
+inline int team_pieces_any(long long n_items);
+inline int team_pieces(long long n_items) { return team_near() ? team_pieces_any(n_items) : 1; }
+/// As team_pieces, also when the members are far apart: for loops whose data no later pass shares (the
+/// front end's one read of the CPI from memory, the CRB's pairs of targets), which gain either way.
+inline int team_pieces_any(long long n_items) {
   if (team_width() <= 1 || n_items <= 1) return 1;
   const long long cap = static_cast<long long>(kPiecesPerMember) * team_width();
   return static_cast<int>(n_items < cap ? n_items : cap);
@@ -229,29 +278,126 @@ struct ChildTasks {
   }
 };
 
+/// Inside run_team's f() with a team: the mean cache-line round trip [s] between the caller and the member
+/// that takes a probe task, over `trips` ping-pongs on one atomic (after one warm-up trip); -1 if no member
+/// takes the probe, or a member stops answering, within `timeout` seconds (a descheduled or sleeping
+/// member), and outside a team.
+inline double member_round_trip(int trips, double timeout) {
+#ifdef _OPENMP
+  if (!team_tasks() || trips < 1) return -1.0;
+  using clock = std::chrono::steady_clock;
+  std::atomic<int> flag{0};
+  std::atomic<int> state{0};  // 0: not taken, 1: taken by a member, 2: given up by the caller
+  // the caller's spin checks the clock every 256 polls only
+  const auto wait_until = [&](int value, clock::time_point deadline) {
+    for (unsigned polls = 1;; ++polls) {
+      if (flag.load(std::memory_order_acquire) == value) return true;
+      if (polls % 256 == 0 && clock::now() > deadline) return false;
+    }
+  };
+#pragma omp task default(shared)
+  {
+    int expected = 0;
+    if (state.compare_exchange_strong(expected, 1)) {
+      for (int i = 0; i <= trips; ++i) {
+        bool given_up = false;
+        while (flag.load(std::memory_order_acquire) != 2 * i + 1)
+          if (state.load(std::memory_order_relaxed) == 2) {
+            given_up = true;
+            break;
+          }
+        if (given_up) break;
+        flag.store(2 * i + 2, std::memory_order_release);
+      }
+    }
+  }
+  const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(timeout));
+  while (state.load(std::memory_order_acquire) == 0 && clock::now() < deadline) {
+  }
+  int expected = 0;
+  double out = -1.0;
+  if (!state.compare_exchange_strong(expected, 2)) {  // a member took the probe
+    clock::time_point t0{};
+    bool answered = true;
+    for (int i = 0; i <= trips && answered; ++i) {
+      if (i == 1) t0 = clock::now();  // trip 0 warms the line up
+      flag.store(2 * i + 1, std::memory_order_release);
+      answered = wait_until(2 * i + 2, deadline);
+    }
+    if (answered) out = std::chrono::duration<double>(clock::now() - t0).count() / trips;
+    else state.store(2, std::memory_order_relaxed);
+  }
+#pragma omp taskwait
+  return out;
+#else
+  (void)trips;
+  (void)timeout;
+  return -1.0;
+#endif
+}
+
+/// Trips and timeout of the probe run_team makes per team (~1-3 us when a member is spinning; a member
+/// woken from sleep answers within tens of microseconds).
+inline constexpr int kProbeTrips = 8;
+inline constexpr double kProbeTimeout = 1e-3;
+
+/// After a probe that no member answered (the other cores busy with other processes: a team would make
+/// every CPI wait for a member's next time slice at its closing barrier, ~10 ms against 1.6 ms on one
+/// thread, `bench_stages --threads 2` beside a busy loop, 2026-12-22), the next kTeamsSkipped calls of
+/// run_team run f() without a team; then a team and its probe are tried again. Process-wide.
+inline constexpr int kTeamsSkipped = 64;
+inline std::atomic<int>& teams_to_skip() {
+  static std::atomic<int> n{0};
+  return n;
+}
+/// Takes one skip if any is left (then run_team calls f() directly).
+inline bool take_team_skip() {
+  int left = teams_to_skip().load(std::memory_order_relaxed);
+  while (left > 0 && !teams_to_skip().compare_exchange_weak(left, left - 1, std::memory_order_relaxed)) {
+  }
+  return left > 0;
+}
+
 /// Runs f() on the calling thread inside a team of n threads (docs/algorithm.md section 7, "Threads"): the
 /// other members do not run f; they wait at the team's closing barrier and execute the tasks f creates
 /// (the stages' pieces, DSRSIC_TEAM_PIECES). The caller never waits for a member that has not started a
 /// task: a member the operating system has descheduled costs no time, and the caller runs the unclaimed
-/// pieces itself. Without a team (n <= 1, inside a parallel region, a forked child or no OpenMP), f() runs
-/// directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
+/// pieces itself. Before f() the caller measures its round trip to a member (member_round_trip, ~1-3 us):
+/// below kNearRoundTrip the members are near and every loop is cut into pieces (team_pieces); otherwise
+/// (far apart, or no member answered within kProbeTimeout) only the loops of team_pieces_any are. The
+/// choice never changes a result. A member that does not answer makes the next kTeamsSkipped calls run
+/// without a team (take_team_skip). Without a team (n <= 1, inside a parallel region, a forked child or no
+/// OpenMP), f() runs directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
 template <class F>
 auto run_team(int n, F&& f) -> decltype(f()) {
 #ifdef _OPENMP
-  if (n > 1 && !forked() && !omp_in_parallel()) {
+  if (n > 1 && !forked() && !omp_in_parallel() && !take_team_skip()) {
     using R = decltype(f());
     R out{};
     std::exception_ptr err;
 #pragma omp parallel num_threads(n)
 #pragma omp master
     {
-      team_size_slot() = n;
+      team_size_slot() = omp_get_num_threads();  // the team may be smaller than asked for
+      const int locality = team_locality_setting().load(std::memory_order_relaxed);
+      if (!team_tasks()) {
+        team_near_slot() = false;  // a team of one: no task, no probe (a task would run at once, here)
+      } else if (locality == static_cast<int>(TeamLocality::Measure) ||
+                 locality == static_cast<int>(TeamLocality::Unresponsive)) {
+        const double rt = locality == static_cast<int>(TeamLocality::Measure)
+                              ? member_round_trip(kProbeTrips, kProbeTimeout) : -1.0;
+        team_near_slot() = rt >= 0.0 && rt < kNearRoundTrip;
+        if (rt < 0.0) teams_to_skip().store(kTeamsSkipped, std::memory_order_relaxed);
+      } else {
+        team_near_slot() = locality == static_cast<int>(TeamLocality::Near);
+      }
       try {
         out = f();
       } catch (...) {
         err = std::current_exception();
       }
       team_size_slot() = 0;
+      team_near_slot() = false;
     }
     if (err) std::rethrow_exception(err);
     return out;
