@@ -16,14 +16,8 @@ if(NOT DSRSIC_CONFIG)
   set(DSRSIC_CONFIG Release)
 endif()
 
-function(run_step name)
-  list(JOIN ARGN " " pretty)
-  message(STATUS "[cmake_consume] ${name}: ${pretty}")
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "[cmake_consume] ${name} failed (exit ${rc})")
-  endif()
-endfunction()
+set(RUN_STEP_TAG cmake_consume)
+include("${CMAKE_CURRENT_LIST_DIR}/../cmake/run_step.cmake")
 
 file(REMOVE_RECURSE "${INSTALL_PREFIX}" "${WORK_DIR}")
 

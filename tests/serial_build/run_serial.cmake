@@ -15,14 +15,8 @@ if(NOT JOBS)
   set(JOBS 2)
 endif()
 
-function(run_step name)
-  list(JOIN ARGN " " pretty)
-  message(STATUS "[serial_build] ${name}: ${pretty}")
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "[serial_build] ${name} failed (exit ${rc})")
-  endif()
-endfunction()
+set(RUN_STEP_TAG serial_build)
+include("${CMAKE_CURRENT_LIST_DIR}/../cmake/run_step.cmake")
 
 set(configure_args
     -S "${SOURCE_DIR}" -B "${WORK_DIR}"
