@@ -180,6 +180,11 @@ class Estimator:
         Automatic target count: at most this many targets, >= 1.
     n_threads : int
         OpenMP threads, in [0, 4 x processors] (0: OpenMP default). Results are identical for any value.
+        ``estimate`` runs one CPI on a team of this many threads (latency); each call first measures how
+        far apart the cores are and cuts only the loops that gain there, and falls back to one thread for
+        a while when a team member does not answer (a busy machine). ``estimate_batch`` runs one CPI per
+        thread (throughput). On a machine shared with other processes, 1 is the safe choice
+        (docs/algorithm.md section 7).
     reference_epoch : float or "centre"
         Epoch ``t_ref`` [s] at which the estimates (and their ``crb``) are reported, in [-1e6, 1e6]; 0 (default)
         is the paper convention (start of the CPI), ``"centre"`` the mean sample time ``(K-1)/(2 fs)``.

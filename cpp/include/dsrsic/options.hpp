@@ -103,7 +103,10 @@ struct Options {
   /// Automatic target count: at most this many targets, >= 1.
   int max_targets = 8;
   /// OpenMP threads, in [0, 4 x processors] (0 = the OpenMP default; detail::check_threads). Results do not
-  /// depend on it.
+  /// depend on it. Estimator::estimate runs one CPI on a team of this many threads: it first measures the
+  /// cache-line round trip to a member and cuts every loop into pieces only when the members are near,
+  /// and runs the next calls on one thread when no member answers (docs/algorithm.md section 7);
+  /// estimate_batch runs one CPI per thread. On a machine shared with other processes, use 1.
   int n_threads = 0;
   /// Epoch t_ref [s] at which the estimates are reported, any finite value (0 = paper convention, the start
   /// of the CPI; cpi_centre(sampling) = (K-1)/(2 fs) is the CPI centre). The estimator works in the paper
