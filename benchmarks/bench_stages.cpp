@@ -9,9 +9,10 @@
 // peaks, 1 map build, 3 map updates, 4 Step-2 searches, 4 SIC refinements and 4 cancellations, 4 backfit
 // refinements with their cancellations); the last line times the whole Estimator::estimate on the same CPIs
 // for comparison (the sum of the stages leaves out the small steps: LS amplitude, result assembly).
-// With --threads N > 1 every stage runs inside a team of N as in the estimator, the whole CPI is also timed
-// on 1 thread right after the N-thread call at every repeat (the paired speed-up line), and the cache-line
-// round trip between the caller and a team member is printed (what a piece's hand-over costs here).
+// With --threads N > 1 every stage runs inside a team of N as in the estimator; the whole CPI is also timed
+// on 1 thread and with the members taken as near and as far, next to the N-thread call at every repeat
+// (the paired speed-up lines), and the cache-line round trip between the caller and a team member is
+// printed (what a piece's hand-over costs here).
 //
 // Build: cmake -S . -B build/bench -DDSRSIC_BUILD_BENCHMARKS=ON && cmake --build build/bench --target bench_stages
 // Run:   build/bench/benchmarks/bench_stages [--repeats 31] [--threads 2] [--only TEXT]

@@ -120,7 +120,11 @@ inline std::atomic<int>& team_locality_setting() {
 /// Process-wide; for tests and benchmarks (the default, Measure, is what estimates use).
 inline void set_team_locality(TeamLocality l) { team_locality_setting().store(static_cast<int>(l)); }
 
-inline std::atomic<int>& teams_to_skip();
+/// Calls of run_team left to run without a team after an unanswered probe (take_team_skip, below).
+inline std::atomic<int>& teams_to_skip() {
+  static std::atomic<int> n{0};
+  return n;
+}
 
 /// set_team_locality(l) for a scope, then back to Measure (tests, benchmarks); both also clear the skips
 /// an unanswered probe left (teams_to_skip), so that the next calls form teams.
@@ -157,8 +161,6 @@ inline constexpr double kNearRoundTrip = 0.3e-6;
 /// first take the pieces of a slower one (PieceClaims); a piece costs one atomic claim (~0.1 us without
 /// contention). For the loops over the CPI's working data, which the next pass reads again.
 inline constexpr int kPiecesPerMember = 4;
-inline int team_pieces_any(long long n_items);
-inline int team_pieces(long long n_items) { return team_near() ? team_pieces_any(n_items) : 1; }
 /// As team_pieces, also when the members are far apart: for loops whose data no later pass shares (the
 /// front end's one read of the CPI from memory, the CRB's pairs of targets), which gain either way.
 inline int team_pieces_any(long long n_items) {
@@ -166,6 +168,7 @@ inline int team_pieces_any(long long n_items) {
   const long long cap = static_cast<long long>(kPiecesPerMember) * team_width();
   return static_cast<int>(n_items < cap ? n_items : cap);
 }
+inline int team_pieces(long long n_items) { return team_near() ? team_pieces_any(n_items) : 1; }
 
 /// The claims of the pieces 0 .. n-1 of one DSRSIC_TEAM_PIECES loop by `width` runners (the caller and
 /// width - 1 tasks). The pieces are cut into `width` contiguous shares (piece_begin); runner s takes the
@@ -346,10 +349,6 @@ inline constexpr double kProbeTimeout = 1e-3;
 /// thread, `bench_stages --threads 2` beside a busy loop, 2026-12-22), the next kTeamsSkipped calls of
 /// run_team run f() without a team; then a team and its probe are tried again. Process-wide.
 inline constexpr int kTeamsSkipped = 64;
-inline std::atomic<int>& teams_to_skip() {
-  static std::atomic<int> n{0};
-  return n;
-}
 /// Takes one skip if any is left (then run_team calls f() directly).
 inline bool take_team_skip() {
   int left = teams_to_skip().load(std::memory_order_relaxed);
