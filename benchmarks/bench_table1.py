@@ -5,6 +5,13 @@ Scenario: paper Table 1 (4 targets, M = 16, K = 25000, T = 1 ms), default grid a
 see the same sequence of CPIs, interleaved repeat by repeat so that load changes hit them alike); one
 untimed warm-up call per configuration. Reported: median over the repeats.
 
+Every timed call reads its CPI from memory, not from cache (the real-time issue's rule): each CPI is
+simulated twice the last-level cache (2 x 32 MiB here, ~11 CPIs) ahead of its call (``_common.lagged``),
+so that the CPI has left every cache while the estimators' own tables stay as warm as in a long-running
+process. ``--warm-cache`` simulates it just before its call instead, as this script did until 2026-12-22:
+then the CPI is still in the last-level cache and ``X.sum()`` takes ~0.24 ms instead of ~0.45 ms, which
+flattered the ``X.sum()`` ratio's denominator and shrank the front end's share of every time.
+
 * compiled  : ``dsrsic_cpp.Estimator(..., beam_spacing_deg=10)``, n_threads = 1 and 2, default options (the
   fast path: automatic decimation, grid thinning, FFT Step 1).
 * reference : ``dsrsic_cpp.reference.Estimator`` with the same settings: every option of the compiled
@@ -82,6 +89,10 @@ def parse(argv=None):
     p.add_argument("--seed", type=int, default=2026, help="seed of np.random.default_rng (default 2026)")
     p.add_argument("--beam-spacing", type=float, default=10.0, help="multi-beam spacing [deg] (default 10)")
     p.add_argument("--blas-threads", type=int, default=1, help="OpenBLAS/MKL threads (default 1)")
+    p.add_argument("--warm-cache", action="store_true",
+                   help="time each call on a CPI simulated just before it, still in the caches (the default"
+                        " simulates each CPI twice the last-level cache ahead of its call, so that every"
+                        " method reads it from memory)")
     p.add_argument("--malloc-default", action="store_true",
                    help="keep glibc's dynamic mmap/trim thresholds (default: pinned, see the docstring)")
     p.add_argument("--reference-file", default=None,
@@ -167,6 +178,12 @@ def main(args) -> int:
     from dsrsic_cpp import scenarios
 
     args.malloc_state = "glibc default (dynamic)" if args.malloc_default else C.pin_malloc()
+    llc = C.last_level_cache_bytes()
+    ahead = 0 if args.warm_cache else 2 * llc
+    args.cache_state = ("warm: each CPI is simulated just before its call and still in the caches"
+                        if args.warm_cache else
+                        f"from memory: each CPI is simulated {ahead >> 20} MiB of other CPIs ahead of its call"
+                        f" (twice the {llc >> 20} MiB last-level cache)")
     ref, ref_info = C.load_reference(args.reference_file)
     ula, sampling = scenarios.reference_array()
     P = len(scenarios.TABLE1)
@@ -209,6 +226,7 @@ def main(args) -> int:
         blas_name = "unknown"
     env = C.environment("1 and 2 (compiled), reference and MUSIC single-threaded unless --blas-threads",
                         blas_threads=args.blas_threads, blas=blas_name, malloc=args.malloc_state,
+                        cache=args.cache_state,
                         reference=ref_info["file"],
                         reference_matches_source_tree=ref_info["matches_source_tree"],
                         reference_matches_git_head=ref_info["matches_git_head"])
@@ -246,30 +264,33 @@ def main(args) -> int:
     t_loop = time.perf_counter()
     loop_section = meter.section("whole loop")
     loop_section.__enter__()
-    for i, (truth, seed) in enumerate(cpis):
-        for name, (est, reps) in configs.items():
-            if i > reps:
-                continue
-            X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)  # fresh, outside the timer
-            if "complex64" in name:
-                X = X.astype(np.complex64)
-            f = est.estimate if hasattr(est, "estimate") else est
-            with meter.section(name if i > 0 else "warm-up"):
-                t0 = time.perf_counter()
-                r = f(X, n_targets=P)
-                dt = time.perf_counter() - t0
-            if i > 0:  # i = 0: warm-up
-                times[name].append(dt)
-                results[name].append(r)
-                if name in detect:
-                    e = C.matched_errors(truth, r.targets)
-                    th = [abs(x["theta0_deg"]) for x in e]
-                    vv = [abs(x["v_r"]) for x in e]
-                    detect[name].append(bool(all(a <= args.theta_tol and b <= args.v_tol
-                                                 for a, b in zip(th, vv))))
-                    worst[name] = [max(worst[name][0], *th), max(worst[name][1], *vv)]
-                    rmse[name] += list(zip(th, vv))
-            del X
+    calls = [(i, name) for i in range(len(cpis)) for name, (_, reps) in configs.items() if i <= reps]
+
+    def make(call):  # the CPI of one call, simulated outside the timer (ahead of the call unless --warm-cache)
+        truth, seed = cpis[call[0]]
+        X = ds.simulate(ula, sampling, truth, noise_power=1.0, seed=seed)
+        return X.astype(np.complex64) if "complex64" in call[1] else X
+
+    for (i, name), X in C.lagged(calls, make, ahead):
+        truth = cpis[i][0]
+        est = configs[name][0]
+        f = est.estimate if hasattr(est, "estimate") else est
+        with meter.section(name if i > 0 else "warm-up"):
+            t0 = time.perf_counter()
+            r = f(X, n_targets=P)
+            dt = time.perf_counter() - t0
+        if i > 0:  # i = 0: warm-up
+            times[name].append(dt)
+            results[name].append(r)
+            if name in detect:
+                e = C.matched_errors(truth, r.targets)
+                th = [abs(x["theta0_deg"]) for x in e]
+                vv = [abs(x["v_r"]) for x in e]
+                detect[name].append(bool(all(a <= args.theta_tol and b <= args.v_tol
+                                             for a, b in zip(th, vv))))
+                worst[name] = [max(worst[name][0], *th), max(worst[name][1], *vv)]
+                rmse[name] += list(zip(th, vv))
+        del X
     loop_section.__exit__(None, None, None)
     wall = time.perf_counter() - t_loop
     med = {k: float(np.median(v)) for k, v in times.items()}

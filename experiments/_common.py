@@ -180,6 +180,48 @@ def pin_malloc(mmap_threshold: int = 32 << 20, trim_threshold: int = 128 << 20) 
             f" (mallopt){'' if ok else ' FAILED'}")
 
 
+def last_level_cache_bytes(default: int = 32 << 20) -> int:
+    """Size [bytes] of the largest CPU cache Linux reports (``/sys/devices/system/cpu/cpu0/cache``), else
+    ``default`` (32 MiB)."""
+    best = 0
+    base = Path("/sys/devices/system/cpu/cpu0/cache")
+    for index in base.glob("index*"):
+        try:
+            text = (index / "size").read_text(encoding="utf-8").strip().upper()
+        except OSError:
+            continue
+        scale = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(text[-1:], 1)
+        digits = text[:-1] if text[-1:] in "KMG" else text
+        if digits.isdigit():
+            best = max(best, int(digits) * scale)
+    return best or default
+
+
+def lagged(items, make, ahead_bytes: int):
+    """Yields ``(item, make(item))`` for every item, each value made well before it is yielded: a queue of
+    values made ahead holds at least ``ahead_bytes`` (of ``.nbytes``) beyond the one yielded, so that, with
+    ``ahead_bytes`` = twice the last-level cache, a freshly written array (a simulated CPI) has left every
+    cache when it is timed and the timed call reads it from memory. The real-time issue's rule: "fresh CPIs
+    that every method reads from memory, not from cache". A CPI simulated just before its call is still in
+    the 32 MiB last-level cache here (``X.sum()`` 0.24 ms against ~0.45 ms from memory), while the
+    estimator's own tables stay as warm as in a long-running process."""
+    from collections import deque
+
+    items = list(items)
+    queue: deque = deque()
+    held = 0
+    nxt = 0
+    for item in items:
+        while nxt < len(items) and (not queue or held < ahead_bytes + queue[0][1].nbytes):
+            v = make(items[nxt])
+            queue.append((items[nxt], v))
+            held += v.nbytes
+            nxt += 1
+        it, v = queue.popleft()
+        held -= v.nbytes
+        yield it, v
+
+
 class CpuMeter:
     """CPU time of this process and of the whole machine over timed sections (Linux ``/proc/stat``).
 

@@ -1,5 +1,6 @@
 // Block-sum decimation front end (docs/algorithm.md section 2): Y[m, j] = sum_{r<D} X[m, j D + r],
 // accumulated in double whatever the input precision (complex64 input needs no full-size copy).
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <type_traits>
@@ -52,24 +53,48 @@ DSRSIC_ALWAYS_INLINE void block_sum(const T* p, int D, double* out) {
   out[1] = im;
 }
 
+// Rows streamed side by side by the front end: one core reads the CPI from memory ~1.5x faster from four
+// sequential streams than from one (the hardware prefetchers keep more lines in flight: a Table-1 CPI,
+// 6.4 MB, in ~0.26 ms instead of ~0.40 ms on the 2026-12-22 Zen 3 host); more streams gained nothing.
+constexpr int kRowStreams = 4;
+
+// Block sums of blocks [j0, j1) of `rows` (<= kRowStreams) consecutive rows: row s starts at in + s * in_stride
+// and its sums go to out + s * out_stride (elements of T and of double, interleaved re/im). The blocks of the
+// rows are interleaved, which also keeps several independent add chains in flight; each block's summation
+// order is block_sum's, whatever the interleaving (the same bits as one row at a time).
 template <class T>
-DSRSIC_ALWAYS_INLINE void block_sums(const T* in, int Kw, int D, double* out) {
-  int j = 0;
-  for (; j + 2 <= Kw; j += 2) {  // two independent blocks in flight hide the add latency
-    block_sum(in + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + 2 * j);
-    block_sum(in + 2 * static_cast<std::ptrdiff_t>(j + 1) * D, D, out + 2 * j + 2);
+DSRSIC_ALWAYS_INLINE void block_sums(const T* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                                     double* out, std::ptrdiff_t out_stride) {
+  if (rows == kRowStreams) {
+    for (int j = j0; j < j1; ++j)
+      for (int s = 0; s < kRowStreams; ++s)
+        block_sum(in + s * in_stride + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + s * out_stride + 2 * j);
+    return;
   }
-  for (; j < Kw; ++j) block_sum(in + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + 2 * j);
+  for (int j = j0; j < j1; ++j)
+    for (int s = 0; s < rows; ++s)
+      block_sum(in + s * in_stride + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + s * out_stride + 2 * j);
 }
 
-DSRSIC_TARGET_CLONES void block_sums_d(const double* in, int Kw, int D, double* out) { block_sums(in, Kw, D, out); }
-DSRSIC_TARGET_CLONES void block_sums_f(const float* in, int Kw, int D, double* out) { block_sums(in, Kw, D, out); }
-
-inline void block_sums_any(const std::complex<double>* in, int Kw, int D, std::complex<double>* out) {
-  block_sums_d(reinterpret_cast<const double*>(in), Kw, D, reinterpret_cast<double*>(out));
+DSRSIC_TARGET_CLONES void block_sums_d(const double* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                                       double* out, std::ptrdiff_t out_stride) {
+  block_sums(in, in_stride, rows, j0, j1, D, out, out_stride);
 }
-inline void block_sums_any(const std::complex<float>* in, int Kw, int D, std::complex<double>* out) {
-  block_sums_f(reinterpret_cast<const float*>(in), Kw, D, reinterpret_cast<double*>(out));
+DSRSIC_TARGET_CLONES void block_sums_f(const float* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                                       double* out, std::ptrdiff_t out_stride) {
+  block_sums(in, in_stride, rows, j0, j1, D, out, out_stride);
+}
+
+// The same on complex rows (strides in complex elements).
+inline void block_sums_any(const std::complex<double>* in, std::ptrdiff_t in_stride, int rows, int j0, int j1,
+                           int D, std::complex<double>* out, std::ptrdiff_t out_stride) {
+  block_sums_d(reinterpret_cast<const double*>(in), 2 * in_stride, rows, j0, j1, D, reinterpret_cast<double*>(out),
+               2 * out_stride);
+}
+inline void block_sums_any(const std::complex<float>* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                           std::complex<double>* out, std::ptrdiff_t out_stride) {
+  block_sums_f(reinterpret_cast<const float*>(in), 2 * in_stride, rows, j0, j1, D, reinterpret_cast<double*>(out),
+               2 * out_stride);
 }
 
 }  // namespace
@@ -79,10 +104,20 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
   const int M = static_cast<int>(x.rows());
   const int Kw = static_cast<int>(x.cols()) / D;
   CMatrix y(M, Kw);
-  const int tw = (n_threads > 1 && team_tasks()) ? team_pieces_any(M) : 1;  // one read of the CPI
+  // Tasks: groups of kRowStreams rows, each cut into `spans` ranges of blocks in a team (pieces for every
+  // member; one read of the CPI, team_pieces_any), whole rows otherwise.
+  const int groups = (M + kRowStreams - 1) / kRowStreams;
+  const bool team = n_threads > 1 && team_tasks();
+  const int spans = team ? std::max(1, std::min(Kw, (kPiecesPerMember * team_width() + groups - 1) / groups)) : 1;
+  const int tasks = groups * spans;
+  const int tw = team ? team_pieces_any(tasks) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int m = piece_begin(pk, tw, M); m < piece_begin(pk + 1, tw, M); ++m)  // row-major Ref: unit inner stride
-      block_sums_any(x.data() + m * x.outerStride(), Kw, D, y.row(m).data());
+    for (int task = piece_begin(pk, tw, tasks); task < piece_begin(pk + 1, tw, tasks); ++task) {
+      const int g = task / spans, c = task % spans;
+      const int m0 = g * kRowStreams, rows = std::min(M - m0, kRowStreams);
+      block_sums_any(x.data() + m0 * x.outerStride(), x.outerStride(), rows, piece_begin(c, spans, Kw),
+                     piece_begin(c + 1, spans, Kw), D, y.row(m0).data(), y.outerStride());
+    }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
   return y;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dsrsic/dsrsic.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/stages.hpp"
 #include "reference/direct.hpp"
 
@@ -61,6 +62,38 @@ TEST(FrontEnd, DecimateFloatMatchesDirectLoop) {
     EXPECT_EQ(y.cols(), 250 / D);
     expect_block_sums(x, y, D);
   }
+}
+
+// The front end streams rows in groups of four (a full group, a partial last group) and, inside a team, cuts
+// each group into ranges of blocks: every row count and every cut gives the same bits as the same rows
+// decimated alone, one at a time, outside a team (members forced near, so that the team cuts its loop).
+TEST(FrontEnd, DecimateRowGroupsAndTeamPiecesGiveTheSameBits) {
+  const detail::ScopedTeamLocality near(detail::TeamLocality::Near);
+  for (int M : {1, 2, 4, 5, 7, 9, 16})
+    for (int D : {1, 5, 25}) {
+      const CMatrix x = dsrsic_test::gaussian(M, 250 * 3, 1.0, 50 + M);
+      const CMatrixF xf = random_float(M, 250 * 3, 60 + M);
+      const CMatrix y1 = detail::decimate<double>(x, D, 1);
+      const CMatrix yf1 = detail::decimate<float>(xf, D, 1);
+      expect_block_sums(x, y1, D);
+      expect_block_sums(xf, yf1, D);
+      for (int m = 0; m < M; ++m) {  // each row alone: no row group around it
+        const CMatrix row = x.row(m);
+        const CMatrixF rowf = xf.row(m);
+        EXPECT_EQ(CMatrix(detail::decimate<double>(row, D, 1)), CMatrix(y1.row(m))) << "M=" << M << " m=" << m;
+        EXPECT_EQ(CMatrix(detail::decimate<float>(rowf, D, 1)), CMatrix(yf1.row(m))) << "M=" << M << " m=" << m;
+      }
+      for (int threads : {2, 3}) {
+        CMatrix y2, yf2;
+        detail::run_team(threads, [&] {
+          y2 = detail::decimate<double>(x, D, threads);
+          yf2 = detail::decimate<float>(xf, D, threads);
+          return 0;
+        });
+        EXPECT_EQ(y2, y1) << "M=" << M << " D=" << D << " threads=" << threads;
+        EXPECT_EQ(yf2, yf1) << "M=" << M << " D=" << D << " threads=" << threads;
+      }
+    }
 }
 
 TEST(FrontEnd, DecimateHonoursOuterStride) {
