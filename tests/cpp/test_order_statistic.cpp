@@ -64,6 +64,21 @@ TEST(OrderStatistic, EqualsNthElementWithTiesZerosAndInfinities) {
   }
 }
 
+TEST(OrderStatistic, EqualsNthElementOnLatticeValuesForEveryRankNearTheMedian) {
+  // Values on a coarse lattice (many ties, many equal to the bracket ends lo and hi) and a smooth
+  // exponential set: every rank around the median takes the bracketed path and must match std::nth_element.
+  std::mt19937_64 rng(11);
+  std::exponential_distribution<double> e(1.0);
+  for (int kind = 0; kind < 2; ++kind) {
+    std::vector<double> v(6099);
+    for (double& x : v) x = kind == 0 ? std::floor(e(rng) * 256.0) / 256.0 : e(rng);
+    for (std::size_t k = v.size() / 2 - 150; k <= v.size() / 2 + 150; ++k) {
+      std::vector<double> work = v;
+      ASSERT_EQ(kth_smallest(work, k), expected(v, k)) << "kind " << kind << ", k = " << k;
+    }
+  }
+}
+
 TEST(OrderStatistic, UnrepresentativeSampleFallsBackToTheExactSelection) {
   // The regular sample reads positions i * (n / 256) + (n / 512): put the largest values exactly there,
   // so the bracket misses rank k and the full selection must give the answer.
