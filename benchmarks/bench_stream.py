@@ -10,7 +10,9 @@ free space is checked first and the script refuses when short). Formats (``--for
   or complex128 (6.4 GB). Read by memory map: each ``estimate_batch`` call gets a window of ``--batch`` CPIs
   mapped with ``numpy.memmap`` (C-contiguous, so the compiled estimator reads the mapped pages directly,
   without a copy); the window is unmapped after its batch, so the resident mapped pages, and with them the
-  peak RSS, are bounded by the batch.
+  peak RSS, are bounded by the batch. (Mapping each window with ``MAP_POPULATE`` instead was tried on
+  2026-12-22: the read-only pass took 0.13 s instead of 0.08 s for 1000 complex64 CPIs and the peak RSS
+  rose by ~30 MB, so the page faults on first touch stay.)
 * ``sigmf16`` / ``sigmf32``: a SigMF recording (``ci16_le`` scaled by ``--scale`` and rounded, 1.6 MB per
   CPI; or ``cf32_le``, 3.2 MB per CPI) streamed through ``dsrsic_cpp.stream`` (``dsrsic_cpp.io``: ``pread``
   per batch, interleaved channels converted to the (M, K) complex64 layout).
@@ -18,7 +20,9 @@ free space is checked first and the script refuses when short). Formats (``--for
 Each configuration runs in a fresh child process (so ``ru_maxrss`` is that run's peak): a read-only pass
 (the same reads, no estimation: the I/O floor; for npy a touch of every page), then the default estimator
 with multi-beam 10 deg and ``n_targets=4`` at each of ``--threads`` (default 1 2), built and warmed up on
-one simulated CPI before the timed loop. The file is deleted after
+one simulated CPI before the timed loop. The timed loop reads and estimates; the estimates are checked
+against the truth (and digested) after it, so that ~50 us of Python per CPI is not counted as streaming
+time (it was until 2026-12-22). The file is deleted after
 its format. The page cache is not dropped (no root): right after writing, the file is usually cached, so the
 numbers are those of a warm cache unless the recording exceeds the free memory.
 
@@ -134,13 +138,12 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
     n = ok = 0
     digest = hashlib.sha256()
 
+    results = []  # checked against the truth after the timed loop (~50 us of Python per CPI)
+
     def record(r):
-        nonlocal n, ok
+        nonlocal n
         n += 1
-        idx = C.match(truth, r.targets)
-        ok += all(j is not None and abs(r.targets[j].theta0_deg - t.theta0_deg) <= 0.2
-                  and abs(r.targets[j].v_r - t.v_r) <= 10.0 for t, j in zip(truth, idx))
-        digest.update(np.array([[e.theta0_deg, e.omega_e, e.v_r, e.a_r] for e in r.targets]).tobytes())
+        results.append(r)
 
     if mode == "read":
         if npy:
@@ -163,6 +166,11 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
             for _, r in stream.stream(rec, est, n_targets=4, batch=batch):
                 record(r)
     wall = time.perf_counter() - t0
+    for r in results:
+        idx = C.match(truth, r.targets)
+        ok += all(j is not None and abs(r.targets[j].theta0_deg - t.theta0_deg) <= 0.2
+                  and abs(r.targets[j].v_r - t.v_r) <= 10.0 for t, j in zip(truth, idx))
+        digest.update(np.array([[e.theta0_deg, e.omega_e, e.v_r, e.a_r] for e in r.targets]).tobytes())
     print(json.dumps({"mode": mode, "threads": threads, "n_cpis": n, "wall_s": wall, "found_all": ok,
                       "digest": digest.hexdigest() if mode != "read" else None,
                       "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
