@@ -4,11 +4,20 @@
 // (L2-resident, as inside the estimator); each timed sample is the mean of a batch of calls lasting >= ~0.2 ms,
 // configurations interleaved repeat by repeat; the table shows medians (and minima) over the repeats.
 //
+// --scaling: what two cores gain on these passes when nothing is shared. Each of two halves of the array
+// (8 sensors x K', separately allocated) is run by one thread after the other, then by two threads at once,
+// each on its own half, with plain read and read-modify-write loops over the same bytes beside them. No
+// team, no claims, no data moved between the cores: the ratio is the machine's, the ceiling of what the
+// CPI's team can gain on that pass. On the 2026-12-22 VM it moved between two states within minutes: every
+// pass ~1.8-2.0x (and one thread slower), or every pass ~1.3x and the plain read-modify-write loop ~1.0x
+// (one thread faster): the two vCPUs then behave like two hardware threads of one core.
+//
 // Build: cmake -S . -B build/bench -DDSRSIC_BUILD_BENCHMARKS=ON && cmake --build build/bench --target bench_kernels
-// Run:   build/bench/benchmarks/bench_kernels [--repeats 101]
+// Run:   build/bench/benchmarks/bench_kernels [--repeats 101] [--scaling]
 #include <algorithm>
 #include <chrono>
 #include <complex>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,6 +31,10 @@
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/detail/time_axis.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace {
 
 using dsrsic::CMatrix;
@@ -30,17 +43,130 @@ using dsrsic::detail::TimeAxis;
 
 volatile double g_sink = 0.0;  // keeps results alive
 
+CMatrix random_rows(int rows, int cols, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  CMatrix r(rows, cols);
+  for (int m = 0; m < rows; ++m)
+    for (int j = 0; j < cols; ++j) r(m, j) = {g(rng), g(rng)};
+  return r;
+}
+
+// --scaling (see the header): one thread on both halves in turn against two threads on one half each.
+int run_scaling(const dsrsic::Sampling& sampling, int decimation, int repeats) {
+#ifndef _OPENMP
+  (void)sampling;
+  (void)decimation;
+  (void)repeats;
+  std::fprintf(stderr, "bench_kernels: --scaling needs a build with OpenMP\n");
+  return 2;
+#else
+  const dsrsic::Ula half(8, 0.1, 0.2);
+  const TimeAxis axis(half, sampling, decimation, 1);
+  const TimeAxis compressed(half, sampling, decimation * 25, 1);
+  CMatrix h[2] = {random_rows(8, axis.n_work, 11), random_rows(8, axis.n_work, 12)};
+  const Params u = {std::sin(25.0 * 3.141592653589793 / 180.0), 0.2, 4500.0, 85.0};
+  constexpr int kInner = 16;  // passes per thread and timed call (amortises the parallel region's start)
+  struct Pass {
+    const char* name;
+    std::function<double(int)> run;  // kInner passes over half w
+  };
+  const std::vector<Pass> passes = {
+      {"atom_moments (reads)", [&](int w) {
+         std::complex<double> mu[3][5];
+         double s = 0.0;
+         for (int i = 0; i < kInner; ++i) {
+           dsrsic::detail::atom_moments(axis, h[w], u, mu);
+           s += mu[2][2].real();
+         }
+         return s;
+       }},
+      {"atom_add (read-modify-write)", [&](int w) {
+         double s = 0.0;
+         for (int i = 0; i < kInner; ++i) s += dsrsic::detail::atom_add(axis, h[w], u, {i % 2 ? -0.5 : 0.5, 0.25});
+         return s;
+       }},
+      {"atom_compress (write-back)", [&](int w) {
+         CMatrix rc;
+         double s = 0.0;
+         for (int i = 0; i < kInner; ++i)
+           s += dsrsic::detail::atom_compress(axis, h[w], u, {i % 2 ? -0.5 : 0.5, 0.25}, 25, compressed, rc).real();
+         return s;
+       }},
+      {"plain read (sum of the doubles)", [&](int w) {
+         const double* p = reinterpret_cast<const double*>(h[w].data());
+         const std::size_t n = 2 * static_cast<std::size_t>(h[w].size());
+         double s = 0.0;
+         for (int i = 0; i < kInner; ++i) {
+           double a[4] = {0, 0, 0, 0};
+           for (std::size_t k = 0; k + 4 <= n; k += 4)
+             for (int q = 0; q < 4; ++q) a[q] += p[k + q];
+           s += a[0] + a[1] + a[2] + a[3];
+         }
+         return s;
+       }},
+      {"plain read-modify-write (x += c)", [&](int w) {
+         double* p = reinterpret_cast<double*>(h[w].data());
+         const std::size_t n = 2 * static_cast<std::size_t>(h[w].size());
+         for (int i = 0; i < kInner; ++i) {
+           const double c = i % 2 ? -0.125 : 0.125;
+           for (std::size_t k = 0; k < n; ++k) p[k] += c;
+         }
+         return p[0];
+       }},
+  };
+  int team = 0;
+#pragma omp parallel num_threads(2)
+#pragma omp master
+  team = omp_get_num_threads();
+  if (team != 2) {
+    std::fprintf(stderr, "bench_kernels: --scaling needs 2 threads, OpenMP gave %d\n", team);
+    return 1;
+  }
+  std::vector<std::vector<double>> one(passes.size()), two(passes.size()), ratio(passes.size());
+  for (int rep = 0; rep < repeats; ++rep)
+    for (std::size_t i = 0; i < passes.size(); ++i) {  // interleaved: load changes hit both sides alike
+      const double t1 = bench::time_batch([&] { g_sink = g_sink + passes[i].run(0) + passes[i].run(1); }, 2e-4);
+      const double t2 = bench::time_batch([&] {
+        double s[2] = {0.0, 0.0};
+#pragma omp parallel num_threads(2)
+        s[omp_get_thread_num()] = passes[i].run(omp_get_thread_num());
+        g_sink = g_sink + s[0] + s[1];
+      }, 2e-4);
+      one[i].push_back(t1);
+      two[i].push_back(t2);
+      ratio[i].push_back(t1 / t2);
+    }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("two halves of %d x %d working samples, %d passes each per call; median of %d repeats\n",
+              2 * axis.n_sensors, axis.n_work, kInner, repeats);
+  std::printf("%-36s %16s %16s %10s\n", "pass", "1 thread us", "2 threads us", "speed-up");
+  for (std::size_t i = 0; i < passes.size(); ++i)
+    std::printf("%-36s %16.1f %16.1f %10.2f\n", passes[i].name, median(one[i]) * 1e6, median(two[i]) * 1e6,
+                median(ratio[i]));
+  std::printf("(one pass = both halves: 1 thread us / %d; the speed-up is the median of the paired ratios)\n",
+              kInner);
+  return 0;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeats = 101, decimation = 25;
+  bool scaling = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
+    if (std::strcmp(argv[i], "--scaling") == 0) {
+      scaling = true;
+    } else if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) {
       if (!bench::parse_int("bench_kernels", "--repeats", argv[++i], 1, 1000000, repeats)) return 2;
     } else if (std::strcmp(argv[i], "--decimation") == 0 && i + 1 < argc) {
       if (!bench::parse_int("bench_kernels", "--decimation", argv[++i], 1, 25000, decimation)) return 2;
     } else {
-      std::fprintf(stderr, "usage: bench_kernels [--repeats N] [--decimation D (divides 25000, default 25)]\n");
+      std::fprintf(stderr, "usage: bench_kernels [--repeats N] [--decimation D (divides 25000, default 25)] [--scaling]\n");
       return 2;
     }
   }
@@ -51,15 +177,12 @@ int main(int argc, char** argv) {
   // The reference array (M = 16, lambda = 0.2 m, d = lambda / 2), fs = 25 MHz, K = 25000, working D = 25.
   const dsrsic::Ula ula(16, 0.1, 0.2);
   const dsrsic::Sampling sampling(25e6, 25000);
+  if (scaling) return run_scaling(sampling, decimation, repeats);
   const TimeAxis axis(ula, sampling, decimation, 1);
   const int block = 25;  // the compression block of the default estimator for K' = 1000
   const TimeAxis compressed(ula, sampling, decimation * block, 1);
   const int M = axis.n_sensors, Kw = axis.n_work;
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> g(0.0, 1.0);
-  CMatrix r(M, Kw);
-  for (int m = 0; m < M; ++m)
-    for (int j = 0; j < Kw; ++j) r(m, j) = {g(rng), g(rng)};
+  CMatrix r = random_rows(M, Kw, 7);
   const CMatrix r0 = r;
   const Params u = {std::sin(25.0 * 3.141592653589793 / 180.0), 0.2, 4500.0, 85.0};
   CMatrix rc;
