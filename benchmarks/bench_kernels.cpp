@@ -28,6 +28,7 @@
 
 #include "bench_common.hpp"
 #include "dsrsic/detail/atom_kernel.hpp"
+#include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/detail/time_axis.hpp"
 
@@ -52,7 +53,9 @@ CMatrix random_rows(int rows, int cols, std::uint64_t seed) {
   return r;
 }
 
-// --scaling (see the header): one thread on both halves in turn against two threads on one half each.
+// --scaling (see the header): one thread on both halves in turn against two threads on one half each; and
+// the full array on one thread against the same passes inside one CPI's team of two (members forced near,
+// so that every pass is cut into pieces, as Estimator::estimate runs them on near members).
 int run_scaling(const dsrsic::Sampling& sampling, int decimation, int repeats) {
 #ifndef _OPENMP
   (void)sampling;
@@ -61,41 +64,47 @@ int run_scaling(const dsrsic::Sampling& sampling, int decimation, int repeats) {
   std::fprintf(stderr, "bench_kernels: --scaling needs a build with OpenMP\n");
   return 2;
 #else
-  const dsrsic::Ula half(8, 0.1, 0.2);
-  const TimeAxis axis(half, sampling, decimation, 1);
-  const TimeAxis compressed(half, sampling, decimation * 25, 1);
-  CMatrix h[2] = {random_rows(8, axis.n_work, 11), random_rows(8, axis.n_work, 12)};
+  const dsrsic::Ula half(8, 0.1, 0.2), full(16, 0.1, 0.2);
+  // (working axis, compressed axis) of a half on one thread, of the full array on one and on two threads
+  const TimeAxis half_axis(half, sampling, decimation, 1), half_comp(half, sampling, decimation * 25, 1);
+  const TimeAxis full1(full, sampling, decimation, 1), comp1(full, sampling, decimation * 25, 1);
+  const TimeAxis full2(full, sampling, decimation, 2), comp2(full, sampling, decimation * 25, 2);
+  const int Kw = half_axis.n_work;
+  CMatrix h[2] = {random_rows(8, Kw, 11), random_rows(8, Kw, 12)};
+  CMatrix whole = random_rows(16, Kw, 13);
   const Params u = {std::sin(25.0 * 3.141592653589793 / 180.0), 0.2, 4500.0, 85.0};
   constexpr int kInner = 16;  // passes per thread and timed call (amortises the parallel region's start)
+  using PassFn = std::function<double(const TimeAxis&, const TimeAxis&, CMatrix&)>;
   struct Pass {
     const char* name;
-    std::function<double(int)> run;  // kInner passes over half w
+    PassFn run;          // kInner passes over x on (axis, compressed axis)
+    bool team_pass;      // a pass the estimator cuts into pieces in a team (the plain loops are not)
   };
   const std::vector<Pass> passes = {
-      {"atom_moments (reads)", [&](int w) {
+      {"atom_moments (reads)", [&](const TimeAxis& a, const TimeAxis&, CMatrix& x) {
          std::complex<double> mu[3][5];
          double s = 0.0;
          for (int i = 0; i < kInner; ++i) {
-           dsrsic::detail::atom_moments(axis, h[w], u, mu);
+           dsrsic::detail::atom_moments(a, x, u, mu);
            s += mu[2][2].real();
          }
          return s;
-       }},
-      {"atom_add (read-modify-write)", [&](int w) {
+       }, true},
+      {"atom_add (read-modify-write)", [&](const TimeAxis& a, const TimeAxis&, CMatrix& x) {
          double s = 0.0;
-         for (int i = 0; i < kInner; ++i) s += dsrsic::detail::atom_add(axis, h[w], u, {i % 2 ? -0.5 : 0.5, 0.25});
+         for (int i = 0; i < kInner; ++i) s += dsrsic::detail::atom_add(a, x, u, {i % 2 ? -0.5 : 0.5, 0.25});
          return s;
-       }},
-      {"atom_compress (write-back)", [&](int w) {
+       }, true},
+      {"atom_compress (write-back)", [&](const TimeAxis& a, const TimeAxis& c, CMatrix& x) {
          CMatrix rc;
          double s = 0.0;
          for (int i = 0; i < kInner; ++i)
-           s += dsrsic::detail::atom_compress(axis, h[w], u, {i % 2 ? -0.5 : 0.5, 0.25}, 25, compressed, rc).real();
+           s += dsrsic::detail::atom_compress(a, x, u, {i % 2 ? -0.5 : 0.5, 0.25}, 25, c, rc).real();
          return s;
-       }},
-      {"plain read (sum of the doubles)", [&](int w) {
-         const double* p = reinterpret_cast<const double*>(h[w].data());
-         const std::size_t n = 2 * static_cast<std::size_t>(h[w].size());
+       }, true},
+      {"plain read (sum of the doubles)", [&](const TimeAxis&, const TimeAxis&, CMatrix& x) {
+         const double* p = reinterpret_cast<const double*>(x.data());
+         const std::size_t n = 2 * static_cast<std::size_t>(x.size());
          double s = 0.0;
          for (int i = 0; i < kInner; ++i) {
            double a[4] = {0, 0, 0, 0};
@@ -104,16 +113,16 @@ int run_scaling(const dsrsic::Sampling& sampling, int decimation, int repeats) {
            s += a[0] + a[1] + a[2] + a[3];
          }
          return s;
-       }},
-      {"plain read-modify-write (x += c)", [&](int w) {
-         double* p = reinterpret_cast<double*>(h[w].data());
-         const std::size_t n = 2 * static_cast<std::size_t>(h[w].size());
+       }, false},
+      {"plain read-modify-write (x += c)", [&](const TimeAxis&, const TimeAxis&, CMatrix& x) {
+         double* p = reinterpret_cast<double*>(x.data());
+         const std::size_t n = 2 * static_cast<std::size_t>(x.size());
          for (int i = 0; i < kInner; ++i) {
            const double c = i % 2 ? -0.125 : 0.125;
            for (std::size_t k = 0; k < n; ++k) p[k] += c;
          }
          return p[0];
-       }},
+       }, false},
   };
   int team = 0;
 #pragma omp parallel num_threads(2)
@@ -123,32 +132,51 @@ int run_scaling(const dsrsic::Sampling& sampling, int decimation, int repeats) {
     std::fprintf(stderr, "bench_kernels: --scaling needs 2 threads, OpenMP gave %d\n", team);
     return 1;
   }
-  std::vector<std::vector<double>> one(passes.size()), two(passes.size()), ratio(passes.size());
+  const dsrsic::detail::ScopedTeamLocality near(dsrsic::detail::TeamLocality::Near);
+  const std::size_t n = passes.size();
+  std::vector<std::vector<double>> one(n), two(n), ratio(n), whole1(n), team2(n), team_ratio(n);
   for (int rep = 0; rep < repeats; ++rep)
-    for (std::size_t i = 0; i < passes.size(); ++i) {  // interleaved: load changes hit both sides alike
-      const double t1 = bench::time_batch([&] { g_sink = g_sink + passes[i].run(0) + passes[i].run(1); }, 2e-4);
+    for (std::size_t i = 0; i < n; ++i) {  // interleaved: load changes hit every column alike
+      const Pass& ps = passes[i];
+      const double t1 = bench::time_batch([&] {
+        g_sink = g_sink + ps.run(half_axis, half_comp, h[0]) + ps.run(half_axis, half_comp, h[1]);
+      }, 2e-4);
       const double t2 = bench::time_batch([&] {
         double s[2] = {0.0, 0.0};
 #pragma omp parallel num_threads(2)
-        s[omp_get_thread_num()] = passes[i].run(omp_get_thread_num());
+        s[omp_get_thread_num()] = ps.run(half_axis, half_comp, h[omp_get_thread_num()]);
         g_sink = g_sink + s[0] + s[1];
       }, 2e-4);
       one[i].push_back(t1);
       two[i].push_back(t2);
       ratio[i].push_back(t1 / t2);
+      if (!ps.team_pass) continue;
+      const double w1 = bench::time_batch([&] { g_sink = g_sink + ps.run(full1, comp1, whole); }, 2e-4);
+      const double w2 = bench::time_batch([&] {
+        g_sink = g_sink + dsrsic::detail::run_team(2, [&] { return ps.run(full2, comp2, whole); });
+      }, 2e-4);
+      whole1[i].push_back(w1);
+      team2[i].push_back(w2);
+      team_ratio[i].push_back(w1 / w2);
     }
   const auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  std::printf("two halves of %d x %d working samples, %d passes each per call; median of %d repeats\n",
-              2 * axis.n_sensors, axis.n_work, kInner, repeats);
-  std::printf("%-36s %16s %16s %10s\n", "pass", "1 thread us", "2 threads us", "speed-up");
-  for (std::size_t i = 0; i < passes.size(); ++i)
-    std::printf("%-36s %16.1f %16.1f %10.2f\n", passes[i].name, median(one[i]) * 1e6, median(two[i]) * 1e6,
+  std::printf("16 x %d working samples, %d passes per timed call; median of %d repeats\n", Kw, kInner, repeats);
+  std::printf("%-34s %12s %12s %9s %12s %12s %9s\n", "pass", "halves 1 th", "halves 2 th", "machine",
+              "whole 1 th", "team of 2", "team");
+  for (std::size_t i = 0; i < n; ++i) {
+    std::printf("%-34s %12.1f %12.1f %9.2f", passes[i].name, median(one[i]) * 1e6, median(two[i]) * 1e6,
                 median(ratio[i]));
-  std::printf("(one pass = both halves: 1 thread us / %d; the speed-up is the median of the paired ratios)\n",
-              kInner);
+    if (passes[i].team_pass)
+      std::printf(" %12.1f %12.1f %9.2f\n", median(whole1[i]) * 1e6, median(team2[i]) * 1e6, median(team_ratio[i]));
+    else
+      std::printf(" %12s %12s %9s\n", "-", "-", "-");
+  }
+  std::printf("(us per timed call of %d passes; machine = the two halves on one thread in turn / on two threads at\n"
+              " once, nothing shared; team = the whole array on one thread / inside run_team(2), members near;\n"
+              " speed-ups are medians of the paired ratios)\n", kInner);
   return 0;
 #endif
 }
