@@ -204,14 +204,16 @@ def lagged(items, make, ahead_bytes: int):
     cache when it is timed and the timed call reads it from memory. The real-time issue's rule: "fresh CPIs
     that every method reads from memory, not from cache". A CPI simulated just before its call is still in
     the 32 MiB last-level cache here (``X.sum()`` 0.24 ms against ~0.45 ms from memory), while the
-    estimator's own tables stay as warm as in a long-running process."""
+    estimator's own tables stay as warm as in a long-running process. The last items, after which fewer
+    bytes are made, are preceded by a write of an ``ahead_bytes`` buffer instead."""
     from collections import deque
 
     items = list(items)
     queue: deque = deque()
     held = 0
     nxt = 0
-    for item in items:
+    filler = None  # the last items have fewer made after them: a buffer written instead
+    for _ in items:
         while nxt < len(items) and (not queue or held < ahead_bytes + queue[0][1].nbytes):
             v = make(items[nxt])
             queue.append((items[nxt], v))
@@ -219,6 +221,10 @@ def lagged(items, make, ahead_bytes: int):
             nxt += 1
         it, v = queue.popleft()
         held -= v.nbytes
+        if held < ahead_bytes:
+            if filler is None:
+                filler = np.empty(ahead_bytes // 8 + 1, dtype=np.float64)
+            filler.fill(float(held))  # writes every line of the buffer: evicts the item as its successors would
         yield it, v
 
 
