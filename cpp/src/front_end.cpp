@@ -53,9 +53,10 @@ DSRSIC_ALWAYS_INLINE void block_sum(const T* p, int D, double* out) {
   out[1] = im;
 }
 
-// Rows streamed side by side by the front end: one core reads the CPI from memory ~1.5x faster from four
-// sequential streams than from one (the hardware prefetchers keep more lines in flight: a Table-1 CPI,
-// 6.4 MB, in ~0.26 ms instead of ~0.40 ms on the 2026-12-22 Zen 3 host); more streams gained nothing.
+// Rows streamed side by side by the front end: one core reads the CPI from memory faster from four
+// sequential streams than from one, because the hardware prefetchers then keep more lines in flight
+// (docs/algorithm.md section 2, "Row streams": 260-412 us instead of 418-563 us per Table-1 CPI on the
+// 2026-12-22 Zen 3 host); eight streams gained nothing over four in a plain read loop.
 constexpr int kRowStreams = 4;
 
 // Block sums of blocks [j0, j1) of `rows` (<= kRowStreams) consecutive rows: row s starts at in + s * in_stride
