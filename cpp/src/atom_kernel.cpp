@@ -422,6 +422,41 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
 
 namespace {
 
+// One sensor of a compression tile: z = x w (lane order) into dst (added to the block accumulator there when
+// kOne: the tile lies in one block), then, when kWrite, the add-back x += beta0 conj(w).
+template <bool kOne, bool kWrite>
+DSRSIC_ALWAYS_INLINE void compress_sensor(double* px, simd::V4 wr, simd::V4 wi, double* dst, simd::V4 blr,
+                                          simd::V4 bli) {
+  using simd::V4;
+  const V4 va = simd::load(px), vb = simd::load(px + kTile);
+  V4 zr, zi;
+  cmul(simd::lo(va, vb), simd::hi(va, vb), wr, wi, zr, zi);
+  if constexpr (kOne) {
+    zr += simd::load(dst);
+    zi += simd::load(dst + 4);
+  }
+  simd::store(dst, zr);
+  simd::store(dst + 4, zi);
+  if constexpr (kWrite) {
+    const V4 yr = blr * wr + bli * wi, yi = bli * wr - blr * wi;
+    simd::store(px, va + simd::lo(yr, yi));
+    simd::store(px + kTile, vb + simd::hi(yr, yi));
+  }
+}
+
+// Every sensor of one compression tile, the two phasor chains (even, odd sensors) stepped per pair; dst holds
+// 8 doubles per sensor. The branches on the tile's kind are taken once per tile, not per sensor.
+template <bool kOne, bool kWrite>
+DSRSIC_ALWAYS_INLINE void compress_tile(int M, Rows x, SensorChains w, double* dst, simd::V4 blr, simd::V4 bli) {
+  int m = 0;
+  for (; m + 2 <= M; m += 2) {
+    compress_sensor<kOne, kWrite>(x(m), w.er, w.ei, dst + 8 * m, blr, bli);
+    compress_sensor<kOne, kWrite>(x(m + 1), w.or_, w.oi, dst + 8 * (m + 1), blr, bli);
+    w.step();
+  }
+  if (m < M) compress_sensor<kOne, kWrite>(x(m), w.er, w.ei, dst + 8 * m, blr, bli);  // odd M: the even chain
+}
+
 // out(m, b) += the lane sums of sensor m's block accumulator (8 doubles per sensor), which is cleared.
 DSRSIC_ALWAYS_INLINE void flush_block(double* acc, int M, int b, CMatrix& out) {
   for (int m = 0; m < M; ++m) {
@@ -453,69 +488,68 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
   using simd::V4;
   const int width = pass_pieces(plan, n_groups);
   const auto piece = [&](int k) DSRSIC_INLINE_LAMBDA {
+    const int Ms = M, bs = block;  // locals: not re-read through the lambda's references in the tile loop
     for (int ig = piece_begin(k, width, n_groups); ig < piece_begin(k + 1, width, n_groups); ++ig) {
       // vectors are made inside the region: OpenMP's shared-data block does not keep their alignment
       const V4 blr = simd::splat(br), bli = simd::splat(bi);
       const int b_end = std::min(nb, (ig + 1) * blocks_per_group);
-      const int j_end = b_end * block;
+      const int j_end = b_end * bs;
       // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4
       // (plain double storage: std::vector does not keep the vector type's alignment)
-      std::vector<double> acc(8 * static_cast<std::size_t>(M), 0.0), z(8 * static_cast<std::size_t>(M));
+      std::vector<double> acc(8 * static_cast<std::size_t>(Ms), 0.0), z(8 * static_cast<std::size_t>(Ms));
       double* const ap = acc.data();
       double* const zp = z.data();
-      for (int j0 = ig * blocks_per_group * block; j0 < j_end; j0 += kChunk) {
+      // the block of the current tile's first sample and the sample where the next block starts, advanced
+      // tile by tile (no division per tile)
+      int b_cur = ig * blocks_per_group, next_edge = (b_cur + 1) * bs;
+      for (int j0 = ig * blocks_per_group * bs; j0 < j_end; j0 += kChunk) {
         const Chunk c{j0, std::min(kChunk, j_end - j0)};
         LanePhasors lp;
         make_lane_phasors(plan, u0, c, lp);
         Tiles tiles(r, c, lp, write_back);
         for (int t = 0; t < lp.n_tiles; ++t) {
           const Rows x = tiles.at(t);
-          // the tile's samples j .. j + valid - 1 fall into blocks b_first .. b_last
+          // the tile's samples j .. j + valid - 1 fall into blocks b_first .. b_last; `edge` is where the
+          // block after b_last starts
           const int j = c.j0 + kTile * t, valid = t + 1 == lp.n_tiles ? lp.tail : kTile;
-          const int b_first = j / block, b_last = (j + valid - 1) / block;
+          while (j >= next_edge) {
+            ++b_cur;
+            next_edge += bs;
+          }
+          const int b_first = b_cur;
+          int b_last = b_first, edge = next_edge;
+          while (j + valid > edge) {
+            ++b_last;
+            edge += bs;
+          }
           const bool one_block = b_first == b_last;
           // z = R w before the write-back R += beta0 conj(w): into the block sums directly when the tile lies
           // in one block, else kept for the per-block masks below
-          SensorChains w(lp, t);
-          for (int m = 0; m < M; ++m) {
-            const bool even = m % 2 == 0;
-            const V4 wr = even ? w.er : w.or_, wi = even ? w.ei : w.oi;
-            double* px = x(m);
-            const V4 va = simd::load(px), vb = simd::load(px + kTile);
-            V4 zr, zi;
-            cmul(simd::lo(va, vb), simd::hi(va, vb), wr, wi, zr, zi);
-            double* dst = (one_block ? ap : zp) + 8 * m;
-            if (one_block) {
-              zr += simd::load(dst);
-              zi += simd::load(dst + 4);
-            }
-            simd::store(dst, zr);
-            simd::store(dst + 4, zi);
-            if (write_back) {
-              const V4 yr = blr * wr + bli * wi, yi = bli * wr - blr * wi;
-              simd::store(px, va + simd::lo(yr, yi));
-              simd::store(px + kTile, vb + simd::hi(yr, yi));
-            }
-            if (!even) w.step();
-          }
-          if (!one_block) {
-            for (int bk = b_first; bk <= b_last; ++bk) {
+          const SensorChains w(lp, t);
+          if (one_block) {
+            if (write_back) compress_tile<true, true>(Ms, x, w, ap, blr, bli);
+            else compress_tile<true, false>(Ms, x, w, ap, blr, bli);
+          } else {
+            if (write_back) compress_tile<false, true>(Ms, x, w, zp, blr, bli);
+            else compress_tile<false, false>(Ms, x, w, zp, blr, bli);
+            int lane_edge = b_first * bs;  // first sample of block bk
+            for (int bk = b_first; bk <= b_last; ++bk, lane_edge += bs) {
               alignas(32) double mk[kTile];
-              for (int k = 0; k < kTile; ++k) {
-                const int n = simd::kLaneSample[k];
-                mk[k] = n < valid && (j + n) / block == bk ? 1.0 : 0.0;
+              for (int q = 0; q < kTile; ++q) {
+                const int n = simd::kLaneSample[q];
+                mk[q] = n < valid && j + n >= lane_edge && j + n < lane_edge + bs ? 1.0 : 0.0;
               }
               const V4 mask = simd::load(mk);
-              for (int i = 0; i < 2 * M; ++i)
+              for (int i = 0; i < 2 * Ms; ++i)
                 simd::store(ap + 4 * i, simd::load(ap + 4 * i) + simd::load(zp + 4 * i) * mask);
-              if (bk < b_last) flush_block(ap, M, bk, out);
+              if (bk < b_last) flush_block(ap, Ms, bk, out);
             }
           }
-          if ((j + valid) % block == 0) flush_block(ap, M, b_last, out);
+          if (j + valid == edge) flush_block(ap, Ms, b_last, out);
           tiles.done(t);
         }
       }
-      }
+    }
   };
   DSRSIC_TEAM_PIECES(width, piece);
   // Back to the absolute frame on the block centres: out *= exp(-i psi_m(tau_b; u0)), after adding beta0
