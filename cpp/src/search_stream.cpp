@@ -138,13 +138,17 @@ void SearchStream::apply(const std::complex<double>* in, std::complex<double>* o
   const long long idx0 = static_cast<long long>(j) - offset;
   const int p0 = static_cast<int>(idx0 % F), q0 = static_cast<int>(std::min<long long>(idx0 / F, Q));
   int p = p0, q = q0;
-  for (; j < n_in && q < Q; ++j) {
-    buf[static_cast<std::ptrdiff_t>(p) * Q + q] = in[j];
+  const auto one = [&] {  // x[j] to its phase, then the next (p, q)
+    buf[static_cast<std::ptrdiff_t>(p) * Q + q] = in[j++];
     if (++p == F) {
       p = 0;
       ++q;
     }
-  }
+  };
+  while (p != 0 && j < n_in && q < Q) one();  // up to the first whole group of F samples
+  for (; j + F <= n_in && q < Q; j += F, ++q)  // whole groups: sample r of the group to phase r, no branch
+    for (int r = 0; r < F; ++r) buf[static_cast<std::ptrdiff_t>(r) * Q + q] = in[j + r];
+  while (j < n_in && q < Q) one();  // the rest
   // zero extension: phase r holds record samples from q0 (r >= p0) or q0 + 1 (r < p0) to q inclusive
   // (r < p) or q - 1 (r >= p), (p, q) being where the pass stopped; the rest of each phase is zero
   for (int r = 0; r < F; ++r) {
