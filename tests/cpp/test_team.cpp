@@ -137,6 +137,7 @@ TEST(Team, AnUnansweredProbeRunsTheNextCallsWithoutATeam) {
   // then a team forms again
   bool first = false;
   dsrsic::detail::teams_to_skip().store(0);
+  dsrsic::detail::unanswered_probes().store(0);  // the first unanswered probe in a row
   set_team_locality(TeamLocality::Unresponsive);  // not scoped: a scope's end would clear the skips
   run_team(2, [&] {
     first = team_tasks();
@@ -153,6 +154,39 @@ TEST(Team, AnUnansweredProbeRunsTheNextCallsWithoutATeam) {
     ASSERT_FALSE(run_team(2, [] { return team_tasks(); })) << "call " << i << " after the unanswered probe";
   EXPECT_TRUE(run_team(2, [] { return team_tasks() && team_near(); })) << "a team again after the skips";
   EXPECT_EQ(dsrsic::detail::teams_to_skip().load(), 0);
+  set_team_locality(TeamLocality::Measure);
+}
+
+TEST(Team, UnansweredProbesInARowDoubleTheSkipsAndAnAnsweredOneResetsThem) {
+  // each further unanswered probe in a row doubles the calls without a team, up to kMaxSkipDoublings
+  // doublings; an answered probe resets them
+  namespace d = dsrsic::detail;
+  d::teams_to_skip().store(0);
+  d::unanswered_probes().store(0);
+  set_team_locality(TeamLocality::Unresponsive);
+  bool team = false;
+  for (int k = 0; k <= d::kMaxSkipDoublings + 1; ++k) {
+    d::teams_to_skip().store(0);  // as if the previous skips had run out
+    run_team(2, [&] {
+      team = team_tasks();
+      return 0;
+    });
+    if (!team) break;  // no team at all (serial build, forked child): nothing to skip
+    EXPECT_EQ(d::teams_to_skip().load(), d::kTeamsSkipped << std::min(k, d::kMaxSkipDoublings)) << "probe " << k;
+  }
+  if (team) {
+    EXPECT_EQ(d::unanswered_probes().load(), d::kMaxSkipDoublings + 2);
+    d::teams_to_skip().store(0);
+    set_team_locality(TeamLocality::Measure);
+    run_team(2, [] { return 0; });  // a measured probe
+    if (d::teams_to_skip().load() == 0) {  // the member answered it (not on a loaded machine)
+      EXPECT_EQ(d::unanswered_probes().load(), 0);
+    } else {
+      EXPECT_EQ(d::teams_to_skip().load(), d::kTeamsSkipped << d::kMaxSkipDoublings);  // capped
+    }
+  }
+  d::teams_to_skip().store(0);
+  d::unanswered_probes().store(0);
   set_team_locality(TeamLocality::Measure);
 }
 

@@ -11,6 +11,7 @@
 // child computes exactly what the parent would, on one thread.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -126,16 +127,24 @@ inline std::atomic<int>& teams_to_skip() {
   return n;
 }
 
+/// Unanswered probes in a row (reset by an answered one): each doubles the skips of the next (kTeamsSkipped).
+inline std::atomic<int>& unanswered_probes() {
+  static std::atomic<int> n{0};
+  return n;
+}
+
 /// set_team_locality(l) for a scope, then back to Measure (tests, benchmarks); both also clear the skips
 /// an unanswered probe left (teams_to_skip), so that the next calls form teams.
 struct ScopedTeamLocality {
   explicit ScopedTeamLocality(TeamLocality l) {
     set_team_locality(l);
     teams_to_skip().store(0);
+    unanswered_probes().store(0);
   }
   ~ScopedTeamLocality() {
     set_team_locality(TeamLocality::Measure);
     teams_to_skip().store(0);
+    unanswered_probes().store(0);
   }
   ScopedTeamLocality(const ScopedTeamLocality&) = delete;
   ScopedTeamLocality& operator=(const ScopedTeamLocality&) = delete;
@@ -347,8 +356,13 @@ inline constexpr double kProbeTimeout = 1e-3;
 /// After a probe that no member answered (the other cores busy with other processes: a team would make
 /// every CPI wait for a member's next time slice at its closing barrier, ~10 ms against 1.6 ms on one
 /// thread, `bench_stages --threads 2` beside a busy loop, 2026-12-22), the next kTeamsSkipped calls of
-/// run_team run f() without a team; then a team and its probe are tried again. Process-wide.
+/// run_team run f() without a team; then a team and its probe are tried again. Every further unanswered
+/// probe in a row doubles the skips, up to kTeamsSkipped << kMaxSkipDoublings (4096 calls): on a machine
+/// that stays oversubscribed, the ~5-8 ms of a failed probe's team then recur every few seconds of 1 ms
+/// CPIs instead of every 65 calls (2 threads pinned to one CPU, 400 Table-1 CPIs: 6 calls above 3 ms,
+/// mean +6.6 % over 1 thread, before the doubling). An answered probe resets the doubling. Process-wide.
 inline constexpr int kTeamsSkipped = 64;
+inline constexpr int kMaxSkipDoublings = 6;
 /// Takes one skip if any is left (then run_team calls f() directly).
 inline bool take_team_skip() {
   int left = teams_to_skip().load(std::memory_order_relaxed);
@@ -365,7 +379,7 @@ inline bool take_team_skip() {
 /// below kNearRoundTrip the members are near and every loop is cut into pieces (team_pieces); otherwise
 /// (far apart, or no member answered within kProbeTimeout) only the loops of team_pieces_any are. The
 /// choice never changes a result. A member that does not answer makes the next kTeamsSkipped calls run
-/// without a team (take_team_skip). Without a team (n <= 1, inside a parallel region, a forked child or no
+/// without a team (take_team_skip; twice as many after each further unanswered probe in a row). Without a team (n <= 1, inside a parallel region, a forked child or no
 /// OpenMP), f() runs directly and every stage runs its pieces in turn. Exceptions of f() reach the caller.
 template <class F>
 auto run_team(int n, F&& f) -> decltype(f()) {
@@ -386,7 +400,12 @@ auto run_team(int n, F&& f) -> decltype(f()) {
         const double rt = locality == static_cast<int>(TeamLocality::Measure)
                               ? member_round_trip(kProbeTrips, kProbeTimeout) : -1.0;
         team_near_slot() = rt >= 0.0 && rt < kNearRoundTrip;
-        if (rt < 0.0) teams_to_skip().store(kTeamsSkipped, std::memory_order_relaxed);
+        if (rt < 0.0) {
+          const int doublings = std::min(unanswered_probes().fetch_add(1, std::memory_order_relaxed), kMaxSkipDoublings);
+          teams_to_skip().store(kTeamsSkipped << doublings, std::memory_order_relaxed);
+        } else {
+          unanswered_probes().store(0, std::memory_order_relaxed);
+        }
       } else {
         team_near_slot() = locality == static_cast<int>(TeamLocality::Near);
       }
