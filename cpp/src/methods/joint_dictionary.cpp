@@ -1,12 +1,12 @@
 #include "dsrsic/methods/joint_dictionary.hpp"
 
-#include <unsupported/Eigen/FFT>
-
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/constants.hpp"
+#include "dsrsic/detail/fft.hpp"
 #include "dsrsic/detail/openmp.hpp"
 #include "dsrsic/detail/phasor.hpp"
 #include "dsrsic/methods/snapshot_selection.hpp"
@@ -68,7 +68,7 @@ JointDictionary::JointDictionary(const Ula& ula, const Sampling& sampling, const
     const double Lr = lam / (grid_.v_r.step() * dt_);
     const double L = std::round(Lr);
     if (L >= 2.0 && std::abs(Lr - L) <= 1e-12 * Lr && L * std::log2(L) < 2.0 * grid_.v_r.n * n_samples_ &&
-        L <= 1e7)
+        L <= detail::kMaxFftLength)
       fft_len_ = static_cast<int>(L);
   }
   const double work = std::max(work_vectors, 1);
@@ -119,6 +119,8 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
   const double kd = ula_.wavenumber() * ula_.spacing;
   const OperatorThreads ot = operator_threads(n_pairs, K, M, Na, Nv, n_threads);
   (void)ot;  // used by the pragma only (a serial build ignores it)
+  std::optional<detail::FftPlan<double>> plan;  // immutable, shared by the threads (each has its scratch)
+  if (fft_len_ > 0) plan.emplace(fft_len_);
 #ifdef _OPENMP
 #pragma omp parallel num_threads(ot.n_threads) if (ot.parallel)
 #endif
@@ -126,8 +128,6 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
     Eigen::ArrayXcd r(K), b(K), pw(K);
     const int L = fft_len_;
     std::vector<cdouble> fold(L), spec(L);
-    Eigen::FFT<double> fft;
-    fft.SetFlag(Eigen::FFT<double>::Unscaled);
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
@@ -143,7 +143,7 @@ void JointDictionary::adjoint(const CMatrix& y, CVector& c, int n_threads) const
         if (L > 0) {  // c(i_v) = sum_n G[n] exp(+2 pi i i_v n / L), G = g folded modulo L
           std::fill(fold.begin(), fold.end(), cdouble(0.0, 0.0));
           for (int k = 0; k < K; ++k) fold[k % L] += pw[k];
-          fft.inv(spec, fold);
+          plan->inverse(fold.data(), spec.data());  // unscaled: spec[v] = sum_n fold[n] exp(+2 pi i v n / L)
           for (int iv = 0; iv < Nv; ++iv) c[base + iv] = spec[iv];
           continue;
         }
@@ -178,12 +178,11 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
   const int Lf = fft_len_;
   std::vector<std::vector<cdouble>> spectra(Lf > 0 ? static_cast<size_t>(n_pairs) * Na : 0);
   if (Lf > 0) {
+    const detail::FftPlan<double> plan(Lf);  // immutable, shared by the threads (each has its scratch)
 #ifdef _OPENMP
 #pragma omp parallel num_threads(detail::resolve_threads(n_threads)) if (static_cast<double>(n_pairs) * Na * Lf >= 1e5)
 #endif
     {
-      Eigen::FFT<double> fft;
-      fft.SetFlag(Eigen::FFT<double>::Unscaled);
       std::vector<cdouble> in(Lf);
 #ifdef _OPENMP
 #pragma omp for schedule(static)
@@ -192,7 +191,8 @@ void JointDictionary::forward(const CVector& c, CMatrix& y, int n_threads) const
         if (!active[q / Na]) continue;
         std::fill(in.begin(), in.end(), cdouble(0.0, 0.0));
         for (int iv = 0; iv < Nv; ++iv) in[iv] = c[static_cast<long long>(q) * Nv + iv];
-        fft.fwd(spectra[q], in);
+        spectra[q].resize(static_cast<std::size_t>(Lf));
+        plan.forward(in.data(), spectra[q].data());
       }
     }
   }
