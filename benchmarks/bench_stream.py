@@ -22,21 +22,24 @@ Each configuration runs in a fresh child process (so ``ru_maxrss`` is that run's
 with multi-beam 10 deg and ``n_targets=4`` at each of ``--threads`` (default 1 2), built and warmed up on
 one simulated CPI before the timed loop. The timed loop reads and estimates; the estimates are checked
 against the truth (and digested) after it, so that ~50 us of Python per CPI is not counted as streaming
-time (it was until 2026-12-22). The file is deleted after
+time (it was until 2026-12-22). Every configuration runs ``--rounds`` times (default 3), the
+configurations interleaved round by round, so that a slow spell of the shared host lands on all of them
+alike; the table reports the median wall time (and its rates) and the range of the real-time factor over
+the rounds, every run is kept in the JSON (``runs``). The file is deleted after
 its format. The page cache is not dropped (no root): right after writing, the file is usually cached, so the
 numbers are those of a warm cache unless the recording exceeds the free memory.
 
 Printed and written to ``results/bench_stream.json``: per format and configuration the wall time, CPIs/s,
 real-time factor (recorded duration / wall time), peak RSS, the ratio to the read-only pass, and the
 fraction of CPIs in which all four targets are found within 0.2 deg and 10 m/s. Acceptance: peak RSS below
-``--max-rss-mb`` (default 500 MB) while streaming; every thread count gives identical estimates (compared
-by a digest of every estimate); every CPI streamed. The real-time factors are printed (INFO lines against
+``--max-rss-mb`` (default 500 MB) while streaming; every thread count and round gives identical estimates
+(compared by a digest of every estimate); every CPI streamed, with all four targets found. The real-time factors are printed (INFO lines against
 the issue's goals 1.0 at 1 thread and 1.8 at 2 threads), not asserted.
 
 The machine is shared (2 logical cores, other engineers' jobs): read the load average printed with the
 results before the 2-thread numbers.
 
-    .venv/bin/python benchmarks/bench_stream.py [--n-cpis 1000 --batch 8 --formats npy64 npy128 --dir /work/tmp]
+    .venv/bin/python benchmarks/bench_stream.py [--n-cpis 1000 --batch 8 --rounds 3 --formats npy64 npy128 --dir /work/tmp]
 """
 
 from __future__ import annotations
@@ -123,6 +126,25 @@ def _npy_batches(path: str, batch: int):
         del window
 
 
+def _summarise(rows: list[dict]) -> list[dict]:
+    """One row per (format, mode, threads): the median wall time over the rounds and its rates, the range
+    of the real-time factor, the largest peak RSS, the fewest CPIs with all targets found."""
+    out = []
+    keys = list(dict.fromkeys((r["format"], r["mode"], r["threads"]) for r in rows))
+    for fmt, mode, threads in keys:
+        runs = [r for r in rows if (r["format"], r["mode"], r["threads"]) == (fmt, mode, threads)]
+        walls = sorted(r["wall_s"] for r in runs)
+        med = float(np.median(walls))
+        n = runs[0]["n_cpis"]
+        rt = [r["realtime_factor"] for r in runs]
+        out.append({"format": fmt, "mode": mode, "threads": threads, "rounds": len(runs), "n_cpis": n,
+                    "wall_s": med, "cpis_per_s": n / med,
+                    "realtime_factor": float(np.median(rt)), "realtime_min": min(rt), "realtime_max": max(rt),
+                    "peak_rss_mb": max(r["peak_rss_mb"] for r in runs),
+                    "found_all": min(r["found_all"] for r in runs), "digest": runs[0]["digest"]})
+    return out
+
+
 def _child(path: str, threads: int, batch: int, mode: str) -> None:
     """One configuration in this (fresh) process; prints a JSON line."""
     ula, sampling = scenarios.reference_array()
@@ -182,6 +204,8 @@ def main() -> int:
     p.add_argument("--formats", nargs="+", default=["npy64", "npy128"], choices=list(FORMATS),
                    help="recording formats, one after the other (default npy64 npy128)")
     p.add_argument("--batch", type=int, default=8, help="CPIs per estimate_batch call (default 8)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="runs of every configuration, interleaved round by round (default 3); medians reported")
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="thread counts (default 1 2)")
     p.add_argument("--scale", type=float, default=100.0, help="ci16 scale of the unit-noise data (default 100)")
     p.add_argument("--seed", type=int, default=2026)
@@ -193,8 +217,8 @@ def main() -> int:
     if args.child:
         _child(args.child[0], int(args.child[1]), int(args.child[2]), args.child[3])
         return 0
-    if args.n_cpis < 1 or args.batch < 1:
-        p.error("--n-cpis and --batch must be >= 1")
+    if args.n_cpis < 1 or args.batch < 1 or args.rounds < 1:
+        p.error("--n-cpis, --batch and --rounds must be >= 1")
 
     env = C.environment("1 and 2", n_cpis=args.n_cpis, batch=args.batch, formats=args.formats)
     C.print_environment(env)
@@ -216,45 +240,57 @@ def main() -> int:
             sizes[fmt] = sum(f.stat().st_size for f in tmp.iterdir())
             print(f"recording {fmt:<8}: {FORMATS[fmt][1]}, {sizes[fmt] / 1e9:.2f} GB, {args.n_cpis} CPIs ="
                   f" {duration:.3f} s recorded, written in {writes[fmt]:.1f} s")
-            for mode, threads in [("read", 1)] + [("estimate", t) for t in args.threads]:
-                out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
-                                      str(args.batch), mode], capture_output=True, text=True, check=True)
-                r = json.loads(out.stdout.strip().splitlines()[-1])
-                r["format"] = fmt
-                r["cpis_per_s"] = r["n_cpis"] / r["wall_s"]
-                r["realtime_factor"] = duration * r["n_cpis"] / (args.n_cpis * r["wall_s"])
-                rows.append(r)
+            # the configurations interleaved round by round, so that a slow spell of the shared host
+            # lands on every configuration alike
+            for rnd in range(args.rounds):
+                for mode, threads in [("read", 1)] + [("estimate", t) for t in args.threads]:
+                    out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
+                                          str(args.batch), mode], capture_output=True, text=True, check=True)
+                    r = json.loads(out.stdout.strip().splitlines()[-1])
+                    r["format"] = fmt
+                    r["round"] = rnd
+                    r["cpis_per_s"] = r["n_cpis"] / r["wall_s"]
+                    r["realtime_factor"] = duration * r["n_cpis"] / (args.n_cpis * r["wall_s"])
+                    rows.append(r)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-    print(f"\n{'format':<8} {'configuration':<22} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} "
+    summary = _summarise(rows)
+    print(f"\n{args.rounds} round(s) per configuration: medians, and the range of the real-time factor")
+    print(f"{'format':<8} {'configuration':<22} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} {'range':>11} "
           f"{'/ read-only':>11} {'peak RSS MB':>11} {'all 4 found':>11}")
-    for r in rows:
-        floor = next(x["wall_s"] for x in rows if x["format"] == r["format"] and x["mode"] == "read")
+    for r in summary:
+        floor = next(x["wall_s"] for x in summary if x["format"] == r["format"] and x["mode"] == "read")
         name = "read only" if r["mode"] == "read" else f"estimate, {r['threads']} thread(s)"
         found = "-" if r["mode"] == "read" else f"{r['found_all']}/{r['n_cpis']}"
+        spread = f"{r['realtime_min']:.2f}-{r['realtime_max']:.2f}"
         print(f"{r['format']:<8} {name:<22} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
-              f"{r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {found:>11}")
+              f"{spread:>11} {r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {found:>11}")
     print(f"load average after: {C._loadavg()}")
     est_rows = [r for r in rows if r["mode"] == "estimate"]
     checks = C.Checks()
-    for r in est_rows:
-        checks.add(f"{r['format']}: peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB",
+    for r in (x for x in summary if x["mode"] == "estimate"):
+        checks.add(f"{r['format']}: peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB (largest of {r['rounds']})",
                    r["peak_rss_mb"] < args.max_rss_mb,
                    f"{r['peak_rss_mb']:.1f} MB for a {sizes[r['format']] / 1e9:.2f} GB recording")
     checks.add("every CPI streamed", all(r["n_cpis"] == args.n_cpis for r in rows))
+    checks.add("every CPI found all 4 targets", all(r["found_all"] == r["n_cpis"] for r in est_rows),
+               ", ".join(f"{r['format']} {r['threads']} thread(s) round {r['round']}: {r['found_all']}"
+                         for r in est_rows if r["found_all"] != r["n_cpis"]))
     for fmt in args.formats:
         digests = {r["digest"] for r in est_rows if r["format"] == fmt}
-        if len(args.threads) > 1:
-            checks.add(f"{fmt}: identical estimates for every thread count", len(digests) == 1)
-    for r in est_rows:
-        goal = {1: 1.0, 2: 1.8}.get(r["threads"])
+        if len(args.threads) > 1 or args.rounds > 1:
+            checks.add(f"{fmt}: identical estimates for every thread count and round", len(digests) == 1)
+    for r in summary:
+        goal = {1: 1.0, 2: 1.8}.get(r["threads"]) if r["mode"] == "estimate" else None
         if goal is not None:
-            print(f"INFO: {r['format']} {r['threads']} thread(s): {r['realtime_factor']:.2f} x real time"
-                  f" (issue goal >= {goal:g}): {'met' if r['realtime_factor'] >= goal else 'not met'}")
+            print(f"INFO: {r['format']} {r['threads']} thread(s): {r['realtime_factor']:.2f} x real time (median of"
+                  f" {args.rounds}; range {r['realtime_min']:.2f}-{r['realtime_max']:.2f}; issue goal >= {goal:g}):"
+                  f" {'met' if r['realtime_factor'] >= goal else 'not met'}")
     C.write_json(Path(args.out), {"name": "bench_stream", "args": {k: v for k, v in vars(args).items()
                                                                   if k != "child"},
                                   "environment": env, "recorded_s": duration, "recording_bytes": sizes,
-                                  "write_s": writes, "results": rows, "checks": checks.items})
+                                  "write_s": writes, "results": summary, "runs": rows,
+                                  "checks": checks.items})
     return checks.report()
 
 

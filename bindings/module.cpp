@@ -24,6 +24,7 @@ void bind_atoms(py::module_& m);
 void bind_estimator(py::module_& m);
 void bind_crb(py::module_& m);
 void bind_methods(py::module_& m);
+void bind_io(py::module_& m);
 
 namespace {
 
@@ -176,5 +177,6 @@ PYBIND11_MODULE(_core, m) {
   bind_estimator(m);
   bind_crb(m);
   bind_methods(m);
+  bind_io(m);
   guard_new(m);
 }

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _core
+
 __all__ = ["Recording", "read", "write_npz", "write_sigmf", "SigMFWriter", "SPEED_OF_LIGHT", "SIGMF_DATATYPES"]
 
 #: Speed of light [m/s] used for ``wavelength = c / core:frequency``.
@@ -89,14 +91,28 @@ class _Source:
         else:
             out[...] = raw
 
-    def read_into(self, start: int, channels, out: np.ndarray) -> None:
-        """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``."""
+    def _convert_time(self, raw: np.ndarray, channels: list, out: np.ndarray) -> bool | None:
+        """raw: (n, M_all[, 2]) in time layout, all file channels -> out (M_sel, n) of ``channels``. The
+        compiled blocked transpose (dsrsic/deinterleave.hpp) where the dtypes match it (out complex64 for
+        ci16 / ci8 / cf32, complex128 for cf64), which also tells whether every sample is finite; else NumPy
+        (a gather per selected channel), which does not (None)."""
+        native = (np.dtype(np.complex128) if self.unit == np.dtype("<c16") else np.dtype(np.complex64))
+        if (out.dtype == native and self.unit.isnative and raw.flags.c_contiguous
+                and out.flags.c_contiguous and out.flags.writeable):
+            return bool(_core.deinterleave(raw, channels, out))
+        self._convert(raw[:, channels], out)
+        return None
+
+    def read_into(self, start: int, channels, out: np.ndarray) -> bool | None:
+        """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``. Returns whether
+        every sample is finite where the conversion found out on the way (integer files: True), else None."""
         n = out.shape[1]
         if self.array is not None:
             a = self.array
-            raw = a[start:start + n][:, channels] if self.layout == "time" else a[channels][:, start:start + n]
-            self._convert(raw, out)
-            return
+            if self.layout == "time":
+                return self._convert_time(np.ascontiguousarray(a[start:start + n]), channels, out)
+            self._convert(a[channels][:, start:start + n], out)
+            return True if self.is_int else None
         with open(self.path, "rb") as f:
             fd = f.fileno()
             if self.layout == "time":
@@ -106,7 +122,7 @@ class _Source:
                     raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
                 raw = np.frombuffer(buf, dtype=self.unit)
                 raw = raw.reshape((n, self.n_channels, 2) if self.is_int else (n, self.n_channels))
-                self._convert(raw[:, channels], out)
+                return self._convert_time(raw, channels, out)
             else:
                 for i, c in enumerate(channels):
                     pos = self.offset + (c * self.n_snapshots + start) * self.sample_bytes
@@ -115,6 +131,7 @@ class _Source:
                         raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
                     raw = np.frombuffer(buf, dtype=self.unit)
                     self._convert(raw.reshape((1, n, 2) if self.is_int else (1, n)), out[i:i + 1])
+                return True if self.is_int else None
 
 
 @dataclass(frozen=True)
@@ -204,6 +221,13 @@ class Recording:
             raise ValueError(f"out: expected a writeable C-contiguous complex64/complex128 array of shape {shape}")
         self._source.read_into(start, list(self.channels), out)
         return out
+
+    def _fill_checked(self, start: int, out: np.ndarray) -> bool:
+        """Fill ``out`` (n_sensors, n) with the samples from ``start`` (a valid span, as :meth:`block`
+        checks) and return whether all are finite: from the conversion when it tells (no second pass),
+        else by one ``np.isfinite`` pass (dsrsic_cpp.stream's NaN/Inf check)."""
+        finite = self._source.read_into(start, list(self.channels), out)
+        return bool(np.isfinite(out).all()) if finite is None else finite
 
 
 def _index(v, name: str) -> int:

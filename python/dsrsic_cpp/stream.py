@@ -135,8 +135,9 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
         for b0 in range(first, stop, batch):
             idx = range(b0, min(b0 + batch, stop))
             for j, i in enumerate(idx):
-                recording.block(starts[i], starts[i] + K, out=buf[j])
-                if not np.isfinite(buf[j]).all():
+                # integer samples are finite by construction; the compiled conversion of float SigMF
+                # samples checks them on the way; the other paths scan the block once
+                if not recording._fill_checked(starts[i], buf[j]):
                     raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains NaN "
                                      "or Inf samples")
             results = estimator.estimate_batch(buf[:len(idx)], n_targets)

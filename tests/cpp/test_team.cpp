@@ -197,16 +197,23 @@ TEST(Team, MemberRoundTripIsMeasuredInsideATeamOnly) {
   bool team = false;
   run_team(2, [&] {
     team = team_tasks();
-    rt = member_round_trip(100, 1.0);  // a generous timeout: a member of an idle team takes the probe
+    // the fastest of five probes (a generous timeout each: a member of an idle team takes the probe);
+    // one probe whose member is descheduled meanwhile averages in a time slice of the other process
+    for (int probe = 0; probe < 5; ++probe) {
+      const double t = member_round_trip(20, 1.0);
+      if (t >= 0.0 && (rt < 0.0 || t < rt)) rt = t;
+    }
     return 0;
   });
   if (!team) {
-    EXPECT_EQ(rt, -1.0);
+    EXPECT_EQ(rt, -2.0) << "member_round_trip measured outside a team";
     return;
   }
   if (rt < 0.0) GTEST_SKIP() << "no member answered within 1 s (a loaded machine)";
   EXPECT_GT(rt, 0.0);
-  EXPECT_LT(rt, 1e-3) << "a cache-line round trip takes nanoseconds to microseconds";
+  // in seconds: nanoseconds to microseconds on idle cores, up to a time slice (milliseconds) of another
+  // process on the member's core (seen: 4.4 ms for one 100-trip probe while a benchmark ran beside)
+  EXPECT_LT(rt, 0.1) << "a cache-line round trip, in seconds";
 }
 
 TEST(Team, PieceClaimsTakeTheOwnShareFromTheFrontThenTheOthersFromTheBack) {

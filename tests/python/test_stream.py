@@ -85,12 +85,23 @@ def test_stream_complex64_recording_uses_complex64(tmp_path, rng):
     _same(r1, est.estimate(X[:, 600:1200], 1))
 
 
-def test_stream_rejects_nan_cpi_with_its_index(tmp_path, rng):
+@pytest.mark.parametrize("fmt", ["npz", "cf32_le", "cf64_le"])
+def test_stream_rejects_nan_cpi_with_its_index(tmp_path, rng, fmt):
+    # npz: NumPy's check of the block; SigMF float files: the compiled conversion's check on the way
     ula, sampling = small_setup(K=500)
     _, X = _recording(tmp_path, rng, 4, ula, sampling)
     X[3, 2 * 500 + 17] = np.nan
-    p = tmp_path / "nan.npz"
-    np.savez(p, X=X, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength)
+    if fmt == "npz":
+        p = tmp_path / "nan.npz"
+        np.savez(p, X=X, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength)
+    else:  # the writer refuses NaN: the sample is planted in the data file afterwards
+        p = tmp_path / "nan.sigmf-meta"
+        io.write_sigmf(p, np.where(np.isfinite(X), X, 0.0), sampling.fs, ula.spacing, ula.wavelength, datatype=fmt)
+        data = np.memmap(p.with_suffix(".sigmf-data"), dtype=io.SIGMF_DATATYPES[fmt], mode="r+",
+                         shape=(X.shape[1], X.shape[0]))
+        data[2 * 500 + 17, 3] = np.nan
+        data.flush()
+        del data
     rec = io.read(p)
     est = ds.Estimator(ula, sampling, small_grid())
     it = stream.stream(rec, est, 1, batch=1)

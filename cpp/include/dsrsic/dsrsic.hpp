@@ -4,6 +4,7 @@
 #include "dsrsic/atoms.hpp"
 #include "dsrsic/beams.hpp"
 #include "dsrsic/crb.hpp"
+#include "dsrsic/deinterleave.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"
