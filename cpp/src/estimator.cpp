@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "dsrsic/detail/constants.hpp"
 #include "dsrsic/detail/check.hpp"
@@ -22,9 +23,9 @@ namespace dsrsic {
 
 namespace {
 
-template <class T>
-void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                 std::optional<int> n_targets) {
+// X: an (M, K) view of the CPI, row-major (Eigen::Ref<const RowMatrix<...>>) or time-major (TimeMajor<...>).
+template <class View>
+void check_input(const detail::Plan& plan, const View& x, std::optional<int> n_targets) {
   DSRSIC_CHECK(x.rows() == plan.n_sensors && x.cols() == plan.n_snapshots, "X: expected shape (",
                plan.n_sensors, ", ", plan.n_snapshots, ") (sensors x snapshots), got (", x.rows(), ", ",
                x.cols(), ")");
@@ -35,12 +36,12 @@ void check_input(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std:
 // NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
 // so the (small) working data is checked (by normalise_scale); only on failure is the input scanned for the
 // exact position.
-template <class T>
-void check_finite(bool finite, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x) {
+template <class View>
+void check_finite(bool finite, const View& x) {
   if (finite) return;
   for (Eigen::Index m = 0; m < x.rows(); ++m)
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
-      const std::complex<T> v = x(m, k);
+      const auto v = x(m, k);
       DSRSIC_CHECK(std::isfinite(v.real()) && std::isfinite(v.imag()), "X: contains NaN or Inf at (", m,
                    ", ", k, ")");
     }
@@ -324,26 +325,26 @@ Result run(const detail::Plan& plan, CMatrix r, double energy, std::optional<int
   return out;
 }
 
-template <class T>
-Result estimate_one(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                    std::optional<int> n_targets) {
-  check_input<T>(plan, x, n_targets);
-  CMatrix y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
+// One CPI from an (M, K) view (row-major or time-major, of complex<T>): the front end is the only stage
+// that reads X, and both layouts give it the same working data bit for bit.
+template <class T, class View>
+Result estimate_one(const detail::Plan& plan, const View& x, std::optional<int> n_targets) {
+  check_input(plan, x, n_targets);
+  CMatrix y;
+  if constexpr (std::is_same_v<View, TimeMajor<std::complex<T>>>)
+    y = detail::decimate_time_major<T>(x, plan.decimation, plan.n_threads);
+  else
+    y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
   const detail::Normalised scale = detail::normalise_scale(y, plan.decimation);  // exact 2^-e (detail/scaling.hpp)
-  check_finite<T>(scale.finite, x);
+  check_finite(scale.finite, x);
   Result out = run(plan, std::move(y), scale.energy, n_targets);
   detail::unscale(out, scale.e);
   return out;
 }
 
-template <class T>
-std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
-                                  std::optional<int> n_targets) {
-  const Eigen::Index M = plan.n_sensors;
-  DSRSIC_CHECK(x.rows() % M == 0 && x.cols() == plan.n_snapshots,
-               "X: expected a batch of shape (B, ", M, ", ", plan.n_snapshots, ") stored as (B*", M, ", ",
-               plan.n_snapshots, "), got (", x.rows(), ", ", x.cols(), ")");
-  const int batch = static_cast<int>(x.rows() / M);
+// B CPIs, one per OpenMP thread; cpi(b) is CPI b's (M, K) view, of complex<T>.
+template <class T, class Cpi>
+std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi& cpi, std::optional<int> n_targets) {
   if (n_targets) detail::check_identifiable(plan, *n_targets);  // named once, not as an error of X[0]
   detail::check_estimate_work(plan, n_targets);
   std::vector<Result> out(batch);
@@ -355,7 +356,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
   for (int b = 0; b < batch; ++b) {
     if (stop.poll()) continue;
     try {
-      out[b] = estimate_one<T>(plan, x.middleRows(b * M, M), n_targets);
+      out[b] = estimate_one<T>(plan, cpi(b), n_targets);
     } catch (const detail::Interrupted&) {
       (void)stop.poll();  // the flag is up: every thread skips its remaining CPIs
     } catch (const std::exception& e) {
@@ -366,6 +367,32 @@ std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<con
   for (int b = 0; b < batch; ++b)
     DSRSIC_CHECK(errors[b].empty(), "X[", b, "]: ", errors[b]);
   return out;
+}
+
+// (B*M, K) rows: CPI b is rows [b M, (b + 1) M).
+template <class T>
+std::vector<Result> estimate_many(const detail::Plan& plan, const Eigen::Ref<const RowMatrix<std::complex<T>>>& x,
+                                  std::optional<int> n_targets) {
+  const Eigen::Index M = plan.n_sensors;
+  DSRSIC_CHECK(x.rows() % M == 0 && x.cols() == plan.n_snapshots,
+               "X: expected a batch of shape (B, ", M, ", ", plan.n_snapshots, ") stored as (B*", M, ", ",
+               plan.n_snapshots, "), got (", x.rows(), ", ", x.cols(), ")");
+  using Rows = Eigen::Ref<const RowMatrix<std::complex<T>>>;
+  return estimate_many<T>(plan, static_cast<int>(x.rows() / M),
+                          [&](int b) { return Rows(x.middleRows(b * M, M)); }, n_targets);
+}
+
+// Time-major (M, B*K): CPI b is columns [b K, (b + 1) K) (consecutive CPIs of a recording).
+template <class T>
+std::vector<Result> estimate_many(const detail::Plan& plan, const TimeMajor<std::complex<T>>& x,
+                                  std::optional<int> n_targets) {
+  const Eigen::Index K = plan.n_snapshots;
+  DSRSIC_CHECK(x.rows() == plan.n_sensors && x.cols() % K == 0,
+               "X: expected a time-major batch of B consecutive CPIs, (", plan.n_sensors, ", B*", K,
+               ") (sensors x snapshots), got (", x.rows(), ", ", x.cols(), ")");
+  using Cols = TimeMajor<std::complex<T>>;
+  return estimate_many<T>(plan, static_cast<int>(x.cols() / K),
+                          [&](int b) { return Cols(x.middleCols(b * K, K)); }, n_targets);
 }
 
 }  // namespace
@@ -411,6 +438,24 @@ std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrix>& x
 
 std::vector<Result> Estimator::estimate_batch(const Eigen::Ref<const CMatrixF>& x,
                                               std::optional<int> n_targets) const {
+  return estimate_many<float>(*plan_, x, n_targets);
+}
+
+Result Estimator::estimate_time_major(const TimeMajor<cdouble>& x, std::optional<int> n_targets) const {
+  return detail::run_team(team_size(*plan_), [&] { return estimate_one<double>(*plan_, x, n_targets); });
+}
+
+Result Estimator::estimate_time_major(const TimeMajor<cfloat>& x, std::optional<int> n_targets) const {
+  return detail::run_team(team_size(*plan_), [&] { return estimate_one<float>(*plan_, x, n_targets); });
+}
+
+std::vector<Result> Estimator::estimate_batch_time_major(const TimeMajor<cdouble>& x,
+                                                         std::optional<int> n_targets) const {
+  return estimate_many<double>(*plan_, x, n_targets);
+}
+
+std::vector<Result> Estimator::estimate_batch_time_major(const TimeMajor<cfloat>& x,
+                                                         std::optional<int> n_targets) const {
   return estimate_many<float>(*plan_, x, n_targets);
 }
 

@@ -127,6 +127,160 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
 template CMatrix decimate<double>(const Eigen::Ref<const RowMatrix<std::complex<double>>>&, int, int);
 template CMatrix decimate<float>(const Eigen::Ref<const RowMatrix<std::complex<float>>>&, int, int);
 
+namespace {
+
+// Block sums of blocks [j0, j1) of every sensor of a time-major CPI: p points at sample 0 of sensor 0,
+// `stride` values of T (interleaved re/im) per time sample, M sensors; out (M, K') row-major, `out_stride`
+// doubles per row. Per sensor, the four partial sums over r mod 4 of block_sum, each summed in r order, are
+// combined as block_sum combines them ((r=0 + r=1) + (r=2 + r=3)), then the tail r >= 4 floor(D/4) is added
+// in order: the same bits as the row-major path. The values are taken kW at a time (the re/im of kW/2
+// sensors: 4 x kW accumulators stay in registers) down the D rows of a block, which sit in L1.
+// n values (n <= W; n = W: a compile-time trip count, the accumulators in registers) of one block.
+template <int W, bool kFull, class T>
+DSRSIC_ALWAYS_INLINE void block_sums_chunk(const T* blk, std::ptrdiff_t stride, int D, int w, double* out,
+                                           std::ptrdiff_t out_stride, int i0) {
+  double s0[W] = {}, s1[W] = {}, s2[W] = {}, s3[W] = {};
+  const int n = kFull ? W : w;
+  const int d4 = D / 4 * 4;
+  for (int r = 0; r < d4; r += 4) {
+    const T* x = blk + static_cast<std::ptrdiff_t>(r) * stride;
+    for (int i = 0; i < n; ++i) s0[i] += static_cast<double>(x[i]);
+    for (int i = 0; i < n; ++i) s1[i] += static_cast<double>(x[stride + i]);
+    for (int i = 0; i < n; ++i) s2[i] += static_cast<double>(x[2 * stride + i]);
+    for (int i = 0; i < n; ++i) s3[i] += static_cast<double>(x[3 * stride + i]);
+  }
+  double v[W];
+  for (int i = 0; i < n; ++i) v[i] = (s0[i] + s1[i]) + (s2[i] + s3[i]);
+  for (int r = d4; r < D; ++r) {
+    const T* x = blk + static_cast<std::ptrdiff_t>(r) * stride;
+    for (int i = 0; i < n; ++i) v[i] += static_cast<double>(x[i]);
+  }
+  for (int i = 0; i < n; i += 2) {  // values i, i + 1: re, im of sensor (i0 + i) / 2 (i0, n even)
+    double* o = out + ((i0 + i) / 2) * out_stride;
+    o[0] = v[i];
+    o[1] = v[i + 1];
+  }
+}
+
+#ifdef DSRSIC_HAVE_VECTOR_EXT
+// Eight values (re, im of four consecutive sensors) converted to double: two 4-lane vectors.
+typedef double v4d_tm __attribute__((vector_size(32)));
+template <class T>
+DSRSIC_ALWAYS_INLINE void load8(const T* x, v4d_tm& lo, v4d_tm& hi) {
+  if constexpr (std::is_same_v<T, double>) {
+    std::memcpy(&lo, x, sizeof lo);
+    std::memcpy(&hi, x + 4, sizeof hi);
+  } else {
+    typedef float v4f __attribute__((vector_size(16)));
+    v4f a, b;
+    std::memcpy(&a, x, sizeof a);
+    std::memcpy(&b, x + 4, sizeof b);
+    lo = __builtin_convertvector(a, v4d_tm);
+    hi = __builtin_convertvector(b, v4d_tm);
+  }
+}
+
+// block_sums_chunk<8, true> with explicit vectors (the same operations in the same order per value).
+template <class T>
+DSRSIC_ALWAYS_INLINE void block_sums_chunk8(const T* blk, std::ptrdiff_t stride, int D, double* out,
+                                            std::ptrdiff_t out_stride, int i0) {
+  const v4d_tm z = {0, 0, 0, 0};
+  v4d_tm a0 = z, b0 = z, a1 = z, b1 = z, a2 = z, b2 = z, a3 = z, b3 = z, lo, hi;
+  const int d4 = D / 4 * 4;
+  for (int r = 0; r < d4; r += 4) {
+    const T* x = blk + static_cast<std::ptrdiff_t>(r) * stride;
+    load8(x, lo, hi);
+    a0 += lo;
+    b0 += hi;
+    load8(x + stride, lo, hi);
+    a1 += lo;
+    b1 += hi;
+    load8(x + 2 * stride, lo, hi);
+    a2 += lo;
+    b2 += hi;
+    load8(x + 3 * stride, lo, hi);
+    a3 += lo;
+    b3 += hi;
+  }
+  v4d_tm va = (a0 + a1) + (a2 + a3), vb = (b0 + b1) + (b2 + b3);
+  for (int r = d4; r < D; ++r) {
+    load8(blk + static_cast<std::ptrdiff_t>(r) * stride, lo, hi);
+    va += lo;
+    vb += hi;
+  }
+  double* o = out + (i0 / 2) * out_stride;
+  o[0] = va[0];
+  o[1] = va[1];
+  o[out_stride] = va[2];
+  o[out_stride + 1] = va[3];
+  o[2 * out_stride] = vb[0];
+  o[2 * out_stride + 1] = vb[1];
+  o[3 * out_stride] = vb[2];
+  o[3 * out_stride + 1] = vb[3];
+}
+#endif
+
+template <class T>
+DSRSIC_ALWAYS_INLINE void block_sums_time_major(const T* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
+                                                double* out, std::ptrdiff_t out_stride) {
+  constexpr int kW = 8;
+  const int n2 = 2 * M;
+  for (int j = j0; j < j1; ++j) {
+    const T* blk = p + static_cast<std::ptrdiff_t>(j) * D * stride;
+    double* o = out + 2 * static_cast<std::ptrdiff_t>(j);
+    int i0 = 0;
+#ifdef DSRSIC_HAVE_VECTOR_EXT
+    for (; i0 + kW <= n2; i0 += kW) block_sums_chunk8(blk + i0, stride, D, o, out_stride, i0);
+#else
+    for (; i0 + kW <= n2; i0 += kW) block_sums_chunk<kW, true>(blk + i0, stride, D, kW, o, out_stride, i0);
+#endif
+    if (i0 < n2) block_sums_chunk<kW, false>(blk + i0, stride, D, n2 - i0, o, out_stride, i0);
+  }
+}
+
+DSRSIC_TARGET_CLONES void block_sums_tm_d(const double* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
+                                          double* out, std::ptrdiff_t out_stride) {
+  block_sums_time_major(p, stride, M, j0, j1, D, out, out_stride);
+}
+DSRSIC_TARGET_CLONES void block_sums_tm_f(const float* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
+                                          double* out, std::ptrdiff_t out_stride) {
+  block_sums_time_major(p, stride, M, j0, j1, D, out, out_stride);
+}
+inline void block_sums_tm(const double* p, std::ptrdiff_t stride, int M, int j0, int j1, int D, double* out,
+                          std::ptrdiff_t out_stride) {
+  block_sums_tm_d(p, stride, M, j0, j1, D, out, out_stride);
+}
+inline void block_sums_tm(const float* p, std::ptrdiff_t stride, int M, int j0, int j1, int D, double* out,
+                          std::ptrdiff_t out_stride) {
+  block_sums_tm_f(p, stride, M, j0, j1, D, out, out_stride);
+}
+
+}  // namespace
+
+template <class T>
+CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int D, int n_threads) {
+  const int M = static_cast<int>(x.rows());
+  const int Kw = static_cast<int>(x.cols()) / D;
+  CMatrix y(M, Kw);
+  // Pieces: ranges of blocks (all sensors each) in a team, the whole CPI otherwise.
+  const bool team = n_threads > 1 && team_tasks();
+  const int spans = team ? std::max(1, std::min(Kw, kPiecesPerMember * team_width())) : 1;
+  const int tw = team ? team_pieces_any(spans) : 1;
+  const T* base = reinterpret_cast<const T*>(x.data());
+  const std::ptrdiff_t stride = 2 * x.outerStride();
+  double* out = reinterpret_cast<double*>(y.data());
+  const std::ptrdiff_t out_stride = 2 * y.outerStride();
+  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
+    for (int c = piece_begin(pk, tw, spans); c < piece_begin(pk + 1, tw, spans); ++c)
+      block_sums_tm(base, stride, M, piece_begin(c, spans, Kw), piece_begin(c + 1, spans, Kw), D, out, out_stride);
+  };
+  DSRSIC_TEAM_PIECES(tw, piece);
+  return y;
+}
+
+template CMatrix decimate_time_major<double>(const TimeMajor<std::complex<double>>&, int, int);
+template CMatrix decimate_time_major<float>(const TimeMajor<std::complex<float>>&, int, int);
+
 double energy(const CMatrix& r, int n_threads) {
   (void)n_threads;  // used by the pragma only (a serial build ignores it)
   const int M = static_cast<int>(r.rows());

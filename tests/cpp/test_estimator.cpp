@@ -108,7 +108,7 @@ TEST(Estimator, SicResidualEnergyIsNonIncreasing) {
   EXPECT_LE(results[1].residual_energy, results[0].residual_energy * (1.0 + 1e-12));
 }
 
-void expect_identical(const Result& a, const Result& b);
+using dsrsic_test::expect_identical;
 
 TEST(Estimator, ConcurrentEstimateCallsAreSafeAndIdentical) {
   // estimate() is const and thread-safe (estimator.hpp): two std::threads sharing one Estimator give
@@ -133,41 +133,8 @@ TEST(Estimator, ConcurrentEstimateCallsAreSafeAndIdentical) {
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Thread-count invariance: bit-identical results (EXPECT_EQ on doubles)
+// Thread-count invariance: bit-identical results (dsrsic_test::expect_identical, EXPECT_EQ on doubles)
 // ---------------------------------------------------------------------------------------------------
-
-void expect_identical(const Result& a, const Result& b) {
-  ASSERT_EQ(a.targets.size(), b.targets.size());
-  EXPECT_EQ(a.decimation, b.decimation);
-  EXPECT_EQ(a.input_energy, b.input_energy);
-  EXPECT_EQ(a.residual_energy, b.residual_energy);
-  EXPECT_EQ(a.status, b.status);
-  // the stage record
-  EXPECT_EQ(a.profile, b.profile);
-  EXPECT_EQ(a.search_decimation, b.search_decimation);
-  EXPECT_EQ(a.searched_grid, b.searched_grid);
-  EXPECT_EQ(a.map_updates, b.map_updates);
-  EXPECT_EQ(a.backfit_cycles, b.backfit_cycles);
-  EXPECT_EQ(a.joint_clusters, b.joint_clusters);
-  for (std::size_t p = 0; p < a.targets.size(); ++p) {
-    const TargetEstimate &x = a.targets[p], &y = b.targets[p];
-    EXPECT_EQ(x.theta0_deg, y.theta0_deg) << "target " << p;
-    EXPECT_EQ(x.omega_e, y.omega_e) << "target " << p;
-    EXPECT_EQ(x.v_r, y.v_r) << "target " << p;
-    EXPECT_EQ(x.a_r, y.a_r) << "target " << p;
-    EXPECT_EQ(x.amplitude, y.amplitude) << "target " << p;
-    EXPECT_EQ(x.residual_energy, y.residual_energy) << "target " << p;
-    EXPECT_EQ(x.peak, y.peak) << "target " << p;
-    // the map median of a fixed count is a task beside Step 2 (docs/algorithm.md section 7)
-    EXPECT_EQ(x.detection_statistic, y.detection_statistic) << "target " << p;
-    EXPECT_EQ(x.crb.theta0_deg, y.crb.theta0_deg) << "target " << p;
-    EXPECT_EQ(x.crb.v_r, y.crb.v_r) << "target " << p;
-    EXPECT_EQ(x.beam_theta_deg, y.beam_theta_deg) << "target " << p;
-    EXPECT_EQ(x.grid_index, y.grid_index) << "target " << p;
-    EXPECT_EQ(x.refine_status, y.refine_status) << "target " << p;
-    EXPECT_EQ(x.refine_iterations, y.refine_iterations) << "target " << p;
-  }
-}
 
 // With threads > 1 the team's members are taken as near (whatever this machine measures), so that every
 // working-data loop is cut into pieces.

@@ -38,6 +38,18 @@ class Estimator {
   std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrixF>& x,
                                      std::optional<int> n_targets = std::nullopt) const;
 
+  /// One CPI in time-major layout (dsrsic::TimeMajor: the sensors of a time sample side by side, as SigMF
+  /// and most SDR files store them; an outer stride above M takes the first M channels of a wider file),
+  /// read in place, no transpose: results bit-identical to estimate() on the same values in (M, K) layout.
+  Result estimate_time_major(const TimeMajor<cdouble>& x, std::optional<int> n_targets = std::nullopt) const;
+  Result estimate_time_major(const TimeMajor<cfloat>& x, std::optional<int> n_targets = std::nullopt) const;
+  /// B consecutive time-major CPIs as one (M, B*K) view (CPI b = columns [b K, (b + 1) K)); as
+  /// estimate_batch.
+  std::vector<Result> estimate_batch_time_major(const TimeMajor<cdouble>& x,
+                                                std::optional<int> n_targets = std::nullopt) const;
+  std::vector<Result> estimate_batch_time_major(const TimeMajor<cfloat>& x,
+                                                std::optional<int> n_targets = std::nullopt) const;
+
   const Ula& ula() const;
   const Sampling& sampling() const;
   const SearchGrid& grid() const;

@@ -15,6 +15,10 @@ namespace dsrsic::detail {
 /// Block-sum front end: Y[m, j] = sum_{r<D} X[m, j D + r] (docs/algorithm.md section 2).
 template <class T>
 CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int decimation, int n_threads);
+/// The same from a time-major CPI (dsrsic::TimeMajor): one sequential read of the samples, all sensors of a
+/// time sample at once, every block summed in the order of the row-major path (the same bits).
+template <class T>
+CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int decimation, int n_threads);
 
 /// Parabolic interpolation of three samples f(-1) <= f(0) >= f(1) of |peak|: offset in [-0.5, 0.5].
 double parabolic_offset(double fm, double f0, double fp);
