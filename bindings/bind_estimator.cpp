@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
 #include <string>
 
 #include "array_policy.hpp"
@@ -17,8 +18,36 @@ using dsrsic_bindings::CArray;
 
 namespace {
 
+// Zero-copy time-major input: the outer stride [elements] of x when its memory already is a time-major
+// (sensors x snapshots) view of complex<T> -- the sensors of a sample adjacent, samples `outer` >= M
+// elements apart, as a SigMF / SDR buffer or a Fortran-order array stores them (e.g. X.T of a (K, C) file
+// map, or its first M channels) -- and 0 otherwise. `rows` x `cols` is the (M, n) matrix; `inner` and
+// `step` the byte strides of x along them. A C-contiguous X is never taken here (the row-major path reads
+// it in place too); anything else is copied to C order by to_c_array.
+template <class T>
+py::ssize_t time_major_outer(const py::array& x, py::ssize_t rows, py::ssize_t cols, py::ssize_t inner,
+                             py::ssize_t step) {
+  constexpr py::ssize_t item = sizeof(std::complex<T>);
+  if (!py::isinstance<py::array_t<std::complex<T>>>(x)) return 0;  // exactly complex<T>, native byte order
+  if (rows < 1 || cols < 1 || (x.flags() & py::array::c_style)) return 0;
+  if (reinterpret_cast<std::uintptr_t>(x.data()) % alignof(std::complex<T>) != 0) return 0;
+  if (rows > 1 && inner != item) return 0;
+  if (step <= 0 || step % item != 0 || step / item < rows) return 0;
+  return step / item;
+}
+
+template <class T>
+using TimeMajorMap = Eigen::Map<const Eigen::Matrix<std::complex<T>, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>,
+                                0, Eigen::OuterStride<>>;
+
 template <class T>
 Result estimate_typed(const Estimator& est, const py::array& x, std::optional<int> n_targets) {
+  if (const py::ssize_t outer = time_major_outer<T>(x, x.shape(0), x.shape(1), x.strides(0), x.strides(1))) {
+    const TimeMajorMap<T> view(static_cast<const std::complex<T>*>(x.data()), x.shape(0), x.shape(1),
+                               Eigen::OuterStride<>(outer));
+    py::gil_scoped_release release;
+    return est.estimate_time_major(view, n_targets);
+  }
   CArray<T> a = dsrsic_bindings::to_c_array<T>(x, "X");  // MemoryError with the size if the copy fails
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0), a.shape(1));
   py::gil_scoped_release release;
@@ -32,6 +61,16 @@ std::vector<Result> estimate_batch_typed(const Estimator& est, const py::array& 
     throw py::value_error("X: expected shape (B, " + std::to_string(M) + ", " + std::to_string(K) +
                           ") (CPIs x sensors x snapshots), got (" + std::to_string(x.shape(0)) + ", " +
                           std::to_string(x.shape(1)) + ", " + std::to_string(x.shape(2)) + ")");
+  }
+  // (B, M, K) with CPI b starting K samples after CPI b - 1 (strides (K s, item, s)): one (M, B*K) view
+  const py::ssize_t B = x.shape(0);
+  if (B >= 1 && (B == 1 || x.strides(0) == K * x.strides(2))) {
+    if (const py::ssize_t outer = time_major_outer<T>(x, M, B * K, x.strides(1), x.strides(2))) {
+      const TimeMajorMap<T> view(static_cast<const std::complex<T>*>(x.data()), M, B * K,
+                                 Eigen::OuterStride<>(outer));
+      py::gil_scoped_release release;
+      return est.estimate_batch_time_major(view, n_targets);
+    }
   }
   CArray<T> a = dsrsic_bindings::to_c_array<T>(x, "X");  // MemoryError with the size if the copy fails
   const Eigen::Map<const RowMatrix<std::complex<T>>> view(a.data(), a.shape(0) * a.shape(1), a.shape(2));

@@ -289,8 +289,10 @@ class Estimator:
         Parameters
         ----------
         X : array_like, shape (M, K)
-            Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64 (non-contiguous
-            input costs a copy). Must be finite. Real and integer dtypes are refused (TypeError): a real
+            Waveform-compensated snapshots, sensors x snapshots, complex128 or complex64. Read in place
+            when C-contiguous or time-major (the sensors of a sample adjacent, samples any fixed stride >= M
+            apart: a Fortran-order array, or ``raw.T[:M]`` of a (K, C) SigMF / SDR memory map, C >= M);
+            other layouts and dtypes cost a copy. Results do not depend on the layout. Must be finite. Real and integer dtypes are refused (TypeError): a real
             signal yields a mirrored ghost of every target; pass ``X.astype(complex)`` to use one on purpose.
             Any finite scale works (the data are normalised by an exact power of two inside, and amplitudes
             and energies scaled back); data whose energy overflows double precision are refused.
@@ -328,6 +330,9 @@ class Estimator:
         ----------
         X : array_like, shape (B, M, K)
             B CPIs, each as for :meth:`estimate` (complex64 input is decimated without a double copy).
+            Read in place when C-contiguous or time-major with consecutive CPIs: strides
+            ``(K s, itemsize, s)`` for a sample stride ``s >= M * itemsize``, e.g.
+            ``raw[:B*K].reshape(B, K, C)[:, :, :M].transpose(0, 2, 1)`` of a (samples, C) recording.
         n_targets : int or None
             Targets per CPI, or ``None`` for the automatic count.
 

@@ -103,6 +103,29 @@ class _Source:
         self._convert(raw[:, channels], out)
         return None
 
+    @property
+    def rows_readable(self) -> bool:
+        """Whether :meth:`read_rows` applies: complex samples in time layout, native byte order (the
+        estimator reads such rows in place as a time-major view)."""
+        return self.layout == "time" and not self.is_int and self.unit.isnative
+
+    def read_rows(self, start: int, out: np.ndarray) -> None:
+        """Copy file rows ``start .. start + n - 1`` (every channel, no conversion) into the C-contiguous
+        (n, n_channels) array ``out`` of dtype ``unit``: one ``preadv`` straight into ``out`` for a file."""
+        n = out.shape[0]
+        if self.array is not None:
+            out[...] = self.array[start:start + n]
+            return
+        row = self.n_channels * self.sample_bytes
+        view = memoryview(out.reshape(-1).view(np.uint8))
+        pos, done = self.offset + start * row, 0
+        with open(self.path, "rb") as f:
+            while done < n * row:
+                got = os.preadv(f.fileno(), [view[done:]], pos + done)
+                if got <= 0:
+                    raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
+                done += got
+
     def read_into(self, start: int, channels, out: np.ndarray) -> bool | None:
         """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``. Returns whether
         every sample is finite where the conversion found out on the way (integer files: True), else None."""

@@ -2,14 +2,17 @@
 
 The recording is cut into CPIs of the estimator's ``K = sampling.n_snapshots`` samples, CPI ``i`` starting at
 sample ``i * hop`` (``t_start = i * hop / fs`` [s] from the start of the file); CPIs that would run past the end
-are dropped. ``batch`` CPIs at a time are read from disk into one reused (batch, M, K) buffer and passed to
+are dropped. ``batch`` CPIs at a time are read from disk into one reused buffer and passed to
 ``Estimator.estimate_batch`` (OpenMP over CPIs, GIL released), so the memory in use is that buffer plus the
-estimator's working set, whatever the length of the file. Each CPI is checked for NaN/Inf before it is
-estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
+estimator's working set, whatever the length of the file. Complex samples stored time-major (SigMF ``cf32`` /
+``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows into a
+(batch K, channels) buffer that the estimator reads in place (no layout conversion); other recordings are
+converted into a (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 
 import numpy as np
@@ -124,23 +127,57 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress)
 
 
+def _row_reader(recording, n_buf: int, K: int):
+    """For a recording whose selected channels are a run ``c0 .. c0 + M - 1`` of complex samples in time
+    layout (SigMF ``cf32``/``cf64``, Fortran-order ``.npy``): ``(raw, c0)`` with ``raw`` a reused
+    (n_buf K, n_channels) buffer of file rows, which the estimator reads in place as a time-major batch (no
+    layout conversion). None where that does not apply or the buffer would exceed :data:`MAX_BUFFER_BYTES`."""
+    src, ch = recording._source, recording.channels
+    if not src.rows_readable or ch != tuple(range(ch[0], ch[0] + len(ch))):
+        return None
+    if n_buf * K * src.n_channels * src.unit.itemsize > MAX_BUFFER_BYTES:
+        return None
+    return np.empty((n_buf * K, src.n_channels), src.unit), ch[0]
+
+
+_NAN_IN_CPI = re.compile(r"^X\[(\d+)\]: X: contains NaN or Inf")
+
+
 def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress):
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
-    buf = np.empty((min(batch, max(stop - first, 1)), recording.n_sensors, K), recording.dtype)
+    n_buf, M = min(batch, max(stop - first, 1)), recording.n_sensors
+    rows = _row_reader(recording, n_buf, K)
+    buf = None if rows is not None else np.empty((n_buf, M, K), recording.dtype)
     try:
         for b0 in range(first, stop, batch):
             idx = range(b0, min(b0 + batch, stop))
-            for j, i in enumerate(idx):
-                # integer samples are finite by construction; the compiled conversion of float SigMF
-                # samples checks them on the way; the other paths scan the block once
-                if not recording._fill_checked(starts[i], buf[j]):
+            if rows is not None:
+                # file rows of each CPI side by side; the estimator checks NaN/Inf as it reads them
+                raw, c0 = rows
+                for j, i in enumerate(idx):
+                    recording._source.read_rows(starts[i], raw[j * K:(j + 1) * K])
+                view = raw[:len(idx) * K].reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
+                try:
+                    results = estimator.estimate_batch(view, n_targets)
+                except ValueError as e:
+                    bad = _NAN_IN_CPI.match(str(e))
+                    if bad is None:
+                        raise
+                    i = idx[int(bad.group(1))]
                     raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains NaN "
-                                     "or Inf samples")
-            results = estimator.estimate_batch(buf[:len(idx)], n_targets)
+                                     "or Inf samples") from None
+            else:
+                for j, i in enumerate(idx):
+                    # integer samples are finite by construction; the compiled conversion of float SigMF
+                    # samples checks them on the way; the other paths scan the block once
+                    if not recording._fill_checked(starts[i], buf[j]):
+                        raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains "
+                                         "NaN or Inf samples")
+                results = estimator.estimate_batch(buf[:len(idx)], n_targets)
             for i, r in zip(idx, results):
                 yield starts[i] / recording.fs, r
             if bar is not None:

@@ -108,6 +108,8 @@ def test_stream_rejects_nan_cpi_with_its_index(tmp_path, rng, fmt):
     next(it), next(it)  # CPIs 0 and 1 are fine
     with pytest.raises(ValueError, match=r"CPI 2 \(t = 0.0005 s\) contains NaN or Inf"):
         next(it)
+    with pytest.raises(ValueError, match=r"^recording: CPI 2 \(t = 0.0005 s\) contains NaN or Inf"):
+        next(stream.stream(rec, est, 1, batch=4))  # the third CPI of a batch: named by its own index
 
 
 @pytest.mark.parametrize(("change", "match"), [
@@ -192,3 +194,46 @@ def test_stream_peak_rss_does_not_grow_with_the_file(tmp_path, rng):
         peaks[n_cpis] = kib / 1024.0
         assert_array_equal(io.read(p).n_snapshots, n_cpis * K)
     assert peaks[200] - peaks[20] < 50.0, peaks
+
+
+@pytest.mark.parametrize(("fmt", "channels", "in_place"), [
+    ("cf32_le", range(8), True), ("cf64_le", range(2, 10), True), ("cf32_le", range(3, 11), True),
+    ("cf64_le", [0, 2, 1, 3, 4, 5, 6, 7], False), ("ci16_le", range(1, 9), False), ("npy-fortran", range(2, 10), True),
+    ("npy", range(2, 10), False)])
+def test_stream_selected_channels_of_a_wider_file(tmp_path, rng, fmt, channels, in_place):
+    """File rows are read in place (as a time-major batch) when the selected channels are a run of a
+    complex time-major file, converted otherwise; either way every estimate is estimate() on block()."""
+    ula, sampling = small_setup(K=500)
+    K = sampling.n_snapshots
+    _, X = _recording(tmp_path, rng, 4, ula, sampling)
+    wide = np.concatenate([X, rng.standard_normal((3, X.shape[1])) + 0j])[[8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 10]]
+    if fmt.startswith("npy"):
+        p = tmp_path / "w.npy"
+        np.save(p, np.asfortranarray(wide) if fmt == "npy-fortran" else wide)
+        rec = io.read(p, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength, channels=list(channels))
+    else:
+        p = tmp_path / "w.sigmf-meta"
+        io.write_sigmf(p, np.round(wide * 1000) if fmt == "ci16_le" else wide, sampling.fs, ula.spacing,
+                       ula.wavelength, datatype=fmt)
+        rec = io.read(p, channels=list(channels))
+    assert (stream._row_reader(rec, 2, K) is not None) == in_place
+    est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
+    out = list(stream.stream(rec, est, 1, batch=3))
+    assert len(out) == 4
+    for i, (t, r) in enumerate(out):
+        assert t == i * K / sampling.fs
+        _same(r, est.estimate(rec.block(i * K, (i + 1) * K), 1))
+
+
+def test_stream_reports_a_file_truncated_while_streaming(tmp_path, rng):
+    ula, sampling = small_setup(K=500)
+    rec, _ = _recording(tmp_path, rng, 4, ula, sampling, "sigmf")
+    est = ds.Estimator(ula, sampling, small_grid())
+    it = stream.stream(rec, est, 1, batch=1)
+    next(it)
+    data = tmp_path / "s.sigmf-data"
+    with open(data, "r+b") as f:  # another process cuts the file to 2.5 CPIs
+        f.truncate(int(2.5 * 500) * 8 * 16)
+    next(it)
+    with pytest.raises(ValueError, match="ended early"):
+        next(it)
