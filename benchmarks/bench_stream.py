@@ -14,8 +14,11 @@ free space is checked first and the script refuses when short). Formats (``--for
   2026-12-22: the read-only pass took 0.13 s instead of 0.08 s for 1000 complex64 CPIs and the peak RSS
   rose by ~30 MB, so the page faults on first touch stay.)
 * ``sigmf16`` / ``sigmf32``: a SigMF recording (``ci16_le`` scaled by ``--scale`` and rounded, 1.6 MB per
-  CPI; or ``cf32_le``, 3.2 MB per CPI) streamed through ``dsrsic_cpp.stream`` (``dsrsic_cpp.io``: ``pread``
-  per batch, interleaved channels converted to the (M, K) complex64 layout).
+  CPI; or ``cf32_le``, 3.2 MB per CPI) streamed through ``dsrsic_cpp.stream``: ``cf32_le`` rows are read
+  with one ``pread`` per batch and the estimator reads them in place (time-major), ``ci16_le``
+  samples are converted to the (M, K) complex64 layout (``dsrsic::deinterleave``). ``--compare-conversion``
+  adds, for ``sigmf32``, runs that force the conversion path (what ``stream`` did for ``cf32_le`` before
+  2026-12-22), so both are measured in the same rounds.
 
 Each configuration runs in a fresh child process (so ``ru_maxrss`` is that run's peak): a read-only pass
 (the same reads, no estimation: the I/O floor; for npy a touch of every page), then the default estimator
@@ -167,6 +170,8 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
         n += 1
         results.append(r)
 
+    if mode == "estimate-convert":  # the conversion path for every recording (bench comparison only)
+        stream._rows_in_place = lambda *a, **k: None
     if mode == "read":
         if npy:
             page = 4096
@@ -174,6 +179,12 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
                 flat = w.reshape(-1).view(np.uint8)
                 int(flat[::page].sum())
                 n += w.shape[0]
+        elif stream._rows_in_place(rec, K, K, batch) is not None:  # the reads of stream's in-place path
+            n_all = rec.n_snapshots // K
+            for b0 in range(0, n_all, batch):
+                nb = min(batch, n_all - b0)
+                rec._source.read_rows(b0 * K, nb * K)
+                n += nb
         else:
             buf = np.empty((ula.n_sensors, K), rec.dtype)
             for s in stream.cpi_starts(rec.n_snapshots, K, K):
@@ -211,6 +222,8 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=2026)
     p.add_argument("--dir", default=str(HERE.parent / "build"), help="where the temporary recording goes")
     p.add_argument("--max-rss-mb", type=float, default=500.0, help="acceptance: peak RSS while streaming")
+    p.add_argument("--compare-conversion", action="store_true",
+                   help="sigmf32: also run the conversion path (deinterleave) instead of the in-place read")
     p.add_argument("--out", default=str(HERE / "results" / "bench_stream.json"))
     p.add_argument("--child", nargs=4, metavar=("PATH", "THREADS", "BATCH", "MODE"), help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -243,7 +256,10 @@ def main() -> int:
             # the configurations interleaved round by round, so that a slow spell of the shared host
             # lands on every configuration alike
             for rnd in range(args.rounds):
-                for mode, threads in [("read", 1)] + [("estimate", t) for t in args.threads]:
+                configs = [("read", 1)] + [("estimate", t) for t in args.threads]
+                if args.compare_conversion and fmt == "sigmf32":
+                    configs += [("estimate-convert", t) for t in args.threads]
+                for mode, threads in configs:
                     out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
                                           str(args.batch), mode], capture_output=True, text=True, check=True)
                     r = json.loads(out.stdout.strip().splitlines()[-1])
@@ -256,20 +272,21 @@ def main() -> int:
             shutil.rmtree(tmp, ignore_errors=True)
     summary = _summarise(rows)
     print(f"\n{args.rounds} round(s) per configuration: medians, and the range of the real-time factor")
-    print(f"{'format':<8} {'configuration':<22} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} {'range':>11} "
+    print(f"{'format':<8} {'configuration':<24} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} {'range':>11} "
           f"{'/ read-only':>11} {'peak RSS MB':>11} {'all 4 found':>11}")
     for r in summary:
         floor = next(x["wall_s"] for x in summary if x["format"] == r["format"] and x["mode"] == "read")
-        name = "read only" if r["mode"] == "read" else f"estimate, {r['threads']} thread(s)"
+        name = ("read only" if r["mode"] == "read" else
+                f"{'convert+estimate' if r['mode'] == 'estimate-convert' else 'estimate'}, {r['threads']} thr")
         found = "-" if r["mode"] == "read" else f"{r['found_all']}/{r['n_cpis']}"
         spread = f"{r['realtime_min']:.2f}-{r['realtime_max']:.2f}"
-        print(f"{r['format']:<8} {name:<22} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
+        print(f"{r['format']:<8} {name:<24} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
               f"{spread:>11} {r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {found:>11}")
     print(f"load average after: {C._loadavg()}")
-    est_rows = [r for r in rows if r["mode"] == "estimate"]
+    est_rows = [r for r in rows if r["mode"].startswith("estimate")]
     checks = C.Checks()
-    for r in (x for x in summary if x["mode"] == "estimate"):
-        checks.add(f"{r['format']}: peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB (largest of {r['rounds']})",
+    for r in (x for x in summary if x["mode"].startswith("estimate")):
+        checks.add(f"{r['format']} {r['mode']}: peak RSS {r['threads']} thread(s) < {args.max_rss_mb:g} MB (largest of {r['rounds']})",
                    r["peak_rss_mb"] < args.max_rss_mb,
                    f"{r['peak_rss_mb']:.1f} MB for a {sizes[r['format']] / 1e9:.2f} GB recording")
     checks.add("every CPI streamed", all(r["n_cpis"] == args.n_cpis for r in rows))

@@ -109,22 +109,19 @@ class _Source:
         estimator reads such rows in place as a time-major view)."""
         return self.layout == "time" and not self.is_int and self.unit.isnative
 
-    def read_rows(self, start: int, out: np.ndarray) -> None:
-        """Copy file rows ``start .. start + n - 1`` (every channel, no conversion) into the C-contiguous
-        (n, n_channels) array ``out`` of dtype ``unit``: one ``preadv`` straight into ``out`` for a file."""
-        n = out.shape[0]
+    def read_rows(self, start: int, n: int) -> np.ndarray:
+        """File rows ``start .. start + n - 1`` (every channel, no conversion) as a read-only (n, n_channels)
+        array of dtype ``unit``: one ``pread`` into a fresh buffer for a file (measured 2026-12-22, 8 Table-1
+        CPIs of cf32: 0.3-0.55 ms per CPI, against 1.2-1.9 ms for ``preadv`` into a reused 26 MB array), a view
+        for an in-memory source."""
         if self.array is not None:
-            out[...] = self.array[start:start + n]
-            return
+            return self.array[start:start + n]
         row = self.n_channels * self.sample_bytes
-        view = memoryview(out.reshape(-1).view(np.uint8))
-        pos, done = self.offset + start * row, 0
         with open(self.path, "rb") as f:
-            while done < n * row:
-                got = os.preadv(f.fileno(), [view[done:]], pos + done)
-                if got <= 0:
-                    raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
-                done += got
+            buf = os.pread(f.fileno(), n * row, self.offset + start * row)
+        if len(buf) != n * row:
+            raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
+        return np.frombuffer(buf, dtype=self.unit).reshape(n, self.n_channels)
 
     def read_into(self, start: int, channels, out: np.ndarray) -> bool | None:
         """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``. Returns whether

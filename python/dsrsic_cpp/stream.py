@@ -2,12 +2,12 @@
 
 The recording is cut into CPIs of the estimator's ``K = sampling.n_snapshots`` samples, CPI ``i`` starting at
 sample ``i * hop`` (``t_start = i * hop / fs`` [s] from the start of the file); CPIs that would run past the end
-are dropped. ``batch`` CPIs at a time are read from disk into one reused buffer and passed to
-``Estimator.estimate_batch`` (OpenMP over CPIs, GIL released), so the memory in use is that buffer plus the
-estimator's working set, whatever the length of the file. Complex samples stored time-major (SigMF ``cf32`` /
-``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows into a
-(batch K, channels) buffer that the estimator reads in place (no layout conversion); other recordings are
-converted into a (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
+are dropped. ``batch`` CPIs at a time are read from disk and passed to ``Estimator.estimate_batch`` (OpenMP
+over CPIs, GIL released), so the memory in use is one batch plus the estimator's working set, whatever the
+length of the file. Back-to-back CPIs (``hop = K``) of complex samples stored time-major (SigMF ``cf32`` /
+``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows, one ``pread``
+per batch, and the estimator reads them in place (no layout conversion); other recordings are converted into a
+reused (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
 """
 
 from __future__ import annotations
@@ -127,17 +127,18 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress)
 
 
-def _row_reader(recording, n_buf: int, K: int):
-    """For a recording whose selected channels are a run ``c0 .. c0 + M - 1`` of complex samples in time
-    layout (SigMF ``cf32``/``cf64``, Fortran-order ``.npy``): ``(raw, c0)`` with ``raw`` a reused
-    (n_buf K, n_channels) buffer of file rows, which the estimator reads in place as a time-major batch (no
-    layout conversion). None where that does not apply or the buffer would exceed :data:`MAX_BUFFER_BYTES`."""
+def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
+    """The first selected channel ``c0`` when :func:`stream` reads ``recording`` in place: complex samples in
+    time layout (SigMF ``cf32``/``cf64``, Fortran-order ``.npy``), selected channels a run ``c0 .. c0 + M - 1``
+    and back-to-back CPIs (``hop == K``), so that the file rows of a batch are one time-major
+    (M, batch K) view for the estimator; and ``n_buf`` CPIs of file rows (all channels) within
+    :data:`MAX_BUFFER_BYTES`. None otherwise (the conversion path)."""
     src, ch = recording._source, recording.channels
-    if not src.rows_readable or ch != tuple(range(ch[0], ch[0] + len(ch))):
+    if hop != K or not src.rows_readable or ch != tuple(range(ch[0], ch[0] + len(ch))):
         return None
     if n_buf * K * src.n_channels * src.unit.itemsize > MAX_BUFFER_BYTES:
         return None
-    return np.empty((n_buf * K, src.n_channels), src.unit), ch[0]
+    return ch[0]
 
 
 _NAN_IN_CPI = re.compile(r"^X\[(\d+)\]: X: contains NaN or Inf")
@@ -150,17 +151,16 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
 
         bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
     n_buf, M = min(batch, max(stop - first, 1)), recording.n_sensors
-    rows = _row_reader(recording, n_buf, K)
-    buf = None if rows is not None else np.empty((n_buf, M, K), recording.dtype)
+    c0 = _rows_in_place(recording, starts.step, K, n_buf)
+    buf = np.empty((n_buf, M, K), recording.dtype) if c0 is None else None
     try:
         for b0 in range(first, stop, batch):
             idx = range(b0, min(b0 + batch, stop))
-            if rows is not None:
-                # file rows of each CPI side by side; the estimator checks NaN/Inf as it reads them
-                raw, c0 = rows
-                for j, i in enumerate(idx):
-                    recording._source.read_rows(starts[i], raw[j * K:(j + 1) * K])
-                view = raw[:len(idx) * K].reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
+            if c0 is not None:
+                # the file rows of the batch in one read, used as they are stored; the estimator checks
+                # NaN/Inf as it reads them
+                rows = recording._source.read_rows(starts[idx[0]], len(idx) * K)
+                view = rows.reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
                 try:
                     results = estimator.estimate_batch(view, n_targets)
                 except ValueError as e:
@@ -170,6 +170,7 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
                     i = idx[int(bad.group(1))]
                     raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains NaN "
                                      "or Inf samples") from None
+                del rows, view
             else:
                 for j, i in enumerate(idx):
                     # integer samples are finite by construction; the compiled conversion of float SigMF

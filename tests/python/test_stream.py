@@ -216,7 +216,8 @@ def test_stream_selected_channels_of_a_wider_file(tmp_path, rng, fmt, channels, 
         io.write_sigmf(p, np.round(wide * 1000) if fmt == "ci16_le" else wide, sampling.fs, ula.spacing,
                        ula.wavelength, datatype=fmt)
         rec = io.read(p, channels=list(channels))
-    assert (stream._row_reader(rec, 2, K) is not None) == in_place
+    assert (stream._rows_in_place(rec, K, K) is not None) == in_place
+    assert stream._rows_in_place(rec, K // 2, K) is None  # overlapping CPIs: the conversion path
     est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
     out = list(stream.stream(rec, est, 1, batch=3))
     assert len(out) == 4
