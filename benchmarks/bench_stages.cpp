@@ -124,6 +124,31 @@ int main(int argc, char** argv) {
                   const CMatrix w = detail::decimate<double>(cpis[ring++ % kRing], plan.decimation, plan.n_threads);
                   g_sink = g_sink + w(0, 0).real();
                 }, {}});
+  // the front end on the other input layouts and precisions (not part of a complex128 CPI: 0 calls)
+  using ColMatrix = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
+  using ColMatrixF = Eigen::Matrix<std::complex<float>, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
+  std::vector<dsrsic::CMatrixF> cpis_f;
+  std::vector<ColMatrix> cpis_tm;
+  std::vector<ColMatrixF> cpis_tm_f;
+  for (const CMatrix& x : cpis) {
+    cpis_f.push_back(x.cast<std::complex<float>>());
+    cpis_tm.push_back(x);  // time-major: the sensors of a sample adjacent (SigMF, SDR buffers)
+    cpis_tm_f.push_back(x.cast<std::complex<float>>());
+  }
+  st.push_back({"front end, complex64 (fresh CPI)", 0, [&] {
+                  const CMatrix w = detail::decimate<float>(cpis_f[ring++ % kRing], plan.decimation, plan.n_threads);
+                  g_sink = g_sink + w(0, 0).real();
+                }, {}});
+  st.push_back({"front end, time-major complex128 (fresh CPI)", 0, [&] {
+                  const CMatrix w = detail::decimate_time_major<double>(cpis_tm[ring++ % kRing], plan.decimation,
+                                                                        plan.n_threads);
+                  g_sink = g_sink + w(0, 0).real();
+                }, {}});
+  st.push_back({"front end, time-major complex64 (fresh CPI)", 0, [&] {
+                  const CMatrix w = detail::decimate_time_major<float>(cpis_tm_f[ring++ % kRing], plan.decimation,
+                                                                       plan.n_threads);
+                  g_sink = g_sink + w(0, 0).real();
+                }, {}});
   st.push_back({"normalise_scale", 1, [&] {
                   CMatrix w = r0;
                   g_sink = g_sink + detail::normalise_scale(w, plan.decimation).energy;

@@ -171,52 +171,57 @@ DSRSIC_ALWAYS_INLINE void load8(const T* x, v4d_tm& lo, v4d_tm& hi) {
     std::memcpy(&lo, x, sizeof lo);
     std::memcpy(&hi, x + 4, sizeof hi);
   } else {
-    typedef float v4f __attribute__((vector_size(16)));
-    v4f a, b;
-    std::memcpy(&a, x, sizeof a);
-    std::memcpy(&b, x + 4, sizeof b);
-    lo = __builtin_convertvector(a, v4d_tm);
-    hi = __builtin_convertvector(b, v4d_tm);
+    // element-wise, as block_sum widens: GCC makes one vcvtps2pd ymm of it in the AVX2 clone (a
+    // __builtin_convertvector of a 4-float vector went through the stack in two halves, ~2x slower)
+    lo = v4d_tm{x[0], x[1], x[2], x[3]};
+    hi = v4d_tm{x[4], x[5], x[6], x[7]};
   }
 }
 
-// block_sums_chunk<8, true> with explicit vectors (the same operations in the same order per value).
-template <class T>
-DSRSIC_ALWAYS_INLINE void block_sums_chunk8(const T* blk, std::ptrdiff_t stride, int D, double* out,
-                                            std::ptrdiff_t out_stride, int i0) {
-  const v4d_tm z = {0, 0, 0, 0};
-  v4d_tm a0 = z, b0 = z, a1 = z, b1 = z, a2 = z, b2 = z, a3 = z, b3 = z, lo, hi;
+// NC consecutive chunks of eight values (re, im of 4 NC sensors) as block_sums_chunk<8, true> each, with
+// explicit vectors (the same operations in the same order per value), taken a whole row segment at a time:
+// row r's 8 NC values, then row r + 1's, so that the block is read in address order (reading it chunk by
+// chunk, down the rows in 32/64-byte pieces, ran the time-major front end at about half the row-major
+// speed from memory: bench_stages "front end, time-major", 2026-12-22).
+template <int NC, class T>
+DSRSIC_ALWAYS_INLINE void block_sums_chunks8(const T* blk, std::ptrdiff_t stride, int D, double* out,
+                                             std::ptrdiff_t out_stride, int i0) {
+  v4d_tm acc[4][NC][2];  // [r mod 4][chunk][lo/hi]
+  for (int p = 0; p < 4; ++p)
+    for (int c = 0; c < NC; ++c) acc[p][c][0] = acc[p][c][1] = v4d_tm{0, 0, 0, 0};
+  v4d_tm lo, hi;
   const int d4 = D / 4 * 4;
   for (int r = 0; r < d4; r += 4) {
     const T* x = blk + static_cast<std::ptrdiff_t>(r) * stride;
-    load8(x, lo, hi);
-    a0 += lo;
-    b0 += hi;
-    load8(x + stride, lo, hi);
-    a1 += lo;
-    b1 += hi;
-    load8(x + 2 * stride, lo, hi);
-    a2 += lo;
-    b2 += hi;
-    load8(x + 3 * stride, lo, hi);
-    a3 += lo;
-    b3 += hi;
+    for (int p = 0; p < 4; ++p)
+      for (int c = 0; c < NC; ++c) {
+        load8(x + p * stride + 8 * c, lo, hi);
+        acc[p][c][0] += lo;
+        acc[p][c][1] += hi;
+      }
   }
-  v4d_tm va = (a0 + a1) + (a2 + a3), vb = (b0 + b1) + (b2 + b3);
-  for (int r = d4; r < D; ++r) {
-    load8(blk + static_cast<std::ptrdiff_t>(r) * stride, lo, hi);
-    va += lo;
-    vb += hi;
+  v4d_tm va[NC], vb[NC];
+  for (int c = 0; c < NC; ++c) {
+    va[c] = (acc[0][c][0] + acc[1][c][0]) + (acc[2][c][0] + acc[3][c][0]);
+    vb[c] = (acc[0][c][1] + acc[1][c][1]) + (acc[2][c][1] + acc[3][c][1]);
   }
-  double* o = out + (i0 / 2) * out_stride;
-  o[0] = va[0];
-  o[1] = va[1];
-  o[out_stride] = va[2];
-  o[out_stride + 1] = va[3];
-  o[2 * out_stride] = vb[0];
-  o[2 * out_stride + 1] = vb[1];
-  o[3 * out_stride] = vb[2];
-  o[3 * out_stride + 1] = vb[3];
+  for (int r = d4; r < D; ++r)
+    for (int c = 0; c < NC; ++c) {
+      load8(blk + static_cast<std::ptrdiff_t>(r) * stride + 8 * c, lo, hi);
+      va[c] += lo;
+      vb[c] += hi;
+    }
+  for (int c = 0; c < NC; ++c) {
+    double* o = out + ((i0 + 8 * c) / 2) * out_stride;
+    o[0] = va[c][0];
+    o[1] = va[c][1];
+    o[out_stride] = va[c][2];
+    o[out_stride + 1] = va[c][3];
+    o[2 * out_stride] = vb[c][0];
+    o[2 * out_stride + 1] = vb[c][1];
+    o[3 * out_stride] = vb[c][2];
+    o[3 * out_stride + 1] = vb[c][3];
+  }
 }
 #endif
 
@@ -224,13 +229,25 @@ template <class T>
 DSRSIC_ALWAYS_INLINE void block_sums_time_major(const T* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
                                                 double* out, std::ptrdiff_t out_stride) {
   constexpr int kW = 8;
+  // chunks per pass: four (16 sensors) measured best of 1-4 (bench_stages "front end, time-major", three
+  // alternating runs, 2026-12-22: complex128 370-411 us with 4, 487-525 with 2, 572-663 with 1; complex64
+  // 233-294 / 264-288 / 254-298). Interleaving four runs of blocks, as the row-major path interleaves rows,
+  // was slower (complex128 429-494 us).
+  constexpr int kNC = 4;
   const int n2 = 2 * M;
   for (int j = j0; j < j1; ++j) {
     const T* blk = p + static_cast<std::ptrdiff_t>(j) * D * stride;
     double* o = out + 2 * static_cast<std::ptrdiff_t>(j);
     int i0 = 0;
 #ifdef DSRSIC_HAVE_VECTOR_EXT
-    for (; i0 + kW <= n2; i0 += kW) block_sums_chunk8(blk + i0, stride, D, o, out_stride, i0);
+    for (; i0 + kNC * kW <= n2; i0 += kNC * kW) block_sums_chunks8<kNC>(blk + i0, stride, D, o, out_stride, i0);
+    switch ((n2 - i0) / kW) {
+      case 3: block_sums_chunks8<3>(blk + i0, stride, D, o, out_stride, i0); break;
+      case 2: block_sums_chunks8<2>(blk + i0, stride, D, o, out_stride, i0); break;
+      case 1: block_sums_chunks8<1>(blk + i0, stride, D, o, out_stride, i0); break;
+      default: break;
+    }
+    i0 += (n2 - i0) / kW * kW;
 #else
     for (; i0 + kW <= n2; i0 += kW) block_sums_chunk<kW, true>(blk + i0, stride, D, kW, o, out_stride, i0);
 #endif

@@ -62,6 +62,11 @@ TEST(TimeMajor, BlockSumsEqualTheRowMajorPathBitForBit) {
       expect_same_block_sums<double>(3, 5, 210, D, threads);  // odd M, first 3 of 5 channels
       expect_same_block_sums<float>(5, 7, 330, D, threads);   // one vector chunk of 4 sensors + 1
       expect_same_block_sums<float>(1, 2, 100, D, threads);
+      // 2 and 3 vector chunks, 4 + 1 and 4 + 3 chunks + 1 sensor (every pass width of the kernel)
+      expect_same_block_sums<double>(8, 9, 200, D, threads);
+      expect_same_block_sums<float>(12, 12, 200, D, threads);
+      expect_same_block_sums<double>(20, 21, 200, D, threads);
+      expect_same_block_sums<float>(29, 32, 200, D, threads);
     }
 }
 
