@@ -141,7 +141,11 @@ def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
     return ch[0]
 
 
-_NAN_IN_CPI = re.compile(r"^X\[(\d+)\]: X: contains NaN or Inf")
+_NAN_IN_CPI = re.compile(r"^X\[(\d+)\]: X: contains NaN or Inf")  # estimate_batch's message for CPI b
+
+
+def _nan_cpi(i: int, starts: range, fs: float) -> ValueError:
+    return ValueError(f"recording: CPI {i} (t = {starts[i] / fs:.9g} s) contains NaN or Inf samples")
 
 
 def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress):
@@ -167,17 +171,14 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
                     bad = _NAN_IN_CPI.match(str(e))
                     if bad is None:
                         raise
-                    i = idx[int(bad.group(1))]
-                    raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains NaN "
-                                     "or Inf samples") from None
+                    raise _nan_cpi(idx[int(bad.group(1))], starts, recording.fs) from None
                 del rows, view
             else:
                 for j, i in enumerate(idx):
                     # integer samples are finite by construction; the compiled conversion of float SigMF
                     # samples checks them on the way; the other paths scan the block once
                     if not recording._fill_checked(starts[i], buf[j]):
-                        raise ValueError(f"recording: CPI {i} (t = {starts[i] / recording.fs:.9g} s) contains "
-                                         "NaN or Inf samples")
+                        raise _nan_cpi(i, starts, recording.fs)
                 results = estimator.estimate_batch(buf[:len(idx)], n_targets)
             for i, r in zip(idx, results):
                 yield starts[i] / recording.fs, r
