@@ -15,7 +15,8 @@ free space is checked first and the script refuses when short). Formats (``--for
   rose by ~30 MB, so the page faults on first touch stay.)
 * ``sigmf16`` / ``sigmf32``: a SigMF recording (``ci16_le`` scaled by ``--scale`` and rounded, 1.6 MB per
   CPI; or ``cf32_le``, 3.2 MB per CPI) streamed through ``dsrsic_cpp.stream``: ``cf32_le`` rows are read
-  with one ``pread`` per batch and the estimator reads them in place (time-major), ``ci16_le``
+  with one ``preadv`` per batch into a reused page-aligned buffer and the estimator reads them in place
+  (time-major), ``ci16_le``
   samples are converted to the (M, K) complex64 layout (``dsrsic::deinterleave``). ``--compare-conversion``
   adds, for ``sigmf32``, runs that force the conversion path (what ``stream`` did for ``cf32_le`` before
   2026-12-22), so both are measured in the same rounds.
@@ -181,9 +182,10 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
                 n += w.shape[0]
         elif stream._rows_in_place(rec, K, K, batch) is not None:  # the reads of stream's in-place path
             n_all = rec.n_snapshots // K
+            rows = io._page_aligned_empty((batch * K, rec._source.n_channels), rec._source.unit)
             for b0 in range(0, n_all, batch):
                 nb = min(batch, n_all - b0)
-                rec._source.read_rows(b0 * K, nb * K)
+                rec._source.read_rows(b0 * K, rows[:nb * K])
                 n += nb
         else:
             buf = np.empty((ula.n_sensors, K), rec.dtype)

@@ -109,19 +109,26 @@ class _Source:
         estimator reads such rows in place as a time-major view)."""
         return self.layout == "time" and not self.is_int and self.unit.isnative
 
-    def read_rows(self, start: int, n: int) -> np.ndarray:
-        """File rows ``start .. start + n - 1`` (every channel, no conversion) as a read-only (n, n_channels)
-        array of dtype ``unit``: one ``pread`` into a fresh buffer for a file (measured 2026-12-22, 8 Table-1
-        CPIs of cf32: 0.3-0.55 ms per CPI, against 1.2-1.9 ms for ``preadv`` into a reused 26 MB array), a view
-        for an in-memory source."""
+    def read_rows(self, start: int, out: np.ndarray) -> np.ndarray:
+        """File rows ``start .. start + n - 1`` (every channel, no conversion) for an (n, n_channels) array
+        ``out`` of dtype ``unit`` (C-contiguous, ideally from :func:`_page_aligned_empty`): read into ``out``
+        with ``preadv`` for a file and ``out`` returned; for an in-memory source a view of the rows (``out``
+        unused). The kernel's copy into a destination 16 bytes past a page boundary, where ``np.empty``
+        puts large arrays, measured 1.3-1.8 ms per Table-1 CPI of cf32, page-aligned 0.4-0.6 ms
+        (2026-12-22)."""
+        n = out.shape[0]
         if self.array is not None:
             return self.array[start:start + n]
         row = self.n_channels * self.sample_bytes
+        view = memoryview(out.reshape(-1).view(np.uint8))
+        pos, done = self.offset + start * row, 0
         with open(self.path, "rb") as f:
-            buf = os.pread(f.fileno(), n * row, self.offset + start * row)
-        if len(buf) != n * row:
-            raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
-        return np.frombuffer(buf, dtype=self.unit).reshape(n, self.n_channels)
+            while done < n * row:
+                got = os.preadv(f.fileno(), [view[done:]], pos + done)
+                if got <= 0:
+                    raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
+                done += got
+        return out
 
     def read_into(self, start: int, channels, out: np.ndarray) -> bool | None:
         """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``. Returns whether
@@ -248,6 +255,15 @@ class Recording:
         else by one ``np.isfinite`` pass (dsrsic_cpp.stream's NaN/Inf check)."""
         finite = self._source.read_into(start, list(self.channels), out)
         return bool(np.isfinite(out).all()) if finite is None else finite
+
+
+def _page_aligned_empty(shape, dtype) -> np.ndarray:
+    """An uninitialised C-contiguous array whose data start on a 4096-byte page boundary."""
+    dtype = np.dtype(dtype)
+    nbytes = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(nbytes + 4096, np.uint8)
+    off = (-raw.ctypes.data) % 4096
+    return raw[off:off + nbytes].view(dtype).reshape(shape)
 
 
 def _index(v, name: str) -> int:

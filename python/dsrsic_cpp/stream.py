@@ -5,9 +5,9 @@ sample ``i * hop`` (``t_start = i * hop / fs`` [s] from the start of the file); 
 are dropped. ``batch`` CPIs at a time are read from disk and passed to ``Estimator.estimate_batch`` (OpenMP
 over CPIs, GIL released), so the memory in use is one batch plus the estimator's working set, whatever the
 length of the file. Back-to-back CPIs (``hop = K``) of complex samples stored time-major (SigMF ``cf32`` /
-``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows, one ``pread``
-per batch, and the estimator reads them in place (no layout conversion); other recordings are converted into a
-reused (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
+``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows, one ``preadv``
+per batch into a reused page-aligned buffer, and the estimator reads them in place (no layout conversion);
+other recordings are converted into a reused (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from .io import Recording
+from .io import Recording, _page_aligned_empty
 
 __all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer", "MAX_BUFFER_BYTES"]
 
@@ -156,14 +156,18 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
         bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
     n_buf, M = min(batch, max(stop - first, 1)), recording.n_sensors
     c0 = _rows_in_place(recording, starts.step, K, n_buf)
-    buf = np.empty((n_buf, M, K), recording.dtype) if c0 is None else None
+    src = recording._source
+    if c0 is None:
+        buf = np.empty((n_buf, M, K), recording.dtype)
+    else:  # file rows of a batch, reused
+        buf = _page_aligned_empty((n_buf * K, src.n_channels), src.unit)
     try:
         for b0 in range(first, stop, batch):
             idx = range(b0, min(b0 + batch, stop))
             if c0 is not None:
                 # the file rows of the batch in one read, used as they are stored; the estimator checks
                 # NaN/Inf as it reads them
-                rows = recording._source.read_rows(starts[idx[0]], len(idx) * K)
+                rows = src.read_rows(starts[idx[0]], buf[:len(idx) * K])
                 view = rows.reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
                 try:
                     results = estimator.estimate_batch(view, n_targets)

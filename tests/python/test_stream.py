@@ -199,7 +199,7 @@ def test_stream_peak_rss_does_not_grow_with_the_file(tmp_path, rng):
 @pytest.mark.parametrize(("fmt", "channels", "in_place"), [
     ("cf32_le", range(8), True), ("cf64_le", range(2, 10), True), ("cf32_le", range(3, 11), True),
     ("cf64_le", [0, 2, 1, 3, 4, 5, 6, 7], False), ("ci16_le", range(1, 9), False), ("npy-fortran", range(2, 10), True),
-    ("npy", range(2, 10), False)])
+    ("npy", range(2, 10), False), ("cf32_le archive", range(1, 9), True)])
 def test_stream_selected_channels_of_a_wider_file(tmp_path, rng, fmt, channels, in_place):
     """File rows are read in place (as a time-major batch) when the selected channels are a run of a
     complex time-major file, converted otherwise; either way every estimate is estimate() on block()."""
@@ -212,9 +212,9 @@ def test_stream_selected_channels_of_a_wider_file(tmp_path, rng, fmt, channels, 
         np.save(p, np.asfortranarray(wide) if fmt == "npy-fortran" else wide)
         rec = io.read(p, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength, channels=list(channels))
     else:
-        p = tmp_path / "w.sigmf-meta"
+        p = tmp_path / ("w.sigmf" if fmt.endswith("archive") else "w.sigmf-meta")  # archive: held in memory
         io.write_sigmf(p, np.round(wide * 1000) if fmt == "ci16_le" else wide, sampling.fs, ula.spacing,
-                       ula.wavelength, datatype=fmt)
+                       ula.wavelength, datatype=fmt.split()[0])
         rec = io.read(p, channels=list(channels))
     assert (stream._rows_in_place(rec, K, K) is not None) == in_place
     assert stream._rows_in_place(rec, K // 2, K) is None  # overlapping CPIs: the conversion path
@@ -238,3 +238,10 @@ def test_stream_reports_a_file_truncated_while_streaming(tmp_path, rng):
     next(it)
     with pytest.raises(ValueError, match="ended early"):
         next(it)
+
+
+def test_page_aligned_buffer():
+    for shape, dtype in (((3, 5), np.complex64), ((1000, 16), np.complex128), ((1, 1), np.complex64)):
+        a = io._page_aligned_empty(shape, dtype)
+        assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable
+        assert a.ctypes.data % 4096 == 0
