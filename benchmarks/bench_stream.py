@@ -130,6 +130,9 @@ def _npy_batches(path: str, batch: int):
         del window
 
 
+_MODE_NAMES = {"estimate": "estimate", "estimate-convert": "convert+estimate", "estimate-serial": "no prefetch"}
+
+
 def _summarise(rows: list[dict]) -> list[dict]:
     """One row per (format, mode, threads): the median wall time over the rounds and its rates, the range
     of the real-time factor, the largest peak RSS, the fewest CPIs with all targets found."""
@@ -145,6 +148,7 @@ def _summarise(rows: list[dict]) -> list[dict]:
                     "wall_s": med, "cpis_per_s": n / med,
                     "realtime_factor": float(np.median(rt)), "realtime_min": min(rt), "realtime_max": max(rt),
                     "peak_rss_mb": max(r["peak_rss_mb"] for r in runs),
+                    "cores": float(np.median([r["cpu_s"] / r["wall_s"] for r in runs])),
                     "found_all": min(r["found_all"] for r in runs), "digest": runs[0]["digest"]})
     return out
 
@@ -161,6 +165,7 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
         est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0, n_threads=threads)
         est.estimate_batch(ds.simulate(ula, sampling, truth, noise_power=1.0, seed=1)[None], n_targets=4)
     t0 = time.perf_counter()
+    ru0 = resource.getrusage(resource.RUSAGE_SELF)
     n = ok = 0
     digest = hashlib.sha256()
 
@@ -198,9 +203,11 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
                 for r in est.estimate_batch(w, n_targets=4):
                     record(r)
         else:
-            for _, r in stream.stream(rec, est, n_targets=4, batch=batch):
+            for _, r in stream.stream(rec, est, n_targets=4, batch=batch, prefetch=mode != "estimate-serial"):
                 record(r)
     wall = time.perf_counter() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_SELF)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)  # every thread of this process
     for r in results:
         idx = C.match(truth, r.targets)
         ok += all(j is not None and abs(r.targets[j].theta0_deg - t.theta0_deg) <= 0.2
@@ -208,7 +215,7 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
         digest.update(np.array([[e.theta0_deg, e.omega_e, e.v_r, e.a_r] for e in r.targets]).tobytes())
     print(json.dumps({"mode": mode, "threads": threads, "n_cpis": n, "wall_s": wall, "found_all": ok,
                       "digest": digest.hexdigest() if mode != "read" else None,
-                      "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
+                      "cpu_s": cpu, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
 
 
 def main() -> int:
@@ -226,6 +233,8 @@ def main() -> int:
     p.add_argument("--max-rss-mb", type=float, default=500.0, help="acceptance: peak RSS while streaming")
     p.add_argument("--compare-conversion", action="store_true",
                    help="sigmf32: also run the conversion path (deinterleave) instead of the in-place read")
+    p.add_argument("--compare-prefetch", action="store_true",
+                   help="sigmf formats: also stream with prefetch=False (read, then estimate, on one thread)")
     p.add_argument("--out", default=str(HERE / "results" / "bench_stream.json"))
     p.add_argument("--child", nargs=4, metavar=("PATH", "THREADS", "BATCH", "MODE"), help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -261,6 +270,8 @@ def main() -> int:
                 configs = [("read", 1)] + [("estimate", t) for t in args.threads]
                 if args.compare_conversion and fmt == "sigmf32":
                     configs += [("estimate-convert", t) for t in args.threads]
+                if args.compare_prefetch and fmt.startswith("sigmf"):
+                    configs += [("estimate-serial", t) for t in args.threads]
                 for mode, threads in configs:
                     out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
                                           str(args.batch), mode], capture_output=True, text=True, check=True)
@@ -275,15 +286,15 @@ def main() -> int:
     summary = _summarise(rows)
     print(f"\n{args.rounds} round(s) per configuration: medians, and the range of the real-time factor")
     print(f"{'format':<8} {'configuration':<24} {'wall s':>8} {'CPIs/s':>8} {'x real time':>11} {'range':>11} "
-          f"{'/ read-only':>11} {'peak RSS MB':>11} {'all 4 found':>11}")
+          f"{'/ read-only':>11} {'peak RSS MB':>11} {'cores':>6} {'all 4 found':>11}")
     for r in summary:
         floor = next(x["wall_s"] for x in summary if x["format"] == r["format"] and x["mode"] == "read")
         name = ("read only" if r["mode"] == "read" else
-                f"{'convert+estimate' if r['mode'] == 'estimate-convert' else 'estimate'}, {r['threads']} thr")
+                f"{_MODE_NAMES[r['mode']]}, {r['threads']} thr")
         found = "-" if r["mode"] == "read" else f"{r['found_all']}/{r['n_cpis']}"
         spread = f"{r['realtime_min']:.2f}-{r['realtime_max']:.2f}"
         print(f"{r['format']:<8} {name:<24} {r['wall_s']:8.2f} {r['cpis_per_s']:8.1f} {r['realtime_factor']:11.2f} "
-              f"{spread:>11} {r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {found:>11}")
+              f"{spread:>11} {r['wall_s'] / floor:11.2f} {r['peak_rss_mb']:11.1f} {r['cores']:6.2f} {found:>11}")
     print(f"load average after: {C._loadavg()}")
     est_rows = [r for r in rows if r["mode"].startswith("estimate")]
     checks = C.Checks()

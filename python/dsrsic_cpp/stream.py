@@ -3,11 +3,14 @@
 The recording is cut into CPIs of the estimator's ``K = sampling.n_snapshots`` samples, CPI ``i`` starting at
 sample ``i * hop`` (``t_start = i * hop / fs`` [s] from the start of the file); CPIs that would run past the end
 are dropped. ``batch`` CPIs at a time are read from disk and passed to ``Estimator.estimate_batch`` (OpenMP
-over CPIs, GIL released), so the memory in use is one batch plus the estimator's working set, whatever the
-length of the file. Back-to-back CPIs (``hop = K``) of complex samples stored time-major (SigMF ``cf32`` /
+over CPIs, GIL released), so the memory in use is one batch (two with ``prefetch``) plus the estimator's
+working set, whatever the length of the file. Back-to-back CPIs (``hop = K``) of complex samples stored time-major (SigMF ``cf32`` /
 ``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows, one ``preadv``
 per batch into a reused page-aligned buffer, and the estimator reads them in place (no layout conversion);
-other recordings are converted into a reused (batch, M, K) buffer. Each CPI is checked for NaN/Inf before it is estimated. Every estimate is exactly what ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
+other recordings are converted into a reused (batch, M, K) buffer. With ``prefetch`` (default) the next
+batch is read on a background thread while the current one is estimated (two buffers). Each CPI is checked
+for NaN/Inf before it is estimated. Every estimate is exactly what
+``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
 """
 
 from __future__ import annotations
@@ -71,7 +74,7 @@ def check_buffer(batch: int, n_sensors: int, n_snapshots: int, itemsize: int) ->
 
 
 def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, count=None,
-           progress=False) -> Iterator[tuple[float, object]]:
+           progress=False, prefetch=True) -> Iterator[tuple[float, object]]:
     """Yield ``(t_start, Result)`` for each CPI of ``recording``, in time order.
 
     Parameters
@@ -96,6 +99,11 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
         contiguous ``(first, count)`` chunk.
     progress : bool
         Show a tqdm progress bar (on stderr) counting CPIs.
+    prefetch : bool
+        Read (and, where needed, convert) the next batch on a background thread while the current one is
+        estimated: two buffers instead of one (only when both fit in :data:`MAX_BUFFER_BYTES`), and the read
+        (~0.4 ms per Table-1 CPI of cf32 from the page cache) runs beside the estimator, on another core
+        where there is one. ``False``: read, then estimate, on the calling thread. Same results either way.
 
     Yields
     ------
@@ -124,7 +132,9 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     if stop > len(starts) or first > len(starts):
         raise ValueError(f"count: CPIs [{first}, {stop}) requested, the recording holds {len(starts)}")
     check_buffer(min(batch, max(stop - first, 1)), recording.n_sensors, K, recording.dtype.itemsize)
-    return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress)
+    if not isinstance(prefetch, (bool, np.bool_)):
+        raise TypeError(f"prefetch: expected a bool, got {type(prefetch).__name__}")
+    return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress, bool(prefetch))
 
 
 def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
@@ -148,46 +158,66 @@ def _nan_cpi(i: int, starts: range, fs: float) -> ValueError:
     return ValueError(f"recording: CPI {i} (t = {starts[i] / fs:.9g} s) contains NaN or Inf samples")
 
 
-def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress):
+def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress, prefetch):
+    n_buf, M = min(batch, max(stop - first, 1)), recording.n_sensors
+    c0 = _rows_in_place(recording, starts.step, K, n_buf)
+    src = recording._source
+    if c0 is None:  # converted into (batch, M, K)
+        shape, dtype = (n_buf, M, K), recording.dtype
+    else:  # file rows of a batch, read into a page-aligned buffer
+        shape, dtype = (n_buf * K, src.n_channels), src.unit
+    two = prefetch and 2 * int(np.prod(shape)) * dtype.itemsize <= MAX_BUFFER_BYTES
+    bufs = [(np.empty if c0 is None else _page_aligned_empty)(shape, dtype) for _ in range(2 if two else 1)]
+
+    def fill(buf, idx):
+        """The estimator's input for CPIs idx, read into buf (NaN/Inf of converted samples checked here)."""
+        if c0 is not None:  # used as stored; the estimator checks NaN/Inf as it reads them
+            rows = src.read_rows(starts[idx[0]], buf[:len(idx) * K])
+            return rows.reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
+        for j, i in enumerate(idx):
+            # integer samples are finite by construction; the compiled conversion of float SigMF samples
+            # checks them on the way; the other paths scan the block once
+            if not recording._fill_checked(starts[i], buf[j]):
+                raise _nan_cpi(i, starts, recording.fs)
+        return buf[:len(idx)]
+
+    def estimate(x, idx):
+        try:
+            return estimator.estimate_batch(x, n_targets)
+        except ValueError as e:
+            bad = _NAN_IN_CPI.match(str(e)) if c0 is not None else None
+            if bad is None:
+                raise
+            raise _nan_cpi(idx[int(bad.group(1))], starts, recording.fs) from None
+
+    batches = [range(b0, min(b0 + batch, stop)) for b0 in range(first, stop, batch)]
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
-    n_buf, M = min(batch, max(stop - first, 1)), recording.n_sensors
-    c0 = _rows_in_place(recording, starts.step, K, n_buf)
-    src = recording._source
-    if c0 is None:
-        buf = np.empty((n_buf, M, K), recording.dtype)
-    else:  # file rows of a batch, reused
-        buf = _page_aligned_empty((n_buf * K, src.n_channels), src.unit)
+    pool = None
     try:
-        for b0 in range(first, stop, batch):
-            idx = range(b0, min(b0 + batch, stop))
-            if c0 is not None:
-                # the file rows of the batch in one read, used as they are stored; the estimator checks
-                # NaN/Inf as it reads them
-                rows = src.read_rows(starts[idx[0]], buf[:len(idx) * K])
-                view = rows.reshape(len(idx), K, -1)[:, :, c0:c0 + M].transpose(0, 2, 1)
-                try:
-                    results = estimator.estimate_batch(view, n_targets)
-                except ValueError as e:
-                    bad = _NAN_IN_CPI.match(str(e))
-                    if bad is None:
-                        raise
-                    raise _nan_cpi(idx[int(bad.group(1))], starts, recording.fs) from None
-                del rows, view
+        if two and len(batches) > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            pool = ThreadPoolExecutor(1, thread_name_prefix="dsrsic-stream-read")
+            pending = pool.submit(fill, bufs[0], batches[0]) if batches else None
+        for n, idx in enumerate(batches):
+            if pool is None:
+                x = fill(bufs[0], idx)
             else:
-                for j, i in enumerate(idx):
-                    # integer samples are finite by construction; the compiled conversion of float SigMF
-                    # samples checks them on the way; the other paths scan the block once
-                    if not recording._fill_checked(starts[i], buf[j]):
-                        raise _nan_cpi(i, starts, recording.fs)
-                results = estimator.estimate_batch(buf[:len(idx)], n_targets)
+                # batch n was read into bufs[n % 2]; batch n + 1 goes into the other buffer meanwhile
+                x = pending.result()
+                pending = pool.submit(fill, bufs[(n + 1) % 2], batches[n + 1]) if n + 1 < len(batches) else None
+            results = estimate(x, idx)
+            del x
             for i, r in zip(idx, results):
                 yield starts[i] / recording.fs, r
             if bar is not None:
                 bar.update(len(idx))
     finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)  # a read in flight ends before its buffer goes
         if bar is not None:
             bar.close()

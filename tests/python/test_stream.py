@@ -46,15 +46,16 @@ def _same(a, b):
         assert x.grid_index == y.grid_index
 
 
+@pytest.mark.parametrize("prefetch", [True, False])
 @pytest.mark.parametrize("fmt", ["npz", "sigmf"])
 @pytest.mark.parametrize(("hop_frac", "batch"), [(None, 1), (None, 3), (0.5, 4), (1.5, 8)])
-def test_stream_equals_estimate_per_cpi(tmp_path, rng, fmt, hop_frac, batch):
+def test_stream_equals_estimate_per_cpi(tmp_path, rng, fmt, hop_frac, batch, prefetch):
     ula, sampling = small_setup(K=1000)
     K = sampling.n_snapshots
     rec, X = _recording(tmp_path, rng, 5, ula, sampling, fmt, extra=K // 3)
     est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0)
     hop = None if hop_frac is None else int(hop_frac * K)
-    out = list(stream.stream(rec, est, n_targets=1, hop=hop, batch=batch))
+    out = list(stream.stream(rec, est, n_targets=1, hop=hop, batch=batch, prefetch=prefetch))
     h = K if hop is None else hop
     starts = list(range(0, X.shape[1] - K + 1, h))
     assert len(out) == len(starts)  # the trailing partial CPI is dropped
@@ -245,3 +246,40 @@ def test_page_aligned_buffer():
         a = io._page_aligned_empty(shape, dtype)
         assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable
         assert a.ctypes.data % 4096 == 0
+
+
+@pytest.mark.parametrize("fmt", ["npz", "sigmf"])
+def test_stream_prefetch_errors_in_order_and_early_close(tmp_path, rng, fmt):
+    """With the next batch read on a background thread, a bad CPI still raises after every earlier
+    batch was yielded (the read of batch 2 fails while batch 1 is estimated), and closing the generator
+    early ends the reader thread."""
+    import threading
+
+    ula, sampling = small_setup(K=500)
+    _, X = _recording(tmp_path, rng, 6, ula, sampling)
+    X[2, 4 * 500 + 9] = np.inf  # CPI 4: the first CPI of batch 2 (batch=2)
+    if fmt == "npz":
+        p = tmp_path / "inf.npz"
+        np.savez(p, X=X, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength)
+    else:
+        p = tmp_path / "inf.sigmf-meta"
+        io.write_sigmf(p, np.where(np.isfinite(X), X, 0.0), sampling.fs, ula.spacing, ula.wavelength,
+                       datatype="cf64_le")
+        data = np.memmap(p.with_suffix(".sigmf-data"), dtype="<c16", mode="r+", shape=(X.shape[1], X.shape[0]))
+        data[4 * 500 + 9, 2] = np.inf
+        data.flush()
+        del data
+    rec = io.read(p)
+    est = ds.Estimator(ula, sampling, small_grid())
+    before = threading.active_count()
+    got = []
+    with pytest.raises(ValueError, match=r"^recording: CPI 4 \(t = 0.001 s\) contains NaN or Inf"):
+        for t, _ in stream.stream(rec, est, 1, batch=2):
+            got.append(t)
+    assert got == [i * 500 / sampling.fs for i in range(4)]
+    it = stream.stream(rec, est, 1, batch=1)
+    next(it)
+    it.close()  # a read of the next batch may be in flight: it finishes, the thread ends
+    assert threading.active_count() == before
+    with pytest.raises(TypeError, match="prefetch"):
+        stream.stream(rec, est, 1, prefetch="yes")
