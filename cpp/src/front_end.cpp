@@ -232,7 +232,8 @@ DSRSIC_ALWAYS_INLINE void block_sums_time_major(const T* p, std::ptrdiff_t strid
   // chunks per pass: four (16 sensors) measured best of 1-4 (bench_stages "front end, time-major", three
   // alternating runs, 2026-12-22: complex128 370-411 us with 4, 487-525 with 2, 572-663 with 1; complex64
   // 233-294 / 264-288 / 254-298). Interleaving four runs of blocks, as the row-major path interleaves rows,
-  // was slower (complex128 429-494 us).
+  // was slower (complex128 429-494 us), and so was a software prefetch 50-200 rows ahead (complex64 277-407
+  // against 213-223 us without, three alternating runs).
   constexpr int kNC = 4;
   const int n2 = 2 * M;
   for (int j = j0; j < j1; ++j) {
