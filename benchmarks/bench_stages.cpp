@@ -176,8 +176,9 @@ int main(int argc, char** argv) {
                   // as the estimator calls it for 4 targets: SIC tolerance, no polishing (backfitting follows)
                   g_sink = g_sink + detail::refine_compressed(plan, w, start0, 0.0, block, 1e-2, false).cost;
                 }, {}});
-  st.push_back({"cancellation (one atom)", 8, [&] {
-                  CMatrix& w = y;  // +alpha then -alpha: two passes
+  // one call = two cancellation passes (+alpha, then -alpha, so that y comes back); a CPI makes 8 passes
+  st.push_back({"cancellation (pair of passes, +/-alpha)", 4, [&] {
+                  CMatrix& w = y;
                   g_sink = g_sink + detail::cancel(plan, w, us[0], alphas[0]);
                   g_sink = g_sink + detail::cancel(plan, w, us[0], -alphas[0]);
                 }, {}});
