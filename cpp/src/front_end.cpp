@@ -133,9 +133,10 @@ namespace {
 // `stride` values of T (interleaved re/im) per time sample, M sensors; out (M, K') row-major, `out_stride`
 // doubles per row. Per sensor, the four partial sums over r mod 4 of block_sum, each summed in r order, are
 // combined as block_sum combines them ((r=0 + r=1) + (r=2 + r=3)), then the tail r >= 4 floor(D/4) is added
-// in order: the same bits as the row-major path. The values are taken kW at a time (the re/im of kW/2
-// sensors: 4 x kW accumulators stay in registers) down the D rows of a block, which sit in L1.
-// n values (n <= W; n = W: a compile-time trip count, the accumulators in registers) of one block.
+// in order: the same bits as the row-major path. block_sums_chunk: n values (n <= W; n = W: a compile-time
+// trip count, the 4 x W accumulators in registers) of one block, down its D rows (which sit in L1); the
+// remainder of a row and the whole kernel without the vector extension. block_sums_chunks8 below: the
+// vector passes.
 template <int W, bool kFull, class T>
 DSRSIC_ALWAYS_INLINE void block_sums_chunk(const T* blk, std::ptrdiff_t stride, int D, int w, double* out,
                                            std::ptrdiff_t out_stride, int i0) {
@@ -256,21 +257,14 @@ DSRSIC_ALWAYS_INLINE void block_sums_time_major(const T* p, std::ptrdiff_t strid
   }
 }
 
-DSRSIC_TARGET_CLONES void block_sums_tm_d(const double* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
-                                          double* out, std::ptrdiff_t out_stride) {
+// One target-cloned overload per input precision (target_clones needs a non-template function).
+DSRSIC_TARGET_CLONES void block_sums_tm(const double* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
+                                        double* out, std::ptrdiff_t out_stride) {
   block_sums_time_major(p, stride, M, j0, j1, D, out, out_stride);
 }
-DSRSIC_TARGET_CLONES void block_sums_tm_f(const float* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
-                                          double* out, std::ptrdiff_t out_stride) {
+DSRSIC_TARGET_CLONES void block_sums_tm(const float* p, std::ptrdiff_t stride, int M, int j0, int j1, int D,
+                                        double* out, std::ptrdiff_t out_stride) {
   block_sums_time_major(p, stride, M, j0, j1, D, out, out_stride);
-}
-inline void block_sums_tm(const double* p, std::ptrdiff_t stride, int M, int j0, int j1, int D, double* out,
-                          std::ptrdiff_t out_stride) {
-  block_sums_tm_d(p, stride, M, j0, j1, D, out, out_stride);
-}
-inline void block_sums_tm(const float* p, std::ptrdiff_t stride, int M, int j0, int j1, int D, double* out,
-                          std::ptrdiff_t out_stride) {
-  block_sums_tm_f(p, stride, M, j0, j1, D, out, out_stride);
 }
 
 }  // namespace

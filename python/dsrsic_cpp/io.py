@@ -126,9 +126,19 @@ class _Source:
             while done < n * row:
                 got = os.preadv(f.fileno(), [view[done:]], pos + done)
                 if got <= 0:
-                    raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
+                    self._ended_early()
                 done += got
         return out
+
+    def _ended_early(self):
+        raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
+
+    def _pread(self, fd: int, n_bytes: int, pos: int) -> bytes:
+        """Exactly ``n_bytes`` from ``pos``, or the truncated-file ValueError."""
+        buf = os.pread(fd, n_bytes, pos)
+        if len(buf) != n_bytes:
+            self._ended_early()
+        return buf
 
     def read_into(self, start: int, channels, out: np.ndarray) -> bool | None:
         """Fill ``out`` (M_sel, n) with samples ``start .. start + n - 1`` of ``channels``. Returns whether
@@ -144,19 +154,13 @@ class _Source:
             fd = f.fileno()
             if self.layout == "time":
                 row = self.n_channels * self.sample_bytes
-                buf = os.pread(fd, n * row, self.offset + start * row)
-                if len(buf) != n * row:
-                    raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
-                raw = np.frombuffer(buf, dtype=self.unit)
+                raw = np.frombuffer(self._pread(fd, n * row, self.offset + start * row), dtype=self.unit)
                 raw = raw.reshape((n, self.n_channels, 2) if self.is_int else (n, self.n_channels))
                 return self._convert_time(raw, channels, out)
             else:
                 for i, c in enumerate(channels):
                     pos = self.offset + (c * self.n_snapshots + start) * self.sample_bytes
-                    buf = os.pread(fd, n * self.sample_bytes, pos)
-                    if len(buf) != n * self.sample_bytes:
-                        raise ValueError(f"recording: {self.path} ended early (truncated while reading)")
-                    raw = np.frombuffer(buf, dtype=self.unit)
+                    raw = np.frombuffer(self._pread(fd, n * self.sample_bytes, pos), dtype=self.unit)
                     self._convert(raw.reshape((1, n, 2) if self.is_int else (1, n)), out[i:i + 1])
                 return True if self.is_int else None
 
