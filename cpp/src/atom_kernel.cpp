@@ -366,10 +366,32 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
 
 namespace {
 
-// x += alpha conj(w) on one tile of one sensor (interleaved pair a, b), w in lane order.
-DSRSIC_ALWAYS_INLINE void add_conj(double* p, simd::V4 wr, simd::V4 wi, simd::V4 alr, simd::V4 ali, simd::V4& a,
-                                   simd::V4& b) {
-  const simd::V4 yr = alr * wr + ali * wi, yi = ali * wr - alr * wi;
+// The update terms y_m = alpha conj(w_m) = alpha conj(E) conj(P)^m of a tile as two chains (even and odd
+// sensors, stepped by conj(P)^2), like SensorChains but with alpha in the seeds: one complex product per
+// sensor (the chain step) instead of two (the step and the product with alpha).
+struct UpdateChains {
+  simd::V4 er, ei, or_, oi, p2r, p2i;
+  DSRSIC_ALWAYS_INLINE UpdateChains(const LanePhasors& lp, int t, simd::V4 alr, simd::V4 ali) {
+    const simd::V4 zero = simd::splat(0.0);
+    const simd::V4 cr = simd::load(lp.er + kTile * t), ci = zero - simd::load(lp.ei + kTile * t);
+    const simd::V4 qr = simd::load(lp.pr + kTile * t), qi = zero - simd::load(lp.pi + kTile * t);
+    cmul(alr, ali, cr, ci, er, ei);
+    cmul(er, ei, qr, qi, or_, oi);
+    cmul(qr, qi, qr, qi, p2r, p2i);
+  }
+  DSRSIC_ALWAYS_INLINE void step() {
+    simd::V4 r, i;
+    cmul(er, ei, p2r, p2i, r, i);
+    er = r;
+    ei = i;
+    cmul(or_, oi, p2r, p2i, r, i);
+    or_ = r;
+    oi = i;
+  }
+};
+
+// x += y on one tile of one sensor (interleaved pair a, b written back), y in lane order.
+DSRSIC_ALWAYS_INLINE void add_lanes(double* p, simd::V4 yr, simd::V4 yi, simd::V4& a, simd::V4& b) {
   a = simd::load(p) + simd::lo(yr, yi);
   b = simd::load(p + kTile) + simd::hi(yr, yi);
   simd::store(p, a);
@@ -395,18 +417,18 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
       Tiles tiles(r, c, lp, true);
       for (int t = 0; t < lp.n_tiles; ++t) {
         const Rows x = tiles.at(t);
-        SensorChains w(lp, t);
+        UpdateChains y(lp, t, alr, ali);
         int m = 0;
         for (; m + 2 <= M; m += 2) {
           V4 a, b, c, d;
-          add_conj(x(m), w.er, w.ei, alr, ali, a, b);
-          add_conj(x(m + 1), w.or_, w.oi, alr, ali, c, d);
+          add_lanes(x(m), y.er, y.ei, a, b);
+          add_lanes(x(m + 1), y.or_, y.oi, c, d);
           e += (a * a + b * b) + (c * c + d * d);
-          w.step();
+          y.step();
         }
         if (m < M) {
           V4 a, b;
-          add_conj(x(m), w.er, w.ei, alr, ali, a, b);
+          add_lanes(x(m), y.er, y.ei, a, b);
           e += a * a + b * b;
         }
         tiles.done(t);

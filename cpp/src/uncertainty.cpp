@@ -20,22 +20,40 @@ using cd = std::complex<double>;
 constexpr int kMaxTerms = kCentredPowers - kFimMaxL;  // N <= 6: U[r] needs r < N + kFimMaxL <= 10
 constexpr double kSeriesTol = 1e-6;   // first omitted term of the drift series, relative
 
-// U[r] = sum_j tau_pow(r, j) e_j for every r < kCentredPowers (tau_pow column-major: column j holds the
-// kCentredPowers powers of sample j), summed over j in order; e interleaved (re, im).
-DSRSIC_TARGET_CLONES void tau_moments(const double* tau_pow, int Kp, const double* e, double ur[kCentredPowers],
-                                      double ui[kCentredPowers]) {
-  double sr[kCentredPowers] = {}, si[kCentredPowers] = {};
+// U[r] = sum_j tau_pow(r, j) e_j for r < NP (tau_pow column-major: column j holds the kCentredPowers powers
+// of sample j), summed over j in order; e interleaved (re, im). Each U[r] is the same sum for every NP.
+template <int NP>
+DSRSIC_ALWAYS_INLINE void tau_moments_n(const double* tau_pow, int Kp, const double* e, double* ur, double* ui) {
+  double sr[NP] = {}, si[NP] = {};
   for (int j = 0; j < Kp; ++j) {
     const double* t = tau_pow + static_cast<std::ptrdiff_t>(j) * kCentredPowers;
     const double er = e[2 * j], ei = e[2 * j + 1];
-    for (int r = 0; r < kCentredPowers; ++r) {
+    for (int r = 0; r < NP; ++r) {
       sr[r] += t[r] * er;
       si[r] += t[r] * ei;
     }
   }
-  for (int r = 0; r < kCentredPowers; ++r) {
+  for (int r = 0; r < NP; ++r) {
     ur[r] = sr[r];
     ui[r] = si[r];
+  }
+}
+
+// The first n (1 <= n <= kCentredPowers) of the U[r]: only the powers a FIM needs (N + kFimMaxL for N
+// series terms, kFimMaxL + 1 per sensor in the direct sum), not all kCentredPowers.
+DSRSIC_TARGET_CLONES void tau_moments(const double* tau_pow, int Kp, const double* e, int n, double* ur, double* ui) {
+  static_assert(kCentredPowers == 10, "tau_moments dispatches n = 1 .. 10");
+  switch (n) {
+    case 1: return tau_moments_n<1>(tau_pow, Kp, e, ur, ui);
+    case 2: return tau_moments_n<2>(tau_pow, Kp, e, ur, ui);
+    case 3: return tau_moments_n<3>(tau_pow, Kp, e, ur, ui);
+    case 4: return tau_moments_n<4>(tau_pow, Kp, e, ur, ui);
+    case 5: return tau_moments_n<5>(tau_pow, Kp, e, ur, ui);
+    case 6: return tau_moments_n<6>(tau_pow, Kp, e, ur, ui);
+    case 7: return tau_moments_n<7>(tau_pow, Kp, e, ur, ui);
+    case 8: return tau_moments_n<8>(tau_pow, Kp, e, ur, ui);
+    case 9: return tau_moments_n<9>(tau_pow, Kp, e, ur, ui);
+    default: return tau_moments_n<10>(tau_pow, Kp, e, ur, ui);
   }
 }
 
@@ -61,7 +79,7 @@ FimMoments cross_moments_working(const Plan& plan, const Target& tp,
   const auto moments = [&](const QuadPhase& q, int n, cd* U) {
     quad_phasor(q, Kp, e.data());
     double ur[kCentredPowers], ui[kCentredPowers];
-    tau_moments(plan.tau_pow.data(), Kp, reinterpret_cast<const double*>(e.data()), ur, ui);
+    tau_moments(plan.tau_pow.data(), Kp, reinterpret_cast<const double*>(e.data()), n, ur, ui);
     for (int r = 0; r < n; ++r) U[r] = cd(ur[r], ui[r]);
   };
 

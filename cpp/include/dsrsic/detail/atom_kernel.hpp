@@ -31,7 +31,8 @@ void atom_moments(const TimeAxis& axis, const CMatrix& r, const Params& u, std::
 /// <A(u), R>_F = sum_{m,j} R[m, j] exp(+i psi_m(t_j; u))  (mu[0][0] alone).
 std::complex<double> atom_correlate(const TimeAxis& axis, const CMatrix& r, const Params& u);
 
-/// R[m, j] += alpha exp(-i psi_m(t_j; u)); returns ||R||_F^2 after the update.
+/// R[m, j] += alpha exp(-i psi_m(t_j; u)); returns ||R||_F^2 after the update. Its sensor chains carry alpha
+/// (y_m = alpha conj(E) conj(P)^m): one complex product per working sample, the chain step.
 double atom_add(const TimeAxis& axis, CMatrix& r, const Params& u, std::complex<double> alpha);
 
 /// Block compression of the de-rotated data (docs/algorithm.md section 4, "Compressed refinement"):
