@@ -92,6 +92,24 @@ TEST(OrderStatistic, UnrepresentativeSampleFallsBackToTheExactSelection) {
   }
 }
 
+TEST(OrderStatistic, ConstantAndTieHeavySetsMatchNthElement) {
+  // A constant set, and sets where one value fills most of the bracket (lo == hi, or nearly every value
+  // gathered).
+  for (std::size_t n : {1024u, 6099u, 50000u}) {
+    for (int kind = 0; kind < 3; ++kind) {
+      std::vector<double> v(n, 2.5);
+      if (kind == 1)
+        for (std::size_t i = 0; i < n; i += 3) v[i] = 1.0 + static_cast<double>(i) * 1e-6;  // one third below
+      if (kind == 2)
+        for (std::size_t i = 0; i < n; i += 2) v[i] = static_cast<double>(i % 7);  // ties everywhere
+      for (std::size_t k : {std::size_t{0}, n / 3, n / 2, n - 1}) {
+        std::vector<double> work = v;
+        EXPECT_EQ(kth_smallest(work, k), expected(v, k)) << "n = " << n << ", kind " << kind << ", k = " << k;
+      }
+    }
+  }
+}
+
 TEST(OrderStatistic, RankOutOfRangeThrows) {
   std::vector<double> empty;
   EXPECT_INVALID(kth_smallest(empty, 0), "out of range");
