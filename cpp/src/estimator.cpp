@@ -2,8 +2,10 @@
 // search), Step 2, optional refinement, LS amplitude and cancellation. docs/algorithm.md.
 #include "dsrsic/estimator.hpp"
 
+#include <array>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <type_traits>
 
@@ -17,6 +19,7 @@
 #include "dsrsic/detail/stages.hpp"
 #include "dsrsic/detail/uncertainty.hpp"
 #include "dsrsic/detail/work_cost.hpp"
+#include "dsrsic/errors.hpp"
 #include "dsrsic/reference_frame.hpp"
 
 namespace dsrsic {
@@ -36,16 +39,24 @@ void check_input(const detail::Plan& plan, const View& x, std::optional<int> n_t
 // NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
 // so the (small) working data is checked (by normalise_scale); only on failure is the input scanned for the
 // exact position.
+// The error is a NonFiniteInput (dsrsic/errors.hpp), so that callers of a batch learn which CPI and sample.
+[[noreturn]] void throw_non_finite(const std::string& what, long long m, long long k, int line) {
+  std::ostringstream os;
+  os << what << " [" << detail::base_name(__FILE__) << ":" << line << "]";
+  throw NonFiniteInput(os.str(), -1, m, k);
+}
+
 template <class View>
 void check_finite(bool finite, const View& x) {
   if (finite) return;
   for (Eigen::Index m = 0; m < x.rows(); ++m)
     for (Eigen::Index k = 0; k < x.cols(); ++k) {
       const auto v = x(m, k);
-      DSRSIC_CHECK(std::isfinite(v.real()) && std::isfinite(v.imag()), "X: contains NaN or Inf at (", m,
-                   ", ", k, ")");
+      if (!(std::isfinite(v.real()) && std::isfinite(v.imag())))
+        throw_non_finite("X: contains NaN or Inf at (" + std::to_string(m) + ", " + std::to_string(k) + ")", m, k,
+                         __LINE__);
     }
-  DSRSIC_CHECK(false, "X: contains NaN or Inf (block sums overflow: values too large)");
+  throw_non_finite("X: contains NaN or Inf (block sums overflow: values too large)", -1, -1, __LINE__);
 }
 
 // The paper-convention target of the working estimate u (full-rate amplitude).
@@ -349,6 +360,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
   detail::check_estimate_work(plan, n_targets);
   std::vector<Result> out(batch);
   std::vector<std::string> errors(batch);
+  std::vector<std::array<long long, 2>> non_finite(batch, {-2, -2});  // (sensor, sample) of a NonFiniteInput
   detail::RegionInterrupt stop;
   // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
   // results are identical to one-by-one calls because no stage depends on the thread count.
@@ -359,13 +371,20 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
       out[b] = estimate_one<T>(plan, cpi(b), n_targets);
     } catch (const detail::Interrupted&) {
       (void)stop.poll();  // the flag is up: every thread skips its remaining CPIs
+    } catch (const NonFiniteInput& e) {
+      errors[b] = e.what();
+      non_finite[b] = {e.sensor(), e.sample()};
     } catch (const std::exception& e) {
       errors[b] = e.what();
     }
   }
   stop.rethrow();
-  for (int b = 0; b < batch; ++b)
-    DSRSIC_CHECK(errors[b].empty(), "X[", b, "]: ", errors[b]);
+  for (int b = 0; b < batch; ++b) {
+    if (errors[b].empty()) continue;
+    const std::string what = "X[" + std::to_string(b) + "]: " + errors[b];
+    if (non_finite[b][0] != -2) throw NonFiniteInput(what, b, non_finite[b][0], non_finite[b][1]);
+    throw std::invalid_argument(what);
+  }
   return out;
 }
 

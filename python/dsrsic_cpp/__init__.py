@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from . import _core
-from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
+from ._core import Grid, NonFiniteInputError, Options, Sampling, SearchGrid, Target, ULA, __version__
 from ._crb import TargetCrb, crb
 from ._reference_frame import resolve_reference
 from ._validate import as_bool, as_int, as_real, check_instance, estimator_options
@@ -33,6 +33,7 @@ __all__ = [
     "SearchGrid",
     "default_grid",
     "CoarseGridWarning",
+    "NonFiniteInputError",
     "Options",
     "Estimator",
     "Result",
@@ -309,6 +310,12 @@ class Estimator:
         -------
         Result
             Targets in extraction order (strongest matched-filter peak first).
+
+        Raises
+        ------
+        NonFiniteInputError
+            (a ValueError) ``X`` holds NaN or Inf: ``sensor`` / ``sample`` give the first one (in sensor, then
+            sample order), ``cpi`` is None; or its block sums overflow (``sensor`` and ``sample`` None).
         """
         if n_targets is not None:
             n_targets = as_int(n_targets, "n_targets", lo=0, hi=_MAX_INT32)
@@ -340,6 +347,12 @@ class Estimator:
         -------
         list of Result
             ``results[b]`` is identical to ``estimate(X[b], n_targets)``, for any thread count.
+
+        Raises
+        ------
+        NonFiniteInputError
+            As :meth:`estimate`, for the first CPI b (in batch order) with NaN or Inf: ``cpi`` is b, and the
+            message starts with ``X[b]:``. Other bad CPIs raise a ValueError starting the same way.
         """
         if n_targets is not None:
             n_targets = as_int(n_targets, "n_targets", lo=0, hi=_MAX_INT32)

@@ -15,11 +15,11 @@ for NaN/Inf before it is estimated. Every estimate is exactly what
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterator
 
 import numpy as np
 
+from ._core import NonFiniteInputError
 from .io import Recording, _page_aligned_empty
 
 __all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer", "MAX_BUFFER_BYTES"]
@@ -151,11 +151,9 @@ def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
     return ch[0]
 
 
-_NAN_IN_CPI = re.compile(r"^X\[(\d+)\]: X: contains NaN or Inf")  # estimate_batch's message for CPI b
-
-
-def _nan_cpi(i: int, starts: range, fs: float) -> ValueError:
-    return ValueError(f"recording: CPI {i} (t = {starts[i] / fs:.9g} s) contains NaN or Inf samples")
+def _nan_cpi(i: int, starts: range, fs: float, overflow: bool = False) -> ValueError:
+    what = "has values whose block sums overflow (too large)" if overflow else "contains NaN or Inf samples"
+    return ValueError(f"recording: CPI {i} (t = {starts[i] / fs:.9g} s) {what}")
 
 
 def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress, prefetch):
@@ -184,11 +182,8 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
     def estimate(x, idx):
         try:
             return estimator.estimate_batch(x, n_targets)
-        except ValueError as e:
-            bad = _NAN_IN_CPI.match(str(e)) if c0 is not None else None
-            if bad is None:
-                raise
-            raise _nan_cpi(idx[int(bad.group(1))], starts, recording.fs) from None
+        except NonFiniteInputError as e:  # e.cpi: the CPI's index in this batch
+            raise _nan_cpi(idx[e.cpi], starts, recording.fs, overflow=e.sensor is None) from None
 
     batches = [range(b0, min(b0 + batch, stop)) for b0 in range(first, stop, batch)]
     bar = None

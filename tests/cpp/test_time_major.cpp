@@ -120,8 +120,11 @@ TEST(TimeMajor, BadShapesAndNaNAreRefused) {
   try {
     est.estimate_time_major(TimeMajor<cdouble>(x), 1);
     ADD_FAILURE() << "no exception for a NaN";
-  } catch (const std::invalid_argument& e) {
+  } catch (const NonFiniteInput& e) {  // a std::invalid_argument with the position
     EXPECT_NE(std::string(e.what()).find("X: contains NaN or Inf at (7, 1234)"), std::string::npos) << e.what();
+    EXPECT_EQ(e.cpi(), -1);
+    EXPECT_EQ(e.sensor(), 7);
+    EXPECT_EQ(e.sample(), 1234);
   }
   ColMatrix<double> batch(16, 2 * 25000);
   batch.leftCols(25000) = simulate(kRefUla, kRefSampling, table1(), 1.0, 6, 2);
@@ -129,8 +132,24 @@ TEST(TimeMajor, BadShapesAndNaNAreRefused) {
   try {
     est.estimate_batch_time_major(TimeMajor<cdouble>(batch), 1);
     ADD_FAILURE() << "no exception for a NaN in CPI 1";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("X[1]: "), std::string::npos) << e.what();
+  } catch (const NonFiniteInput& e) {
+    EXPECT_EQ(std::string(e.what()).find("X[1]: X: contains NaN or Inf at (7, 1234)"), 0u) << e.what();
+    EXPECT_EQ(e.cpi(), 1);
+    EXPECT_EQ(e.sensor(), 7);
+    EXPECT_EQ(e.sample(), 1234);
+  }
+  // finite values whose block sums overflow: no position; row-major batches alike
+  RowMatrix<cdouble> rows(2 * 16, 25000);
+  rows.topRows(16) = simulate(kRefUla, kRefSampling, table1(), 1.0, 7, 2);
+  rows.bottomRows(16) = simulate(kRefUla, kRefSampling, table1(), 1.0, 8, 2) * 1e307;
+  try {
+    est.estimate_batch(rows, 1);
+    ADD_FAILURE() << "no exception for an overflow in CPI 1";
+  } catch (const NonFiniteInput& e) {
+    EXPECT_EQ(std::string(e.what()).find("X[1]: X: contains NaN or Inf (block sums overflow"), 0u) << e.what();
+    EXPECT_EQ(e.cpi(), 1);
+    EXPECT_EQ(e.sensor(), -1);
+    EXPECT_EQ(e.sample(), -1);
   }
 }
 

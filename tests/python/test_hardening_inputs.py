@@ -111,6 +111,36 @@ def test_batch_names_the_bad_cpi(est, data):
         est.estimate_batch(xb, n_targets=1)
 
 
+@pytest.mark.parametrize("dtype", [np.complex128, np.complex64])
+@pytest.mark.parametrize("layout", ["C", "time-major"])
+def test_nan_error_carries_the_cpi_and_the_sample(est, data, dtype, layout):
+    xb = np.stack([data, data, data]).astype(dtype)
+    xb[2, 3, 7] = np.inf
+    xb[2, 5, 1] = np.nan  # later in sensor order: (3, 7) is the first one
+    if layout == "time-major":  # consecutive CPIs of a (samples, sensors) recording, read in place
+        xb = np.ascontiguousarray(xb.transpose(0, 2, 1)).transpose(0, 2, 1)
+    with pytest.raises(ds.NonFiniteInputError, match=r"^X\[2\]: X: contains NaN or Inf at \(3, 7\)") as info:
+        est.estimate_batch(xb, n_targets=1)
+    assert isinstance(info.value, ValueError)
+    assert (info.value.cpi, info.value.sensor, info.value.sample) == (2, 3, 7)
+    with pytest.raises(ds.NonFiniteInputError, match=r"^X: contains NaN or Inf at \(3, 7\)") as info:
+        est.estimate(xb[2], n_targets=1)
+    assert (info.value.cpi, info.value.sensor, info.value.sample) == (None, 3, 7)
+
+
+def test_overflow_error_has_no_sample(est, data):
+    xb = np.stack([data, data * 1e307])
+    with pytest.raises(ds.NonFiniteInputError, match=r"^X\[1\]: X: contains NaN or Inf \(block sums overflow") as info:
+        est.estimate_batch(xb, n_targets=1)
+    assert (info.value.cpi, info.value.sensor, info.value.sample) == (1, None, None)
+
+
+def test_other_batch_errors_are_plain_value_errors(est, data):
+    with pytest.raises(ValueError, match=r"^X\[0\]: X: the energy of the data") as info:
+        est.estimate_batch(np.stack([data * 1e300, data]), n_targets=1)
+    assert not isinstance(info.value, ds.NonFiniteInputError)
+
+
 # --- decimation floor ------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("D", [25000, 12500, 6250 * 2])
@@ -241,7 +271,8 @@ def test_bad_alloc_becomes_a_readable_memory_error():
 
 
 BOUND_CLASSES = [getattr(ds._core, n) for n in dir(ds._core) if isinstance(getattr(ds._core, n), type)
-                 and getattr(ds._core, n).__module__.startswith("dsrsic_cpp")]
+                 and getattr(ds._core, n).__module__.startswith("dsrsic_cpp")
+                 and not issubclass(getattr(ds._core, n), BaseException)]  # NonFiniteInputError: a Python class
 
 
 @pytest.mark.parametrize("cls", BOUND_CLASSES, ids=lambda c: c.__name__)

@@ -113,6 +113,23 @@ def test_stream_rejects_nan_cpi_with_its_index(tmp_path, rng, fmt):
         next(stream.stream(rec, est, 1, batch=4))  # the third CPI of a batch: named by its own index
 
 
+@pytest.mark.parametrize("fmt", ["npz", "cf64_le"])
+def test_stream_names_a_cpi_whose_block_sums_overflow(tmp_path, rng, fmt):
+    # finite samples near the double range: the estimator's NonFiniteInputError (no sample position) is
+    # reported as the recording's CPI, through the conversion path (npz) and the in-place path (cf64)
+    ula, sampling = small_setup(K=500)
+    _, X = _recording(tmp_path, rng, 4, ula, sampling)
+    X[:, 2 * 500:3 * 500] = 1.5e308  # finite; the sum of two (D = 2) is not
+    p = tmp_path / ("big.npz" if fmt == "npz" else "big.sigmf-meta")
+    if fmt == "npz":
+        np.savez(p, X=X, fs=sampling.fs, spacing=ula.spacing, wavelength=ula.wavelength)
+    else:
+        io.write_sigmf(p, X, sampling.fs, ula.spacing, ula.wavelength, datatype=fmt)
+    est = ds.Estimator(ula, sampling, small_grid())
+    with pytest.raises(ValueError, match=r"^recording: CPI 2 \(t = 0.0005 s\) has values whose block sums overflow"):
+        list(stream.stream(io.read(p), est, 1, batch=4))
+
+
 @pytest.mark.parametrize(("change", "match"), [
     ({"M": 6}, "6 channel.*8 sensors.*wrong channel count"),
     ({"fs": 1e6}, "fs = 1000000, the estimator was built for 2000000"),

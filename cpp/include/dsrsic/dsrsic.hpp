@@ -5,6 +5,7 @@
 #include "dsrsic/beams.hpp"
 #include "dsrsic/crb.hpp"
 #include "dsrsic/deinterleave.hpp"
+#include "dsrsic/errors.hpp"
 #include "dsrsic/estimator.hpp"
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "dsrsic/errors.hpp"
 #include "dsrsic/geometry.hpp"
 #include "dsrsic/grid.hpp"
 #include "dsrsic/options.hpp"
@@ -26,13 +27,16 @@ class Estimator {
             const Options& options = Options{});
 
   /// Extracts n_targets targets (0 <= n_targets <= M * K') from one CPI of shape (M, K); without a count
-  /// (std::nullopt) the stopping rule of Options::false_alarm / max_targets decides it.
+  /// (std::nullopt) the stopping rule of Options::false_alarm / max_targets decides it. NaN or Inf in x
+  /// (or block sums that overflow) throw NonFiniteInput (dsrsic/errors.hpp), other bad input
+  /// std::invalid_argument.
   Result estimate(const Eigen::Ref<const CMatrix>& x, std::optional<int> n_targets = std::nullopt) const;
   /// complex64 input: decimated straight into double precision, no full-size double copy.
   Result estimate(const Eigen::Ref<const CMatrixF>& x, std::optional<int> n_targets = std::nullopt) const;
 
   /// A batch of B CPIs, C-contiguous (B, M, K) viewed as (B*M, K) rows: one CPI per OpenMP thread
-  /// (Options::n_threads), results identical to B calls of estimate(). Throws naming the first bad CPI.
+  /// (Options::n_threads), results identical to B calls of estimate(). Throws naming the first bad CPI
+  /// ("X[b]: ..."); a NonFiniteInput then carries b as cpi().
   std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrix>& x,
                                      std::optional<int> n_targets = std::nullopt) const;
   std::vector<Result> estimate_batch(const Eigen::Ref<const CMatrixF>& x,
