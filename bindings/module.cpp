@@ -54,17 +54,17 @@ bool python_interrupt_hook() {
   return stop;
 }
 
-/// dsrsic_cpp._core.NonFiniteInputError (created at import; owned reference).
-PyObject* g_non_finite_type = nullptr;
-
-/// Raises NonFiniteInputError(e.what()) with e's cpi / sensor / sample as attributes (None where -1).
+/// Raises dsrsic_cpp.NonFiniteInputError(e.what(), cpi, sensor, sample) (python/dsrsic_cpp/_errors.py; None
+/// where e has -1). The translator runs with the GIL held.
 void set_non_finite_error(const dsrsic::NonFiniteInput& e) {
   const auto index = [](long long v) { return v < 0 ? py::none() : py::object(py::int_(v)); };
-  py::object err = py::reinterpret_borrow<py::object>(g_non_finite_type)(e.what());
-  err.attr("cpi") = index(e.cpi());
-  err.attr("sensor") = index(e.sensor());
-  err.attr("sample") = index(e.sample());
-  PyErr_SetObject(g_non_finite_type, err.ptr());
+  try {
+    const py::object cls = py::module_::import("dsrsic_cpp._errors").attr("NonFiniteInputError");
+    const py::object err = cls(e.what(), index(e.cpi()), index(e.sensor()), index(e.sample()));
+    PyErr_SetObject(cls.ptr(), err.ptr());
+  } catch (py::error_already_set&) {  // the package is not importable: a plain ValueError
+    PyErr_SetString(PyExc_ValueError, e.what());
+  }
 }
 
 /// Sets the Python error of an interrupted call: the signal handler's exception on the main thread,
@@ -173,15 +173,6 @@ PYBIND11_MODULE(_core, m) {
   // a child forked from another thread has that thread as its main thread (Python's view as well)
   pthread_atfork(nullptr, nullptr, [] { g_main_thread = PyThread_get_thread_ident(); });
 #endif
-  // dsrsic::NonFiniteInput -> NonFiniteInputError(ValueError) with cpi / sensor / sample (None for -1); the
-  // class lives as long as the module (one reference kept here, one in the module's namespace)
-  g_non_finite_type = PyErr_NewExceptionWithDoc(
-      "dsrsic_cpp._core.NonFiniteInputError",
-      "X holds NaN or Inf (or values whose block sums overflow). A ValueError; attributes cpi (the CPI's index in "
-      "a batch, None for one CPI), sensor and sample (the first non-finite value, None for an overflow).",
-      PyExc_ValueError, nullptr);
-  if (g_non_finite_type == nullptr) throw py::error_already_set();
-  m.attr("NonFiniteInputError") = py::handle(g_non_finite_type);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

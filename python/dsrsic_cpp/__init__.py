@@ -19,8 +19,9 @@ import warnings
 import numpy as np
 
 from . import _core
-from ._core import Grid, NonFiniteInputError, Options, Sampling, SearchGrid, Target, ULA, __version__
+from ._core import Grid, Options, Sampling, SearchGrid, Target, ULA, __version__
 from ._crb import TargetCrb, crb
+from ._errors import NonFiniteInputError
 from ._reference_frame import resolve_reference
 from ._validate import as_bool, as_int, as_real, check_instance, estimator_options
 from .results import Result, TargetEstimate

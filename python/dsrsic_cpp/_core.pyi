@@ -7,11 +7,6 @@ import numpy.typing as npt
 
 __version__: str
 
-class NonFiniteInputError(ValueError):
-    cpi: int | None
-    sensor: int | None
-    sample: int | None
-
 class ULA:
     n_sensors: int
     spacing: float

@@ -19,7 +19,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from ._core import NonFiniteInputError
+from ._errors import NonFiniteInputError
 from .io import Recording, _page_aligned_empty
 
 __all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer", "MAX_BUFFER_BYTES"]

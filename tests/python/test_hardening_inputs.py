@@ -6,6 +6,7 @@ the limit, in under a second, with the process still usable afterwards.
 
 from __future__ import annotations
 
+import pickle
 import subprocess
 import sys
 import textwrap
@@ -126,6 +127,17 @@ def test_nan_error_carries_the_cpi_and_the_sample(est, data, dtype, layout):
     with pytest.raises(ds.NonFiniteInputError, match=r"^X: contains NaN or Inf at \(3, 7\)") as info:
         est.estimate(xb[2], n_targets=1)
     assert (info.value.cpi, info.value.sensor, info.value.sample) == (None, 3, 7)
+
+
+def test_nan_error_survives_pickling(est, data):
+    """A Dask worker's error reaches the client with its attributes."""
+    x = data.copy()
+    x[1, 2] = np.nan
+    with pytest.raises(ds.NonFiniteInputError) as info:
+        est.estimate_batch(x[None], n_targets=1)
+    back = pickle.loads(pickle.dumps(info.value))
+    assert type(back) is ds.NonFiniteInputError and str(back) == str(info.value)
+    assert (back.cpi, back.sensor, back.sample) == (0, 1, 2)
 
 
 def test_overflow_error_has_no_sample(est, data):
@@ -271,8 +283,7 @@ def test_bad_alloc_becomes_a_readable_memory_error():
 
 
 BOUND_CLASSES = [getattr(ds._core, n) for n in dir(ds._core) if isinstance(getattr(ds._core, n), type)
-                 and getattr(ds._core, n).__module__.startswith("dsrsic_cpp")
-                 and not issubclass(getattr(ds._core, n), BaseException)]  # NonFiniteInputError: a Python class
+                 and getattr(ds._core, n).__module__.startswith("dsrsic_cpp")]
 
 
 @pytest.mark.parametrize("cls", BOUND_CLASSES, ids=lambda c: c.__name__)

@@ -9,8 +9,9 @@ namespace dsrsic {
 
 /// The input X holds NaN or Inf, or finite values so large that their block sums overflow double
 /// precision. Thrown by Estimator::estimate / estimate_batch (and the time-major forms) before any
-/// estimation, instead of estimates computed from poisoned sums. Python: dsrsic_cpp.NonFiniteInputError,
-/// a ValueError with the same message and the attributes cpi, sensor, sample (None where -1 here).
+/// estimation, instead of estimates computed from poisoned sums. Python: dsrsic_cpp.NonFiniteInputError
+/// (python/dsrsic_cpp/_errors.py), a ValueError with the same message and the attributes cpi, sensor,
+/// sample (None where -1 here).
 class NonFiniteInput : public std::invalid_argument {
  public:
   /// what: the message ("X: contains NaN or Inf at (m, k)", prefixed "X[b]: " in a batch); cpi: the CPI's
