@@ -16,37 +16,52 @@ namespace dsrsic::detail {
 namespace {
 
 // Largest |v| and the poison sum (sum of v * 0: NaN exactly when some v is NaN or Inf) of p[0 .. n), in
-// four lanes (element i goes to lane i mod 4).
+// four lanes (element i goes to lane i mod 4). Four accumulators of each (16 values per step), so that the
+// additions' latency does not bound the pass; the maximum does not depend on the order, and the poison sum
+// is 0 or NaN whatever its order.
 DSRSIC_TARGET_CLONES void peak_poison(const double* p, std::ptrdiff_t n, double peak_out[4], double poison_out[4]) {
   using simd::V4;
   const V4 zero = simd::splat(0.0);
-  V4 peak = zero, poison = zero;
+  V4 peak[4] = {zero, zero, zero, zero}, poison[4] = {zero, zero, zero, zero};
   std::ptrdiff_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int k = 0; k < 4; ++k) {
+      const V4 v = simd::load(p + i + 4 * k);
+      peak[k] = simd::max(peak[k], simd::max(v, zero - v));  // |v| (NaN leaves peak as it is; poison catches it)
+      poison[k] += v * zero;
+    }
   for (; i + 4 <= n; i += 4) {
     const V4 v = simd::load(p + i);
-    peak = simd::max(peak, simd::max(v, zero - v));  // |v| (NaN leaves peak as it is; poison catches it)
-    poison += v * zero;
+    peak[0] = simd::max(peak[0], simd::max(v, zero - v));
+    poison[0] += v * zero;
   }
-  simd::store(peak_out, peak);
-  simd::store(poison_out, poison);
+  simd::store(peak_out, simd::max(simd::max(peak[0], peak[1]), simd::max(peak[2], peak[3])));
+  simd::store(poison_out, (poison[0] + poison[1]) + (poison[2] + poison[3]));
   for (; i < n; ++i) {
     peak_out[0] = std::max(peak_out[0], std::abs(p[i]));
     poison_out[0] += p[i] * 0.0;
   }
 }
 
-// r[j] *= f for j < n; returns sum_j r[j]^2 of the scaled values, in four lanes added in a fixed order.
+// r[j] *= f for j < n; returns sum_j r[j]^2 of the scaled values, in four accumulators of four lanes
+// (16 values per step: the multiply-adds' latency does not bound the pass) added in a fixed order.
 DSRSIC_TARGET_CLONES double scale_energy(double* r, std::ptrdiff_t n, double f) {
   using simd::V4;
-  const V4 vf = simd::splat(f);
-  V4 e4 = simd::splat(0.0);
+  const V4 vf = simd::splat(f), zero = simd::splat(0.0);
+  V4 e4[4] = {zero, zero, zero, zero};
   std::ptrdiff_t j = 0;
+  for (; j + 16 <= n; j += 16)
+    for (int k = 0; k < 4; ++k) {
+      const V4 v = simd::load(r + j + 4 * k) * vf;
+      simd::store(r + j + 4 * k, v);
+      e4[k] += v * v;
+    }
   for (; j + 4 <= n; j += 4) {
     const V4 v = simd::load(r + j) * vf;
     simd::store(r + j, v);
-    e4 += v * v;
+    e4[0] += v * v;
   }
-  double e = simd::sum(e4);
+  double e = simd::sum((e4[0] + e4[1]) + (e4[2] + e4[3]));
   double tail = 0.0;
   for (; j < n; ++j) {
     r[j] *= f;
