@@ -205,12 +205,13 @@ DSRSIC_ALWAYS_INLINE void cmul(simd::V4 ar, simd::V4 ai, simd::V4 br, simd::V4 b
 
 // The sensor phasors w_m = E P^m of a tile as two interleaved chains, even and odd sensors, each stepped by
 // P^2: half the latency of one chain w_{m+1} = w_m P per sensor.
+// The same chains from any seed e and step p (w_m = e p^m): atom_add's update terms (update_chains).
 struct SensorChains {
   simd::V4 er, ei, or_, oi, p2r, p2i;
-  DSRSIC_ALWAYS_INLINE SensorChains(const LanePhasors& lp, int t) {
-    er = simd::load(lp.er + kTile * t);
-    ei = simd::load(lp.ei + kTile * t);
-    const simd::V4 pr = simd::load(lp.pr + kTile * t), pi = simd::load(lp.pi + kTile * t);
+  DSRSIC_ALWAYS_INLINE SensorChains(const LanePhasors& lp, int t)
+      : SensorChains(simd::load(lp.er + kTile * t), simd::load(lp.ei + kTile * t), simd::load(lp.pr + kTile * t),
+                     simd::load(lp.pi + kTile * t)) {}
+  DSRSIC_ALWAYS_INLINE SensorChains(simd::V4 e_r, simd::V4 e_i, simd::V4 pr, simd::V4 pi) : er(e_r), ei(e_i) {
     cmul(er, ei, pr, pi, or_, oi);
     cmul(pr, pi, pr, pi, p2r, p2i);
   }
@@ -366,29 +367,16 @@ std::complex<double> atom_correlate(const TimeAxis& plan, const CMatrix& r, cons
 
 namespace {
 
-// The update terms y_m = alpha conj(w_m) = alpha conj(E) conj(P)^m of a tile as two chains (even and odd
-// sensors, stepped by conj(P)^2), like SensorChains but with alpha in the seeds: one complex product per
-// sensor (the chain step) instead of two (the step and the product with alpha).
-struct UpdateChains {
-  simd::V4 er, ei, or_, oi, p2r, p2i;
-  DSRSIC_ALWAYS_INLINE UpdateChains(const LanePhasors& lp, int t, simd::V4 alr, simd::V4 ali) {
-    const simd::V4 zero = simd::splat(0.0);
-    const simd::V4 cr = simd::load(lp.er + kTile * t), ci = zero - simd::load(lp.ei + kTile * t);
-    const simd::V4 qr = simd::load(lp.pr + kTile * t), qi = zero - simd::load(lp.pi + kTile * t);
-    cmul(alr, ali, cr, ci, er, ei);
-    cmul(er, ei, qr, qi, or_, oi);
-    cmul(qr, qi, qr, qi, p2r, p2i);
-  }
-  DSRSIC_ALWAYS_INLINE void step() {
-    simd::V4 r, i;
-    cmul(er, ei, p2r, p2i, r, i);
-    er = r;
-    ei = i;
-    cmul(or_, oi, p2r, p2i, r, i);
-    or_ = r;
-    oi = i;
-  }
-};
+// The update terms y_m = alpha conj(w_m) = alpha conj(E) conj(P)^m of a tile as sensor chains seeded with
+// alpha conj(E) and stepped by conj(P): one complex product per sensor (the chain step) instead of two (the
+// step and the product with alpha).
+DSRSIC_ALWAYS_INLINE SensorChains update_chains(const LanePhasors& lp, int t, simd::V4 alr, simd::V4 ali) {
+  const simd::V4 zero = simd::splat(0.0);
+  const simd::V4 cr = simd::load(lp.er + kTile * t), ci = zero - simd::load(lp.ei + kTile * t);
+  simd::V4 yr, yi;
+  cmul(alr, ali, cr, ci, yr, yi);
+  return SensorChains(yr, yi, simd::load(lp.pr + kTile * t), zero - simd::load(lp.pi + kTile * t));
+}
 
 // x += y on one tile of one sensor (interleaved pair a, b written back), y in lane order.
 DSRSIC_ALWAYS_INLINE void add_lanes(double* p, simd::V4 yr, simd::V4 yi, simd::V4& a, simd::V4& b) {
@@ -417,7 +405,7 @@ double atom_add(const TimeAxis& plan, CMatrix& r, const Params& u, std::complex<
       Tiles tiles(r, c, lp, true);
       for (int t = 0; t < lp.n_tiles; ++t) {
         const Rows x = tiles.at(t);
-        UpdateChains y(lp, t, alr, ali);
+        SensorChains y = update_chains(lp, t, alr, ali);
         int m = 0;
         for (; m + 2 <= M; m += 2) {
           V4 a, b, c, d;

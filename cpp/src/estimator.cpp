@@ -36,16 +36,17 @@ void check_input(const detail::Plan& plan, const View& x, std::optional<int> n_t
   detail::check_estimate_work(plan, n_targets);  // absurd work sizes, refused up front (detail/work_cost.hpp)
 }
 
-// NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
-// so the (small) working data is checked (by normalise_scale); only on failure is the input scanned for the
-// exact position.
-// The error is a NonFiniteInput (dsrsic/errors.hpp), so that callers of a batch learn which CPI and sample.
+// A NonFiniteInput (dsrsic/errors.hpp: the position, for the callers of a batch) with DSRSIC_CHECK's
+// " [file:line]" suffix.
 [[noreturn]] void throw_non_finite(const std::string& what, long long m, long long k, int line) {
   std::ostringstream os;
   os << what << " [" << detail::base_name(__FILE__) << ":" << line << "]";
   throw NonFiniteInput(os.str(), -1, m, k);
 }
 
+// NaN/Inf would silently poison every correlation. Any non-finite input makes its block sum non-finite,
+// so the (small) working data is checked (by normalise_scale); only on failure is the input scanned for the
+// exact position.
 template <class View>
 void check_finite(bool finite, const View& x) {
   if (finite) return;
@@ -360,7 +361,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
   detail::check_estimate_work(plan, n_targets);
   std::vector<Result> out(batch);
   std::vector<std::string> errors(batch);
-  std::vector<std::array<long long, 2>> non_finite(batch, {-2, -2});  // (sensor, sample) of a NonFiniteInput
+  std::vector<std::optional<std::array<long long, 2>>> non_finite(batch);  // (sensor, sample) of a NonFiniteInput
   detail::RegionInterrupt stop;
   // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
   // results are identical to one-by-one calls because no stage depends on the thread count.
@@ -373,7 +374,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
       (void)stop.poll();  // the flag is up: every thread skips its remaining CPIs
     } catch (const NonFiniteInput& e) {
       errors[b] = e.what();
-      non_finite[b] = {e.sensor(), e.sample()};
+      non_finite[b] = std::array<long long, 2>{e.sensor(), e.sample()};
     } catch (const std::exception& e) {
       errors[b] = e.what();
     }
@@ -382,7 +383,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
   for (int b = 0; b < batch; ++b) {
     if (errors[b].empty()) continue;
     const std::string what = "X[" + std::to_string(b) + "]: " + errors[b];
-    if (non_finite[b][0] != -2) throw NonFiniteInput(what, b, non_finite[b][0], non_finite[b][1]);
+    if (non_finite[b]) throw NonFiniteInput(what, b, (*non_finite[b])[0], (*non_finite[b])[1]);
     throw std::invalid_argument(what);
   }
   return out;

@@ -151,7 +151,8 @@ def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
     return ch[0]
 
 
-def _nan_cpi(i: int, starts: range, fs: float, overflow: bool = False) -> ValueError:
+def _bad_cpi(i: int, starts: range, fs: float, overflow: bool = False) -> ValueError:
+    """The error for the recording's CPI i: NaN/Inf samples, or (overflow) finite values too large to sum."""
     what = "has values whose block sums overflow (too large)" if overflow else "contains NaN or Inf samples"
     return ValueError(f"recording: CPI {i} (t = {starts[i] / fs:.9g} s) {what}")
 
@@ -176,14 +177,14 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
             # integer samples are finite by construction; the compiled conversion of float SigMF samples
             # checks them on the way; the other paths scan the block once
             if not recording._fill_checked(starts[i], buf[j]):
-                raise _nan_cpi(i, starts, recording.fs)
+                raise _bad_cpi(i, starts, recording.fs)
         return buf[:len(idx)]
 
     def estimate(x, idx):
         try:
             return estimator.estimate_batch(x, n_targets)
         except NonFiniteInputError as e:  # e.cpi: the CPI's index in this batch
-            raise _nan_cpi(idx[e.cpi], starts, recording.fs, overflow=e.sensor is None) from None
+            raise _bad_cpi(idx[e.cpi], starts, recording.fs, overflow=e.sensor is None) from None
 
     batches = [range(b0, min(b0 + batch, stop)) for b0 in range(first, stop, batch)]
     bar = None
