@@ -77,25 +77,23 @@ DSRSIC_ALWAYS_INLINE void block_sums(const T* in, std::ptrdiff_t in_stride, int 
       block_sum(in + s * in_stride + 2 * static_cast<std::ptrdiff_t>(j) * D, D, out + s * out_stride + 2 * j);
 }
 
-DSRSIC_TARGET_CLONES void block_sums_d(const double* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
-                                       double* out, std::ptrdiff_t out_stride) {
+// One target-cloned overload per input precision (target_clones needs a non-template function), as
+// block_sums_tm for the time-major layout below.
+DSRSIC_TARGET_CLONES void block_sums_rm(const double* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                                        double* out, std::ptrdiff_t out_stride) {
   block_sums(in, in_stride, rows, j0, j1, D, out, out_stride);
 }
-DSRSIC_TARGET_CLONES void block_sums_f(const float* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
-                                       double* out, std::ptrdiff_t out_stride) {
+DSRSIC_TARGET_CLONES void block_sums_rm(const float* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                                        double* out, std::ptrdiff_t out_stride) {
   block_sums(in, in_stride, rows, j0, j1, D, out, out_stride);
 }
 
 // The same on complex rows (strides in complex elements).
-inline void block_sums_any(const std::complex<double>* in, std::ptrdiff_t in_stride, int rows, int j0, int j1,
-                           int D, std::complex<double>* out, std::ptrdiff_t out_stride) {
-  block_sums_d(reinterpret_cast<const double*>(in), 2 * in_stride, rows, j0, j1, D, reinterpret_cast<double*>(out),
-               2 * out_stride);
-}
-inline void block_sums_any(const std::complex<float>* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
-                           std::complex<double>* out, std::ptrdiff_t out_stride) {
-  block_sums_f(reinterpret_cast<const float*>(in), 2 * in_stride, rows, j0, j1, D, reinterpret_cast<double*>(out),
-               2 * out_stride);
+template <class T>
+void block_sums_any(const std::complex<T>* in, std::ptrdiff_t in_stride, int rows, int j0, int j1, int D,
+                    std::complex<double>* out, std::ptrdiff_t out_stride) {
+  block_sums_rm(reinterpret_cast<const T*>(in), 2 * in_stride, rows, j0, j1, D, reinterpret_cast<double*>(out),
+                2 * out_stride);
 }
 
 }  // namespace
