@@ -24,7 +24,7 @@ from ._crb import TargetCrb, crb
 from ._errors import NonFiniteInputError
 from ._reference_frame import resolve_reference
 from ._validate import as_bool, as_int, as_real, check_instance, estimator_options
-from .results import Result, TargetEstimate
+from .results import Result, TargetEstimate, _builder
 
 __all__ = [
     "ULA",
@@ -83,12 +83,17 @@ def _core_options(values: dict, reference: tuple[float, float]) -> _core.Options
     return o
 
 
+_build_result, _build_target, _build_crb = _builder(Result), _builder(TargetEstimate), _builder(TargetCrb)
+
+
 def _convert(r: _core.Result) -> Result:
     # One call returns every field as plain values, in the dataclasses' field order (bind_estimator.cpp,
-    # result_fields; tests/python/test_api.py checks it field by field against the attributes).
+    # result_fields; tests/python/test_api.py checks it field by field against the attributes and the
+    # objects against those of the dataclasses' own constructors).
     targets, fields = r._fields()
     epoch, element = fields[-2], fields[-1]
-    return Result([TargetEstimate(*t[:12], TargetCrb(*t[12], epoch, element), t[13]) for t in targets], *fields)
+    return _build_result([_build_target(*t[:12], _build_crb(*t[12], epoch, element), t[13]) for t in targets],
+                         *fields, None)
 
 
 class Estimator:

@@ -6,7 +6,7 @@ the fields and their meaning are identical (see ``docs/algorithm.md`` section 4)
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from ._crb import TargetCrb
 
@@ -159,3 +159,26 @@ class Result:
     reference_epoch: float = 0.0
     reference_element: float = 0.0
     diagnostics: object = field(default=None, compare=False, repr=False)
+
+
+def _builder(cls):
+    """A fast constructor of the frozen dataclass ``cls`` from all its field values, in field order.
+
+    The generated ``__init__`` of a frozen dataclass sets every field through ``object.__setattr__``
+    (about 20 us for one Table-1 Result with its 4 targets, 2 % of a CPI). This one stores the values
+    into the new instance's ``__dict__`` directly, as ``pickle`` and ``copy`` restore such an instance, so
+    the object is the one ``cls(*values)`` makes (equality, hash, repr and ``dataclasses.replace``
+    unchanged; tests/python/test_api.py compares both). Like ``dataclasses`` itself, it is generated code
+    (one store per field). For the compiled results only: no defaults, every field must be given.
+    """
+    names = [f.name for f in fields(cls)]
+    if not all(n.isidentifier() for n in names):  # cannot happen for a dataclass; guards the exec below
+        raise TypeError(f"{cls.__name__}: field names must be identifiers")
+    args = ", ".join(names)
+    stores = "".join(f"    d[{n!r}] = {n}\n" for n in names)
+    src = f"def build({args}):\n    obj = new(cls)\n    d = obj.__dict__\n{stores}    return obj\n"
+    scope = {"new": object.__new__, "cls": cls}
+    exec(src, scope)  # noqa: S102 - fixed source built from the class's own field names
+    build = scope["build"]
+    build.__qualname__ = build.__name__ = f"_build_{cls.__name__}"
+    return build

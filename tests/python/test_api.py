@@ -381,3 +381,43 @@ def test_result_conversion_matches_the_core_attributes_field_by_field(uncertaint
         assert type(got.amplitude) is complex and type(got.refine_status) is str
     if uncertainty:
         assert all(t.crb.theta0_deg > 0 for t in res.targets)  # the bounds were carried, not left at 0
+
+
+def test_fast_result_builders_make_the_objects_of_the_dataclass_constructors():
+    """_convert builds Result / TargetEstimate / TargetCrb by storing into __dict__ (results._builder); the
+    objects must be those of the dataclasses' own constructors: equal, same hash, repr, pickle round trip,
+    dataclasses.replace and frozen attributes."""
+    import dataclasses
+    import pickle
+
+    from dsrsic_cpp import _convert
+    from dsrsic_cpp.results import _builder
+
+    ula, smp = small_setup()
+    x = ds.simulate(ula, smp, [ds.Target(10.0, 0.05, 1500.0, 3.0, 2.0 + 1.0j)], noise_power=0.5, seed=4)
+    res = _convert(ds.Estimator(ula, smp, small_grid())._impl.estimate(x, 1))
+
+    def rebuilt(obj):
+        values = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+        if isinstance(obj, ds.Result):
+            values["targets"] = [rebuilt(t) for t in obj.targets]
+        elif isinstance(obj, ds.TargetEstimate):
+            values["crb"] = rebuilt(obj.crb)
+        return type(obj)(**values)
+
+    want = rebuilt(res)
+    assert res == want and repr(res) == repr(want)
+    for got, exp in [(res.targets[0], want.targets[0]), (res.targets[0].crb, want.targets[0].crb)]:
+        assert got == exp and hash(got) == hash(exp) and repr(got) == repr(exp)
+        assert vars(got) == vars(exp)
+        assert pickle.loads(pickle.dumps(got)) == exp
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            got.v_r = 0.0
+    assert pickle.loads(pickle.dumps(res)) == want
+    moved = dataclasses.replace(res, residual_energy=1.0)
+    assert moved.residual_energy == 1.0 and moved.targets == want.targets
+    # every field is positional and required
+    build = _builder(ds.TargetCrb)
+    assert build(1.0, 2.0, 3.0, 4.0, 5.0, 6.0) == ds.TargetCrb(1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    with pytest.raises(TypeError):
+        build(1.0, 2.0)
