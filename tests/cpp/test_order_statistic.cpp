@@ -1,7 +1,8 @@
 // kth_smallest (dsrsic/detail/order_statistic.hpp), the selection behind the Step-1 map median of the
 // noise estimate (docs/algorithm.md section 5): it must return exactly the value std::nth_element places
 // at rank k, for every rank, on sets that take the bracketed path (n >= 2048) and on those that do not,
-// including ties, zeros of both signs, infinities and samples that do not represent the set (the fallback).
+// including ties, zeros of both signs, infinities and samples that do not represent the set (the fallback),
+// with both gather kernels (SelectKernel).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,7 +16,18 @@
 
 namespace {
 
-using dsrsic::detail::kth_smallest;
+using dsrsic::detail::SelectKernel;
+
+// kth_smallest with both gather kernels (the AVX2 one where the build dispatches and the CPU has it, and
+// the portable loop): both must give the same value, which is returned.
+double kth_smallest(std::vector<double>& values, std::size_t k) {
+  std::vector<double> copy = values;
+  const double automatic = dsrsic::detail::kth_smallest(values, k, SelectKernel::Automatic);
+  const double portable = dsrsic::detail::kth_smallest(copy, k, SelectKernel::Portable);
+  EXPECT_TRUE(automatic == portable || (std::isnan(automatic) && std::isnan(portable)))
+      << "k = " << k << ": automatic " << automatic << ", portable " << portable;
+  return automatic;
+}
 
 double expected(std::vector<double> v, std::size_t k) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -110,11 +122,37 @@ TEST(OrderStatistic, ConstantAndTieHeavySetsMatchNthElement) {
   }
 }
 
+TEST(OrderStatistic, HistogramBinsAtExtremeScalesMatchNthElement) {
+  // The histogram of the bracket [lo, hi] bins by (x - lo) * 256 / (hi - lo): with subnormal values that
+  // factor overflows, with half the values near -1.5e308 and half near +1.5e308 hi - lo does (both fall back to
+  // std::nth_element on the gathered values); in between, one dense cluster inside one bin and values on
+  // the bin edges. Every rank around the median must match.
+  std::mt19937_64 rng(17);
+  std::exponential_distribution<double> e(1.0);
+  for (int kind = 0; kind < 4; ++kind) {
+    std::vector<double> v(6099);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const double x = e(rng);
+      switch (kind) {
+        case 0: v[i] = std::ldexp(x, -1060); break;                   // subnormal: 256 / width overflows
+        case 1: v[i] = (i % 2 ? 1.0 : -1.0) * (1.5e308 - x * 1e300); break;  // hi - lo overflows
+        case 2: v[i] = i % 3 ? 1.0 + x * 1e-9 : x; break;              // a cluster far inside one bin
+        default: v[i] = std::floor(x * 4096.0) / 4096.0;               // values on the bin edges
+      }
+    }
+    for (std::size_t k = v.size() / 2 - 40; k <= v.size() / 2 + 40; ++k) {
+      std::vector<double> work = v;
+      ASSERT_EQ(kth_smallest(work, k), expected(v, k)) << "kind " << kind << ", k = " << k;
+    }
+  }
+}
+
 TEST(OrderStatistic, RankOutOfRangeThrows) {
   std::vector<double> empty;
-  EXPECT_INVALID(kth_smallest(empty, 0), "out of range");
+  EXPECT_INVALID(dsrsic::detail::kth_smallest(empty, 0), "out of range");
   std::vector<double> three{1.0, 2.0, 3.0};
-  EXPECT_INVALID(kth_smallest(three, 3), "out of range for 3 values");
+  EXPECT_INVALID(dsrsic::detail::kth_smallest(three, 3), "out of range for 3 values");
+  EXPECT_INVALID(dsrsic::detail::kth_smallest(three, 3, SelectKernel::Portable), "out of range for 3 values");
 }
 
 }  // namespace

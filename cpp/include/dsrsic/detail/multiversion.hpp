@@ -21,6 +21,16 @@
 #define DSRSIC_TARGET_CLONES
 #endif
 
+// DSRSIC_X86_DISPATCH: 1 where DSRSIC_TARGET_CLONES makes clones; a kernel written with AVX2 intrinsics
+// (a function with __attribute__((target("avx2")))) may then be chosen at run time by
+// __builtin_cpu_supports, next to a portable version that gives the same results. 0 elsewhere.
+#if defined(DSRSIC_USE_MULTIVERSION) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && \
+    defined(__x86_64__) && defined(__linux__)
+#define DSRSIC_X86_DISPATCH 1
+#else
+#define DSRSIC_X86_DISPATCH 0
+#endif
+
 #if defined(__GNUC__) || defined(__clang__)
 #define DSRSIC_ALWAYS_INLINE inline __attribute__((always_inline))
 #define DSRSIC_HAVE_VECTOR_EXT 1
