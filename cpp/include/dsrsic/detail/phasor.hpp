@@ -16,7 +16,20 @@ struct QuadPhase {
   double at(double j) const { return c0 + (c1 + c2 * j) * j; }
 };
 
-/// out[j] = exp(i psi_j), j = 0 .. n-1.
+/// Seeds of a four-lane recurrence of psi at the samples n0 + lane_sample[k] (k < 4): r = exp(i psi_n),
+/// q = exp(i (psi_{n+4} - psi_n)) = exp(i (4 c1 + c2 (8 n + 16))) and the step of q, s = exp(32 i c2). Five
+/// sincos (r and q of the first sample, exp(2 i c2), s) instead of nine: the other lanes' r and q follow
+/// by up to three exact-to-rounding products (a few ulp), s is evaluated directly (its error would grow
+/// quadratically along the lanes' 64 steps).
+struct LaneSeeds {
+  double rr[4], ri[4], qr[4], qi[4];
+  double sr, si;
+};
+LaneSeeds lane_seeds(const QuadPhase& p, double n0, const int lane_sample[4]);
+
+/// out[j] = exp(i psi_j), j = 0 .. n-1: a four-lane recurrence (four independent chains of
+/// r_{j+4} = r_j q_j, q_{j+4} = q_j s, re-seeded by lane_seeds every 256 samples: each lane takes 64
+/// steps, the error bound of the scalar recurrence with kResync = 64), the last n % 4 samples by sincos.
 void quad_phasor(const QuadPhase& p, int n, std::complex<double>* out);
 
 /// sum_j x[j] exp(i psi_j).
