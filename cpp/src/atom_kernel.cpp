@@ -479,7 +479,8 @@ DSRSIC_ALWAYS_INLINE void flush_block(double* acc, int M, int b, CMatrix& out) {
 
 DSRSIC_TARGET_CLONES
 std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                                   int block, const TimeAxis& compressed, CMatrix& out) {
+                                   int block, const TimeAxis& compressed, CMatrix& out,
+                                   std::complex<double>* sensor_sums) {
   const int M = plan.n_sensors, nb = plan.n_work / block;
   const bool write_back = beta0 != std::complex<double>(0.0);
   const double br = beta0.real(), bi = beta0.imag();
@@ -566,8 +567,14 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
   // per sample of the block (the added atom in the de-rotated frame).
   const std::complex<double> added = beta0 * static_cast<double>(block);
   std::complex<double> c_start = 0.0;  // in the de-rotated frame, sensor by sensor, block by block
-  for (int m = 0; m < M; ++m)
-    for (int b = 0; b < nb; ++b) c_start += out(m, b) + added;
+  for (int m = 0; m < M; ++m) {
+    std::complex<double> row = 0.0;
+    for (int b = 0; b < nb; ++b) {
+      c_start += out(m, b) + added;
+      row += out(m, b) + added;
+    }
+    if (sensor_sums) sensor_sums[m] = row;
+  }
   for (int b0 = 0; b0 < nb; b0 += kChunk) {
     const Chunk c{b0, std::min(kChunk, nb - b0)};
     Phasors ph;

@@ -48,36 +48,47 @@ double cells_apart(const Plan& plan, const Params& u0, const Params& u) {
 
 }  // namespace
 
-Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                             int block, double step_tol, bool polish) {
-  LmSettings settings = refine_settings(plan.options, step_tol);
-  settings.strict = true;  // the compressed start u0 and the polishing start may be far from the optimum
+Compression compress(const Plan& plan, CMatrix& r, const Params& centre, std::complex<double> beta0, int block,
+                     std::complex<double>* sensor_sums) {
   // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
-  const TimeAxis compressed(plan.ula, plan.sampling, plan.decimation * block, 1);
-  CMatrix rc;
-  const std::complex<double> c_start = atom_compress(plan, r, u0, beta0, block, compressed, rc);
-  Refinement coarse = refine_on(compressed, rc, u0, plan.lower, plan.upper, settings, true);
+  Compression cmp{TimeAxis(plan.ula, plan.sampling, plan.decimation * block, 1), CMatrix(), centre, {}};
+  cmp.c_centre = atom_compress(plan, r, centre, beta0, block, cmp.axis, cmp.data, sensor_sums);
+  return cmp;
+}
+
+Refinement refine_compressed(const Plan& plan, CMatrix& r, const Compression& cmp, const Params& start,
+                             double step_tol, bool polish) {
+  LmSettings settings = refine_settings(plan.options, step_tol);
+  settings.strict = true;  // the compressed start and the polishing start may be far from the optimum
+  Refinement coarse = refine_on(cmp.axis, cmp.data, start, plan.lower, plan.upper, settings, true);
   const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
   // Without polishing (the SIC pass when backfitting refines the target again on the working data): the
-  // compressed optimum and its c, unless the compressed J fell below J(u0) or the optimum lies more than
-  // one Doppler cell from u0, where the compressed cost is no longer accurate (then polish after all).
-  if (!polish && std::norm(coarse.c) >= std::norm(c_start) * (1.0 - 1e-12) &&
-      cells_apart(plan, u0, coarse.u) <= 1.0) {
+  // compressed optimum and its c, unless the compressed J fell below J(centre) or the optimum lies more
+  // than one Doppler cell from the centre, where the compressed cost is no longer accurate (then polish
+  // after all).
+  if (!polish && std::norm(coarse.c) >= std::norm(cmp.c_centre) * (1.0 - 1e-12) &&
+      cells_apart(plan, cmp.centre, coarse.u) <= 1.0) {
     coarse.cost = std::norm(coarse.c) / norm;  // J in working units (c_c approximates c: same scale)
     return coarse;
   }
   Refinement res = refine_on(plan, r, coarse.u, plan.lower, plan.upper, settings, true);
   res.iterations += coarse.iterations;
   // The LM never lowers J from its start; the compressed start could in principle lead the polishing to a
-  // lower local maximum. Then the exact LM from u0 (rare; r holds Y) keeps J(u) >= J(u0), so the cancellation
-  // never leaves more energy than the start's (the backfitting's residual never increases).
-  const double j_start = std::norm(c_start) / norm;
-  if (res.cost < j_start * (1.0 - 1e-12)) {
-    Refinement exact = refine(plan, r, u0, step_tol);
+  // lower local maximum. Then the exact LM from `start` (rare; r holds Y) keeps J(u) >= J(centre) when the
+  // centre is the start, so the cancellation never leaves more energy than the start's (the backfitting's
+  // residual never increases).
+  const double j_centre = std::norm(cmp.c_centre) / norm;
+  if (res.cost < j_centre * (1.0 - 1e-12)) {
+    Refinement exact = refine(plan, r, start, step_tol);
     exact.iterations += res.iterations;
     return exact;
   }
   return res;
+}
+
+Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
+                             int block, double step_tol, bool polish) {
+  return refine_compressed(plan, r, compress(plan, r, u0, beta0, block), u0, step_tol, polish);
 }
 
 }  // namespace dsrsic::detail

@@ -55,6 +55,11 @@ SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables,
     }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
+  return steering_peak(axis, tables, q);
+}
+
+SteeringPeak steering_peak(const TimeAxis& axis, const SteeringTables& tables, const Eigen::MatrixXcd& q) {
+  const int M = axis.n_sensors, Kw = axis.n_work, Nw = static_cast<int>(q.cols());
   // P2 = |steer Q|^2 / (M K'): per theta row, one short unconjugated dot product per omega_e point
   Eigen::MatrixXd p2(tables.steer.rows(), Nw);
   const double inv_norm = 1.0 / (static_cast<double>(M) * Kw);

@@ -120,6 +120,67 @@ TEST(CompressedRefine, EqualsTheExactRefinement) {
   }
 }
 
+// The SIC pass with one omega_e point compresses around the Step-1 cell with s0 = 0 (docs/algorithm.md
+// section 4, "Step 2 shares the SIC pass's compression"): the compression's sensor sums are Step 2's time
+// sums, so the Step-2 peak from them is steering_search's (same cell, interpolated s0 within 1e-12), and
+// the refinement from the Step-2 start on that compression reaches an exact-cost optimum with polishing
+// and stays at J >= J(centre), near it, without.
+TEST(CompressedRefine, CompressionAroundTheStep1CellGivesStep2AndTheRefinement) {
+  const detail::Plan plan = make_plan(1, 1, 1e-6);
+  ASSERT_EQ(plan.w_search.size(), 1u);
+  for (std::uint64_t seed : {4u, 5u, 6u}) {
+    const std::vector<Target> truth{Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3}),
+                                    Target(-12.0, -0.1, -800.0, 0.0, {0.0, 0.6})};
+    CMatrix r = working_data(plan, truth, 1.0, seed);
+    const detail::RadialPeak rp = detail::radial_search(plan, r);
+    const double v = plan.v_grid[rp.i_v], a = plan.a_grid[rp.i_a], w = plan.w_grid[plan.w_search[0]];
+    const detail::SteeringPeak direct = detail::steering_search(plan, plan, r, v, a);
+    const Params centre{0.0, w, v, a};
+    Eigen::MatrixXcd q(plan.n_sensors, 1);
+    const detail::Compression cmp = detail::compress(plan, r, centre, 0.0, 25, q.data());
+    // the sensor sums are the direct sums sum_j R[m, j] exp(+i psi_m(t_j; centre))
+    for (int m = 0; m < plan.n_sensors; ++m) {
+      cd want = 0.0;
+      for (int j = 0; j < plan.n_work; ++j) want += r(m, j) * std::polar(1.0, psi(plan, centre, m, plan.time(j)));
+      EXPECT_LE(std::abs(q(m, 0) - want), 1e-11 * std::abs(want) + 1e-12) << "seed " << seed << ", m = " << m;
+    }
+    EXPECT_LE(std::abs(cmp.c_centre - q.sum()), 1e-12 * std::abs(cmp.c_centre));
+    const detail::SteeringPeak shared = detail::steering_peak(plan, plan, q);
+    EXPECT_EQ(shared.i_theta, direct.i_theta) << seed;
+    EXPECT_EQ(shared.i_omega, direct.i_omega) << seed;
+    EXPECT_NEAR(shared.s_interp, direct.s_interp, 1e-12) << seed;
+    EXPECT_NEAR(shared.value, direct.value, 1e-10 * direct.value) << seed;
+    const Params start{shared.s_interp, w, rp.v_interp, a};
+    // polished: an optimum of the exact cost (the exact LM restarted there stays; from the Step-2 start it
+    // may stop at its iteration limit below it, as for seed 6, hence J >= that of the exact LM from start)
+    const detail::Refinement exact = detail::refine(plan, r, start);
+    const detail::Refinement comp = detail::refine_compressed(plan, r, cmp, start, 1e-6, true);
+    const detail::Refinement again = detail::refine(plan, r, comp.u);
+    EXPECT_NEAR(std::asin(comp.u[0]) / kDeg, std::asin(again.u[0]) / kDeg, 1e-4) << seed;
+    EXPECT_NEAR(comp.u[2], again.u[2], 2e-3) << seed;
+    EXPECT_GE(comp.cost, exact.cost * (1.0 - 1e-12)) << seed;
+    EXPECT_LE(std::abs(comp.c - detail::correlate(plan, r, comp.u)), 1e-8 * std::abs(comp.c)) << seed;
+    const detail::Refinement sic = detail::refine_compressed(plan, r, cmp, start, 1e-2, false);
+    EXPECT_GE(std::norm(sic.c), std::norm(cmp.c_centre) * (1.0 - 1e-12)) << seed;
+    EXPECT_NEAR(std::asin(sic.u[0]) / kDeg, std::asin(exact.u[0]) / kDeg, 0.05) << seed;
+    EXPECT_NEAR(sic.u[2], exact.u[2], 2.0) << seed;
+  }
+}
+
+// With the start as the centre, the Compression overload is refine_compressed itself, bit for bit.
+TEST(CompressedRefine, CompressionAtTheStartIsTheOneCallForm) {
+  const detail::Plan plan = make_plan(1, 1, 1e-6);
+  CMatrix r = working_data(plan, {Target(7.3, 0.2, 1234.5, 37.0, {0.8, 0.3})}, 1.0, 8);
+  const Params start{std::sin(7.5 * kDeg), 0.0, 1260.0, 0.0};
+  CMatrix r2 = r;
+  const detail::Refinement one = detail::refine_compressed(plan, r, start, 0.0, 25);
+  const detail::Refinement two = detail::refine_compressed(plan, r2, detail::compress(plan, r2, start, 0.0, 25), start,
+                                                           0.0, true);
+  for (int p = 0; p < 4; ++p) EXPECT_EQ(one.u[p], two.u[p]) << p;
+  EXPECT_EQ(one.c, two.c);
+  EXPECT_EQ(one.iterations, two.iterations);
+}
+
 // Starts away from the optimum: 0.45 Doppler cells (90 m/s) and 1.5 deg inside the main lobe, where the
 // compressed + polished refinement ends at the optimum the exact LM reaches from the truth; and 2.5 cells
 // (500 m/s), beyond the main lobe, where both LMs (local maximisers) end at the same sidelobe maximum. The

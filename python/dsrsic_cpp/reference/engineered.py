@@ -948,7 +948,11 @@ class Estimator:
                 # target on (the refit after each extraction then covers the first one too)
                 polish = not (self.backfit_cycles > 0 and (len(params) >= 1 if automatic else cap > 1))
                 if compressed:
-                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol, polish)
+                    # one omega_e point: the compression around the Step-1 cell (s0 = 0), which the compiled
+                    # estimator shares with Step 2 (algorithm.md Sec. 4, "Compressed refinement")
+                    centre = ((0.0, self._omega[iw], self._v[iv], self._a[ia])
+                              if self.search == "decomposed" and self.w_search.size == 1 else None)
+                    u, c, status, n_iter = self._refine_compressed(R, t, start, 0.0, tol, polish, centre)
                 else:
                     u, status, n_iter = self._refine(R, t, start, tol)
             else:
@@ -1321,7 +1325,7 @@ class Estimator:
         return u, status, it
 
     def _refine_compressed(self, R: np.ndarray, t: np.ndarray, u0: np.ndarray, beta0: complex, tol=None,
-                           polish: bool = True):
+                           polish: bool = True, centre=None):
         """Compressed refinement (algorithm.md Sec. 4) of ``Y = R + beta0 A(u0)`` from ``u0``; returns
         ``(u, c, status, iterations)`` with ``c = <A(u), Y>_F``.
 
@@ -1334,15 +1338,20 @@ class Estimator:
         ``polish=False`` (the SIC pass when the backfitting refines the target again): the compressed optimum
         and its ``c`` (the block-sum approximation, same scale) without the second run, unless the compressed
         ``J`` fell below ``J(u0)`` or the optimum lies more than one Doppler cell from ``u0``.
+        ``centre`` (the SIC pass with one omega_e point, ``beta0 = 0``): the blocks are de-rotated around
+        ``centre`` instead of ``u0`` (the Step-1 cell with ``s0 = 0``, whose sensor sums are Step 2's time
+        sums in the compiled estimator); the LM still starts from ``u0``, and the checks above compare with
+        ``J(centre)`` and the distance from ``centre``.
         """
         M, Kp = R.shape
         block = self._compression_block
         nb = Kp // block
         k0, d = self._k0, self._d
         _, tau = _block_times(self._K, self.decimation * block, self._fs)
-        rot = R * np.exp(1j * _psi(k0, d, M, *(float(x) for x in u0), t))
+        centre = u0 if centre is None else np.asarray(centre, dtype=np.float64)
+        rot = R * np.exp(1j * _psi(k0, d, M, *(float(x) for x in centre), t))
         z = rot.reshape(M, nb, block).sum(axis=2) + beta0 * block
-        Rc = z * np.exp(-1j * _psi(k0, d, M, *(float(x) for x in u0), tau))
+        Rc = z * np.exp(-1j * _psi(k0, d, M, *(float(x) for x in centre), tau))
         tol = self.refine_step_tol if tol is None else tol
 
         def lm(data, axis, start, add):
@@ -1366,17 +1375,17 @@ class Estimator:
 
         u_c, c_c, status_c, it_c = lm(Rc, tau, u0, None)
         if not polish and abs(c_c) ** 2 >= abs(z.sum()) ** 2 * (1.0 - 1e-12):
-            # accepted within one Doppler cell of u0 (largest |m d dw + dv + da t| / lambda over the array
+            # accepted within one Doppler cell of the centre (largest |m d dw + dv + da t| / lambda over the array
             # corners and the CPI ends, times T), where the compressed cost is accurate
-            dw, dv, da = (float(u_c[i] - u0[i]) for i in (1, 2, 3))
+            dw, dv, da = (float(u_c[i] - centre[i]) for i in (1, 2, 3))
             T = self._K / self._fs
             worst = max(abs(md * dw + dv + da * tt) for md in (0.0, (M - 1) * d) for tt in (0.0, T))
             if worst / self._lam * T <= 1.0:
                 return u_c, complex(c_c), status_c, it_c
-        u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (u0, beta0))
-        # never below the start's J: otherwise the exact LM from u0 on Y = R + beta0 A(u0)
+        u, c, status, it = lm(R, t, u_c, None if beta0 == 0 else (centre, beta0))
+        # never below J(centre): otherwise the exact LM from u0 on Y = R + beta0 A(centre)
         if abs(c) ** 2 < abs(z.sum()) ** 2 * (1.0 - 1e-12):
-            Y = R + beta0 * self._atom(u0, t)
+            Y = R + beta0 * self._atom(centre, t)
             u, status, it_e = self._refine(Y, t, u0, tol)
             return u, complex(np.vdot(self._atom(u, t), Y)), status, it_e + it + it_c
         return u, complex(c), status, it + it_c

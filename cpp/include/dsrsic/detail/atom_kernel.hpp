@@ -42,8 +42,10 @@ double atom_add(const TimeAxis& axis, CMatrix& r, const Params& u, std::complex<
 /// R + beta0 A(u0) (A(u0) e^{i psi(u0)} = 1). With beta0 != 0 the same pass writes the add-back,
 /// R <- R + beta0 A(u0) (the backfitting's target added back for free). block >= 1 divides K'; out is
 /// resized to (M, B). Returns sum_{m,b} (z[m, b] + beta0 block) = <A(u0), R + beta0 A(u0)>_F, the cost's c
-/// at the start.
+/// at the start. sensor_sums (M values, optional): sum_b (z[m, b] + beta0 block) per sensor, e.g. Step 2's
+/// Q[m] = sum_j R[m, j] E_j F_j^m when u0 has s0 = 0 (docs/algorithm.md section 4).
 std::complex<double> atom_compress(const TimeAxis& axis, CMatrix& r, const Params& u0, std::complex<double> beta0,
-                                   int block, const TimeAxis& compressed, CMatrix& out);
+                                   int block, const TimeAxis& compressed, CMatrix& out,
+                                   std::complex<double>* sensor_sums = nullptr);
 
 }  // namespace dsrsic::detail

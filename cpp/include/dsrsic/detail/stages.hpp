@@ -78,6 +78,9 @@ struct SteeringPeak {
 /// steering tables.
 SteeringPeak steering_search(const TimeAxis& axis, const SteeringTables& tables, const CMatrix& r, double v_r,
                              double a_r);
+/// The search part of Step 2 from the compensated time sums q (M x N_omega, one column per omega_e point of
+/// SteeringTables::w_search): Q[m, w] = sum_j Xc[m, j] exp(+i k0 m d w t_j).
+SteeringPeak steering_peak(const TimeAxis& axis, const SteeringTables& tables, const Eigen::MatrixXcd& q);
 
 /// Direct 4-D search (Sec. 3.3): argmax of |<A(u), R>|^2 over the full grid, atoms on the fly; reads the
 /// time axis and the grid points of the steering and radial tables.
@@ -138,6 +141,25 @@ inline constexpr int kMinCompressionBlock = 8;   // below this a compressed iter
 /// compressed J fell below J(u0).
 Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std::complex<double> beta0,
                              int block, double step_tol = 0.0, bool polish = true);
+
+/// The compressed data of the refinement: R_c on the block centres (atom_compress), its de-rotation centre
+/// and c there, c_centre = <A(centre), R + beta0 A(centre)>_F.
+struct Compression {
+  TimeAxis axis;  // the block centres (decimation D D_c)
+  CMatrix data;   // R_c, M x B
+  Params centre{};
+  std::complex<double> c_centre{};
+};
+/// One compression pass (atom_compress) of R + beta0 A(centre), writing the add-back into r when beta0 != 0;
+/// sensor_sums as atom_compress's.
+Compression compress(const Plan& plan, CMatrix& r, const Params& centre, std::complex<double> beta0, int block,
+                     std::complex<double>* sensor_sums = nullptr);
+/// refine_compressed from `start` on compressed data made around another centre (the SIC pass, whose
+/// compression also gives Step 2's time sums; docs/algorithm.md section 4). The checks compare with the
+/// centre: the result's J is never below J(centre), and without polishing the compressed optimum stays
+/// within one Doppler cell of the centre. With start = centre this is refine_compressed above.
+Refinement refine_compressed(const Plan& plan, CMatrix& r, const Compression& cmp, const Params& start,
+                             double step_tol, bool polish);
 
 /// Step 3 (Eqs. 30, 31): R <- R - alpha_work A(u); returns ||R||_F^2 after the update.
 double cancel(const Plan& plan, CMatrix& r, const Params& u, std::complex<double> alpha_work);
