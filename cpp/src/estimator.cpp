@@ -317,7 +317,7 @@ void run_automatic(const detail::Plan& plan, CMatrix& r, int cap, Sic& sic) {
 }
 
 // One CPI on its normalised working data r, of energy ||r||^2 = energy.
-Result run(const detail::Plan& plan, CMatrix r, double energy, std::optional<int> n_requested) {
+Result run(const detail::Plan& plan, CMatrix& r, double energy, std::optional<int> n_requested) {
   const long long capacity = static_cast<long long>(plan.n_sensors) * plan.n_work;
   Sic sic;
   Result& out = sic.out;
@@ -351,19 +351,33 @@ Result run(const detail::Plan& plan, CMatrix r, double energy, std::optional<int
   return out;
 }
 
+// Largest working data (M K' complex values) a thread keeps for its next CPI: 16 MB (a 64-sensor array
+// with K' = 16384 working samples).
+constexpr std::size_t kKeptWorkBytes = std::size_t{16} << 20;
+
 // One CPI from an (M, K) view (row-major or time-major, of complex<T>): the front end is the only stage
 // that reads X, and both layouts give it the same working data bit for bit.
 template <class T, class View>
 Result estimate_one(const detail::Plan& plan, const View& x, std::optional<int> n_targets) {
   check_input(plan, x, n_targets);
-  CMatrix y;
+  // The working data of this thread, kept from CPI to CPI: a fresh block of M K' complex values per CPI
+  // (256 KB for Table 1) is, depending on the state of glibc's heap, mapped or trimmed and faulted in again
+  // every time (64 page faults, measured +25 % on a Table-1 CPI on this VM). Blocks above kKeptWorkBytes
+  // are released after the CPI.
+  thread_local CMatrix y;
+  struct Release {
+    CMatrix& y;
+    ~Release() {
+      if (static_cast<std::size_t>(y.size()) * sizeof(std::complex<double>) > kKeptWorkBytes) y.resize(0, 0);
+    }
+  } release{y};
   if constexpr (std::is_same_v<View, TimeMajor<std::complex<T>>>)
-    y = detail::decimate_time_major<T>(x, plan.decimation, plan.n_threads);
+    detail::decimate_time_major_into<T>(x, plan.decimation, plan.n_threads, y);
   else
-    y = detail::decimate<T>(x, plan.decimation, plan.n_threads);
+    detail::decimate_into<T>(x, plan.decimation, plan.n_threads, y);
   const detail::Normalised scale = detail::normalise_scale(y, plan.decimation);  // exact 2^-e (detail/scaling.hpp)
   check_finite(scale.finite, x);
-  Result out = run(plan, std::move(y), scale.energy, n_targets);
+  Result out = run(plan, y, scale.energy, n_targets);
   detail::unscale(out, scale.e);
   return out;
 }

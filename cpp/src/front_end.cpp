@@ -99,10 +99,10 @@ void block_sums_any(const std::complex<T>* in, std::ptrdiff_t in_stride, int row
 }  // namespace
 
 template <class T>
-CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, int n_threads) {
+void decimate_into(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, int n_threads, CMatrix& y) {
   const int M = static_cast<int>(x.rows());
   const int Kw = static_cast<int>(x.cols()) / D;
-  CMatrix y(M, Kw);
+  y.resize(M, Kw);  // no allocation when y already has this shape
   // Tasks: groups of kRowStreams rows, each cut into `spans` ranges of blocks in a team (pieces for every
   // member; one read of the CPI, team_pieces_any), whole rows otherwise.
   const int groups = (M + kRowStreams - 1) / kRowStreams;
@@ -119,9 +119,17 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, i
     }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
+}
+
+template <class T>
+CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int D, int n_threads) {
+  CMatrix y;
+  decimate_into<T>(x, D, n_threads, y);
   return y;
 }
 
+template void decimate_into<double>(const Eigen::Ref<const RowMatrix<std::complex<double>>>&, int, int, CMatrix&);
+template void decimate_into<float>(const Eigen::Ref<const RowMatrix<std::complex<float>>>&, int, int, CMatrix&);
 template CMatrix decimate<double>(const Eigen::Ref<const RowMatrix<std::complex<double>>>&, int, int);
 template CMatrix decimate<float>(const Eigen::Ref<const RowMatrix<std::complex<float>>>&, int, int);
 
@@ -268,10 +276,10 @@ DSRSIC_TARGET_CLONES void block_sums_tm(const float* p, std::ptrdiff_t stride, i
 }  // namespace
 
 template <class T>
-CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int D, int n_threads) {
+void decimate_time_major_into(const TimeMajor<std::complex<T>>& x, int D, int n_threads, CMatrix& y) {
   const int M = static_cast<int>(x.rows());
   const int Kw = static_cast<int>(x.cols()) / D;
-  CMatrix y(M, Kw);
+  y.resize(M, Kw);  // no allocation when y already has this shape
   // Pieces: ranges of blocks (all sensors each) in a team, the whole CPI otherwise.
   const bool team = n_threads > 1 && team_tasks();
   const int spans = team ? std::max(1, std::min(Kw, kPiecesPerMember * team_width())) : 1;
@@ -285,9 +293,17 @@ CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int D, int n_th
       block_sums_tm(base, stride, M, piece_begin(c, spans, Kw), piece_begin(c + 1, spans, Kw), D, out, out_stride);
   };
   DSRSIC_TEAM_PIECES(tw, piece);
+}
+
+template <class T>
+CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int D, int n_threads) {
+  CMatrix y;
+  decimate_time_major_into<T>(x, D, n_threads, y);
   return y;
 }
 
+template void decimate_time_major_into<double>(const TimeMajor<std::complex<double>>&, int, int, CMatrix&);
+template void decimate_time_major_into<float>(const TimeMajor<std::complex<float>>&, int, int, CMatrix&);
 template CMatrix decimate_time_major<double>(const TimeMajor<std::complex<double>>&, int, int);
 template CMatrix decimate_time_major<float>(const TimeMajor<std::complex<float>>&, int, int);
 

@@ -21,21 +21,28 @@ constexpr int kMaxTerms = kCentredPowers - kFimMaxL;  // N <= 6: U[r] needs r < 
 constexpr double kSeriesTol = 1e-6;   // first omitted term of the drift series, relative
 
 // U[r] = sum_j tau_pow(r, j) e_j for r < NP (tau_pow column-major: column j holds the kCentredPowers powers
-// of sample j), summed over j in order; e interleaved (re, im). Each U[r] is the same sum for every NP.
+// of sample j); e interleaved (re, im). The samples are summed in four interleaved partial sums (j mod 4),
+// combined as (s0 + s1) + (s2 + s3): one multiply-add chain per power would bound the loop by its latency.
+// Each U[r] is the same sum for every NP.
 template <int NP>
 DSRSIC_ALWAYS_INLINE void tau_moments_n(const double* tau_pow, int Kp, const double* e, double* ur, double* ui) {
-  double sr[NP] = {}, si[NP] = {};
-  for (int j = 0; j < Kp; ++j) {
+  constexpr int kWays = 4;
+  double sr[kWays][NP] = {}, si[kWays][NP] = {};
+  const auto add = [&](int w, int j) DSRSIC_INLINE_LAMBDA {
     const double* t = tau_pow + static_cast<std::ptrdiff_t>(j) * kCentredPowers;
     const double er = e[2 * j], ei = e[2 * j + 1];
     for (int r = 0; r < NP; ++r) {
-      sr[r] += t[r] * er;
-      si[r] += t[r] * ei;
+      sr[w][r] += t[r] * er;
+      si[w][r] += t[r] * ei;
     }
-  }
+  };
+  int j = 0;
+  for (; j + kWays <= Kp; j += kWays)
+    for (int w = 0; w < kWays; ++w) add(w, j + w);
+  for (int w = 0; j < Kp; ++j, ++w) add(w, j);
   for (int r = 0; r < NP; ++r) {
-    ur[r] = sr[r];
-    ui[r] = si[r];
+    ur[r] = (sr[0][r] + sr[1][r]) + (sr[2][r] + sr[3][r]);
+    ui[r] = (si[0][r] + si[1][r]) + (si[2][r] + si[3][r]);
   }
 }
 

@@ -132,6 +132,26 @@ TEST(Estimator, ConcurrentEstimateCallsAreSafeAndIdentical) {
   }
 }
 
+TEST(Estimator, WorkingDataKeptBetweenCallsOfDifferentShapes) {
+  // Each thread keeps its working data (M x K') for its next CPI (estimator.cpp, estimate_one): calls that
+  // alternate between two estimators of different shapes, and a time-major call in between, give the bits
+  // of the first calls again.
+  const CMatrix big = simulate(kRefUla, kRefSampling, table1(), 1.0, 41, 1);
+  const CMatrix small = simulate(kSmallUla, kSmallSampling, {Target(10.0, 0.05, 1500.0, 3.0, cd(2.0, 1.0))}, 0.5, 42, 1);
+  Options o;
+  o.beam_spacing_deg = 10.0;
+  const Estimator a(kRefUla, kRefSampling, SearchGrid{}, o);
+  const Estimator b(kSmallUla, kSmallSampling, small_grid(), Options{});
+  const Result a1 = a.estimate(big, 4), b1 = b.estimate(small, 1);
+  const Result a2 = a.estimate(big, 4);
+  const Eigen::MatrixXcd small_tm = small;  // column-major: the time-major storage of the same CPI
+  const Result b2 = b.estimate_time_major(TimeMajor<cdouble>(small_tm), 1);
+  const Result b3 = b.estimate(small, 1);
+  expect_identical(a2, a1);
+  expect_identical(b2, b1);
+  expect_identical(b3, b1);
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Thread-count invariance: bit-identical results (dsrsic_test::expect_identical, EXPECT_EQ on doubles)
 // ---------------------------------------------------------------------------------------------------

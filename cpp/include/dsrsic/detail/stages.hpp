@@ -19,6 +19,11 @@ CMatrix decimate(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int deci
 /// time sample at once, every block summed in the order of the row-major path (the same bits).
 template <class T>
 CMatrix decimate_time_major(const TimeMajor<std::complex<T>>& x, int decimation, int n_threads);
+/// Both into an existing matrix y (resized to (M, K'); no allocation when it has that shape already).
+template <class T>
+void decimate_into(const Eigen::Ref<const RowMatrix<std::complex<T>>>& x, int decimation, int n_threads, CMatrix& y);
+template <class T>
+void decimate_time_major_into(const TimeMajor<std::complex<T>>& x, int decimation, int n_threads, CMatrix& y);
 
 /// Parabolic interpolation of three samples f(-1) <= f(0) >= f(1) of |peak|: offset in [-0.5, 0.5].
 double parabolic_offset(double fm, double f0, double fp);
