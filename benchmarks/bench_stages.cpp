@@ -6,9 +6,12 @@
 // lasting >= ~0.2 ms; stages are interleaved repeat by repeat; the table shows medians and minima.
 //
 // "per CPI" multiplies a stage's time by the number of times a Table-1 CPI calls it (4 targets: 4 Step-1
-// peaks, 1 map build, 3 map updates, 4 Step-2 searches, 4 SIC refinements and 4 cancellations, 4 backfit
-// refinements with their cancellations); the last line times the whole Estimator::estimate on the same CPIs
-// for comparison (the sum of the stages leaves out the small steps: LS amplitude, result assembly).
+// peaks, 1 map build, 3 map updates, 4 Step-2 peaks from the SIC compression's sums, 4 SIC compressions with
+// their refinements and 4 cancellations, 4 backfit refinements with their cancellations); the last line
+// times the whole Estimator::estimate on the same CPIs for comparison (the sum of the stages leaves out the
+// small steps: LS amplitude, result assembly). Stages that restore their input copy it into a kept buffer
+// (~3 us, the "copy" line), so that no stage times an allocation; bench_stages does not pin glibc's malloc
+// thresholds (benchmarks/README.md: the whole CPI can move with the heap's state).
 // With --threads N > 1 every stage runs inside a team of N as in the estimator; the whole CPI is also timed
 // on 1 thread and with the members taken as near and as far, next to the N-thread call at every repeat
 // (the paired speed-up lines), and the cache-line round trip between the caller and a team member is
@@ -104,10 +107,18 @@ int main(int argc, char** argv) {
   // the residual after the SIC (every target cancelled), which backfitting starts from
   CMatrix res = r0;
   for (std::size_t p = 0; p < us.size(); ++p) detail::cancel(plan, res, us[p], alphas[p]);
-  // the SIC refinement of target 0 starts from its coarse grid point, on data holding it
-  const detail::Params start0 = plan.grid_params(ref.targets[0].grid_index);
   const int block = detail::compression_block(plan, plan.options.refine_compression);
   const detail::RadialPeak rp = detail::radial_search(plan, r0);
+  // The SIC pass of the first target as the estimator runs it with one omega_e point: one compression
+  // around the Step-1 cell (s0 = 0), whose sensor sums give Step 2, then the refinement from the Step-2
+  // start on that compression (docs/algorithm.md section 4).
+  const detail::Params centre0{0.0, plan.w_grid[plan.w_search[0]], plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]};
+  Eigen::MatrixXcd q0(plan.n_sensors, 1);
+  CMatrix w_sic = r0;  // not written by a compression without add-back, nor by the refinement
+  (void)detail::compress(plan, w_sic, centre0, 0.0, block, q0.data());
+  const detail::SteeringPeak sp0 = detail::steering_peak(plan, plan, q0);
+  const detail::Params start0{sp0.s_interp, centre0[1], rp.v_interp, centre0[3]};
+  CMatrix w_copy = r0, w_bf = res;  // buffers the stages below copy into (no allocation per call)
   std::vector<dsrsic::Target> paper;
   for (const dsrsic::TargetEstimate& t : ref.targets)
     paper.emplace_back(t.theta0_deg, t.omega_e, t.v_r, t.a_r, t.amplitude);
@@ -117,6 +128,7 @@ int main(int argc, char** argv) {
     int per_cpi;
     std::function<void()> f;
     std::vector<double> t;
+    int passes = 1;  // calls of the stage in one timed call of f (the table shows the time per call)
   };
   std::vector<Stage> st;
   int ring = 0;
@@ -150,12 +162,12 @@ int main(int argc, char** argv) {
                   g_sink = g_sink + w(0, 0).real();
                 }, {}});
   st.push_back({"normalise_scale", 1, [&] {
-                  CMatrix w = r0;
-                  g_sink = g_sink + detail::normalise_scale(w, plan.decimation).energy;
+                  w_copy = r0;
+                  g_sink = g_sink + detail::normalise_scale(w_copy, plan.decimation).energy;
                 }, {}});
-  st.push_back({"  copy of the working data (in the line above)", 0, [&] {
-                  const CMatrix w = r0;
-                  g_sink = g_sink + w(0, 0).real();
+  st.push_back({"  copy of the working data (in normalise, backfit)", 0, [&] {
+                  w_copy = r0;
+                  g_sink = g_sink + w_copy(0, 0).real();
                 }, {}});
   st.push_back({"Step-1 map build (RadialMap)", 1, [&] {
                   const detail::RadialMap map(plan, r0);
@@ -168,13 +180,23 @@ int main(int argc, char** argv) {
                   kept->add_atom(us[0], -alphas[0]);
                   kept->add_atom(us[0], alphas[0]);
                 }, {}});
-  st.push_back({"Step-2 steering search", 4, [&] {
+  st.back().passes = 2;
+  // with several omega_e points Step 2 makes its own pass (0 calls for Table 1: one omega_e point)
+  st.push_back({"Step-2 steering search (own pass)", 0, [&] {
                   g_sink = g_sink + detail::steering_search(plan, plan, r0, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]).value;
                 }, {}});
-  st.push_back({"SIC refinement (compressed, tol 1e-2)", 4, [&] {
-                  CMatrix w = r0;
+  // the compression pass alone (in the line after the next: 0 calls here)
+  st.push_back({"  SIC compression (+ Step-2 sums)", 0, [&] {
+                  Eigen::MatrixXcd q(plan.n_sensors, 1);
+                  g_sink = g_sink + detail::compress(plan, w_sic, centre0, 0.0, block, q.data()).c_centre.real();
+                }, {}});
+  st.push_back({"Step-2 peak (steering_peak)", 4, [&] {
+                  g_sink = g_sink + detail::steering_peak(plan, plan, q0).value;
+                }, {}});
+  st.push_back({"SIC compression + refinement (tol 1e-2)", 4, [&] {
                   // as the estimator calls it for 4 targets: SIC tolerance, no polishing (backfitting follows)
-                  g_sink = g_sink + detail::refine_compressed(plan, w, start0, 0.0, block, 1e-2, false).cost;
+                  const detail::Compression cmp = detail::compress(plan, w_sic, centre0, 0.0, block);
+                  g_sink = g_sink + detail::refine_compressed(plan, w_sic, cmp, start0, 1e-2, false).cost;
                 }, {}});
   // one call = two cancellation passes (+alpha, then -alpha, so that y comes back); a CPI makes 8 passes
   st.push_back({"cancellation (pair of passes, +/-alpha)", 4, [&] {
@@ -182,9 +204,9 @@ int main(int argc, char** argv) {
                   g_sink = g_sink + detail::cancel(plan, w, us[0], alphas[0]);
                   g_sink = g_sink + detail::cancel(plan, w, us[0], -alphas[0]);
                 }, {}});
-  st.push_back({"backfit refinement (compressed + add-back)", 4, [&] {
-                  CMatrix w = res;  // target 0 is added back by the compression pass
-                  g_sink = g_sink + detail::refine_compressed(plan, w, us[0], alphas[0], block).cost;
+  st.push_back({"backfit refinement (compressed + add-back, + copy)", 4, [&] {
+                  w_bf = res;  // target 0 is added back by the compression pass: restore the residual first
+                  g_sink = g_sink + detail::refine_compressed(plan, w_bf, us[0], alphas[0], block).cost;
                 }, {}});
   st.push_back({"uncertainty (CRB of 4 targets)", 1, [&] {
                   dsrsic::Result out = ref;
@@ -220,7 +242,6 @@ int main(int argc, char** argv) {
                     g_sink = g_sink + est.estimate(cpis[ring++ % kRing], 4).residual_energy;
                   }, {}});
   }
-  const int passes[] = {1, 1, 1, 1, 1, 2, 1, 1, 2, 1, 1, 1, 1, 1, 1, 1};
   for (int rep = 0; rep < repeats; ++rep)
     for (Stage& s : st)
       if (only.empty() || s.name.find(only) != std::string::npos) {
@@ -250,7 +271,7 @@ int main(int argc, char** argv) {
     std::vector<double> t = st[i].t;
     if (t.empty()) continue;  // not selected by --only
     std::sort(t.begin(), t.end());
-    const double med = t[t.size() / 2] / passes[i] * 1e6, mn = t.front() / passes[i] * 1e6;
+    const double med = t[t.size() / 2] / st[i].passes * 1e6, mn = t.front() / st[i].passes * 1e6;
     const bool whole = st[i].name.rfind("Estimator", 0) == 0;  // the whole-CPI lines close the table
     if (whole && !summed) {
       std::printf("%-46s %10s %10s %8s %12.1f\n", "sum of the stages", "", "", "", sum);
