@@ -123,12 +123,7 @@ DSRSIC_ALWAYS_INLINE void lane_phasor(const QuadPhase& p, int n_tiles, double* r
     for (int t = t0; t < t1; ++t) {
       simd::store(re + kTile * t, rr);
       simd::store(im + kTile * t, ri);
-      const V4 nr = rr * qr - ri * qi;
-      ri = rr * qi + ri * qr;
-      rr = nr;
-      const V4 nqr = qr * sr - qi * si;
-      qi = qr * si + qi * sr;
-      qr = nqr;
+      simd::phasor_step(rr, ri, qr, qi, sr, si);
     }
   }
 }

@@ -80,12 +80,7 @@ void quad_phasor(const QuadPhase& p, int n, std::complex<double>* out) {
       // lanes hold samples 4t + (0, 2, 1, 3): lo / hi interleave them into (re, im) pairs in natural order
       simd::store(o + 8 * t, simd::lo(rr, ri));
       simd::store(o + 8 * t + 4, simd::hi(rr, ri));
-      const V4 nr = rr * qr - ri * qi;
-      ri = rr * qi + ri * qr;
-      rr = nr;
-      const V4 nqr = qr * sr - qi * si;
-      qi = qr * si + qi * sr;
-      qr = nqr;
+      simd::phasor_step(rr, ri, qr, qi, sr, si);
     }
   }
   for (int j = 4 * n_tiles; j < n; ++j) {

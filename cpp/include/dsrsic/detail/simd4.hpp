@@ -81,4 +81,15 @@ DSRSIC_ALWAYS_INLINE void store(double* p, V4 v) { std::memcpy(p, &v, sizeof v);
 /// Lane sum in a fixed order.
 DSRSIC_ALWAYS_INLINE double sum(V4 a) { return (lane(a, 0) + lane(a, 1)) + (lane(a, 2) + lane(a, 3)); }
 
+/// One step of a four-lane phasor recurrence on split (re, im) vectors: r <- r q, then q <- q s (s the
+/// same for every lane), each product written out as (a c - b d, a d + b c).
+DSRSIC_ALWAYS_INLINE void phasor_step(V4& rr, V4& ri, V4& qr, V4& qi, V4 sr, V4 si) {
+  const V4 nr = rr * qr - ri * qi;
+  ri = rr * qi + ri * qr;
+  rr = nr;
+  const V4 nqr = qr * sr - qi * si;
+  qi = qr * si + qi * sr;
+  qr = nqr;
+}
+
 }  // namespace dsrsic::detail::simd
