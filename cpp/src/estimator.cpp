@@ -186,6 +186,7 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   Result& out = sic.out;
   std::array<int, 4> index{};
   detail::Params start{};
+  const int block = detail::compression_block(plan, plan.options.refine_compression);
   std::optional<detail::Compression> shared;  // the compression pass shared by Step 2 and the refinement
   std::optional<detail::SteeringPeak> sp_shared;
   if (plan.options.search == Search::Direct4D) {
@@ -197,7 +198,6 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
     // With one omega_e point and the compressed refinement, one compression pass around the Step-1 cell
     // (s0 = 0, omega_e, v_r, a_r on the grid) gives both Step 2's time sums (its sensor sums) and the SIC
     // refinement's compressed data (docs/algorithm.md section 4, "Compressed refinement").
-    const int block = detail::compression_block(plan, plan.options.refine_compression);
     if (plan.options.refine && block > 1 && plan.w_search.size() == 1) {
       const detail::Params centre{0.0, plan.w_grid[plan.w_search[0]], plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]};
       Eigen::MatrixXcd q(plan.n_sensors, 1);
@@ -218,7 +218,6 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   detail::Params u = plan.grid_params(index);
   std::complex<double> c;
   if (plan.options.refine) {
-    const int block = detail::compression_block(plan, plan.options.refine_compression);
     // the compressed refinement skips its polishing pass when backfitting refines this target again
     const bool polish = !(refit_later && plan.options.backfit_cycles > 0);
     const detail::Refinement rf = shared      ? detail::refine_compressed(plan, r, *shared, start, tol, polish)
@@ -351,26 +350,44 @@ Result run(const detail::Plan& plan, CMatrix& r, double energy, std::optional<in
   return out;
 }
 
-// Largest working data (M K' complex values) a thread keeps for its next CPI: 16 MB (a 64-sensor array
-// with K' = 16384 working samples).
-constexpr std::size_t kKeptWorkBytes = std::size_t{16} << 20;
+// The working data (M x K') of the calling thread, kept from CPI to CPI: a fresh block per CPI (256 KB for
+// Table 1) is, depending on the state of glibc's heap, mapped or trimmed and faulted in again every time
+// (64 page faults, +28 % on a Table-1 CPI on the 2026-12-22 VM; benchmarks/README.md). A block above
+// kKeptBytes is released after its CPI. A call made while the thread's block is in use (an estimate from a
+// Python signal handler that an interrupt poll ran on this thread) gets a block of its own.
+class WorkingData {
+ public:
+  WorkingData() : nested_(busy()) { busy() = true; }
+  ~WorkingData() {
+    if (nested_) return;
+    busy() = false;
+    if (static_cast<std::size_t>(kept().size()) * sizeof(std::complex<double>) > kKeptBytes) kept().resize(0, 0);
+  }
+  WorkingData(const WorkingData&) = delete;
+  WorkingData& operator=(const WorkingData&) = delete;
+  CMatrix& get() { return nested_ ? own_ : kept(); }
+
+ private:
+  static constexpr std::size_t kKeptBytes = std::size_t{16} << 20;  // e.g. M = 64, K' = 16384
+  static CMatrix& kept() {
+    thread_local CMatrix m;
+    return m;
+  }
+  static bool& busy() {
+    thread_local bool b = false;
+    return b;
+  }
+  bool nested_;
+  CMatrix own_;
+};
 
 // One CPI from an (M, K) view (row-major or time-major, of complex<T>): the front end is the only stage
 // that reads X, and both layouts give it the same working data bit for bit.
 template <class T, class View>
 Result estimate_one(const detail::Plan& plan, const View& x, std::optional<int> n_targets) {
   check_input(plan, x, n_targets);
-  // The working data of this thread, kept from CPI to CPI: a fresh block of M K' complex values per CPI
-  // (256 KB for Table 1) is, depending on the state of glibc's heap, mapped or trimmed and faulted in again
-  // every time (64 page faults, measured +25 % on a Table-1 CPI on this VM). Blocks above kKeptWorkBytes
-  // are released after the CPI.
-  thread_local CMatrix y;
-  struct Release {
-    CMatrix& y;
-    ~Release() {
-      if (static_cast<std::size_t>(y.size()) * sizeof(std::complex<double>) > kKeptWorkBytes) y.resize(0, 0);
-    }
-  } release{y};
+  WorkingData work;
+  CMatrix& y = work.get();
   if constexpr (std::is_same_v<View, TimeMajor<std::complex<T>>>)
     detail::decimate_time_major_into<T>(x, plan.decimation, plan.n_threads, y);
   else

@@ -66,6 +66,39 @@ TEST(Interrupt, HookStopsAnEstimateAndTheFlagClears) {
   EXPECT_EQ(est.estimate(x, 2).targets.size(), 2u);
 }
 
+// A hook that runs an estimate of another shape on the polling thread, as a Python signal handler that
+// PyErr_CheckSignals() runs may: the outer call keeps its own working data (estimator.cpp, WorkingData) and
+// gives the bits of a call without the hook.
+std::atomic<int> g_nested_calls{0};
+thread_local bool g_in_hook = false;
+bool nested_estimate() {
+  if (g_in_hook) return false;
+  g_in_hook = true;
+  const Estimator small(kSmallUla, kSmallSampling, small_grid(), Options{});
+  const CMatrix x = simulate(kSmallUla, kSmallSampling, {Target(-20.0, 0.0, -900.0, 0.0, {1.0, 0.0})}, 0.5, 5, 1);
+  EXPECT_EQ(small.estimate(x, 1).targets.size(), 1u);
+  ++g_nested_calls;
+  g_in_hook = false;
+  return false;
+}
+
+TEST(Interrupt, EstimateInsideTheHookLeavesTheOuterCallUnchanged) {
+  Options o;
+  o.beam_spacing_deg = 10.0;
+  const Ula ula(16, 0.1, 0.2);
+  const Sampling sampling(25e6, 25000);
+  const Estimator est(ula, sampling, SearchGrid(), o);
+  const CMatrix x = simulate(ula, sampling,
+                             {Target(25.0, 0.2, 4500.0, 85.0, {0.56, 0.0}), Target(-10.0, -0.1, 2000.0, -40.0, {0.32, 0.0})},
+                             1.0, 7, 1);
+  const Result want = est.estimate(x, 2);
+  detail::set_interrupt_hook(&nested_estimate);
+  // the hook runs at most once per 20 ms on a thread: repeat until it has run inside some calls
+  for (int i = 0; i < 200 && g_nested_calls.load() < 3; ++i) dsrsic_test::expect_identical(est.estimate(x, 2), want);
+  detail::set_interrupt_hook(nullptr);
+  EXPECT_GE(g_nested_calls.load(), 3);
+}
+
 TEST(WorkLimits, AbsurdCyclesRefusedWithTheCost) {
   Options o;
   o.backfit_cycles = 1000000;

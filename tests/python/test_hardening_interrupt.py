@@ -96,3 +96,41 @@ def test_sigint_stops_a_long_call(case):
         # the second call ran until its own signal: the first stop did not leave the flag up
         assert run["ran"] >= delay - 0.05, (name, run)
     assert abs(out["theta"] - 10.0) < 0.05 and abs(out["v_r"] - 1500.0) < 1.0, out
+
+
+REENTRANT_CHILD = textwrap.dedent(r"""
+    import signal, sys
+    import numpy as np
+    import dsrsic_cpp as ds
+    from dsrsic_cpp import scenarios
+
+    ula, sampling = scenarios.reference_array()
+    est = ds.Estimator(ula, sampling, beam_spacing_deg=10.0)
+    X = ds.simulate(ula, sampling, scenarios.table1(), seed=3)
+    small_ula, small_smp = ds.ULA(7, 0.1, 0.2), ds.Sampling(1e6, 1999)
+    small = ds.Estimator(small_ula, small_smp)
+    Xs = ds.simulate(small_ula, small_smp, [ds.Target(-20.0, 0.0, -900.0)], noise_power=0.5, seed=4)
+    want_small = small.estimate(Xs, 1)
+    want = est.estimate(X, 4)
+    nested = []
+
+    def handler(signum, frame):  # runs inside the outer call's interrupt poll, on the same thread
+        nested.append(small.estimate(Xs, 1) == want_small)
+
+    signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, 0.003, 0.003)
+    same = [est.estimate(X, 4) == want for _ in range(300)]
+    signal.setitimer(signal.ITIMER_REAL, 0, 0)
+    print(len(nested), all(nested), all(same))
+""")
+
+
+def test_estimate_from_a_signal_handler_inside_an_estimate():
+    """A signal handler that the interrupt poll runs (PyErr_CheckSignals) may call estimate on the thread
+    whose estimate is running: the outer call keeps its working data (estimator.cpp, WorkingData), so both
+    give the results of plain calls."""
+    out = subprocess.run([sys.executable, "-c", REENTRANT_CHILD], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    n_nested, nested_ok, outer_ok = out.stdout.split()
+    assert int(n_nested) >= 3, out.stdout  # the handler ran inside some of the 300 outer calls
+    assert nested_ok == "True" and outer_ok == "True", out.stdout
