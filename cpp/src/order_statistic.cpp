@@ -108,7 +108,8 @@ __attribute__((target("avx2,popcnt"))) std::size_t gather_avx2(const double* v, 
   return kept;
 }
 
-const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+// a static initialiser may run before libgcc's own CPU detection: __builtin_cpu_init() first
+const bool kHaveAvx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt"));
 #endif
 
 std::size_t gather(const double* v, std::size_t n, double lo, double hi, double* g, std::size_t& below,
