@@ -188,7 +188,6 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
   detail::Params start{};
   const int block = detail::compression_block(plan, plan.options.refine_compression);
   std::optional<detail::Compression> shared;  // the compression pass shared by Step 2 and the refinement
-  std::optional<detail::SteeringPeak> sp_shared;
   if (plan.options.search == Search::Direct4D) {
     index = detail::search_4d(plan, plan, plan, r);
     start = plan.grid_params(index);
@@ -198,14 +197,15 @@ void extract(const detail::Plan& plan, CMatrix& r, const detail::RadialPeak* rp,
     // With one omega_e point and the compressed refinement, one compression pass around the Step-1 cell
     // (s0 = 0, omega_e, v_r, a_r on the grid) gives both Step 2's time sums (its sensor sums) and the SIC
     // refinement's compressed data (docs/algorithm.md section 4, "Compressed refinement").
+    detail::SteeringPeak sp;
     if (plan.options.refine && block > 1 && plan.w_search.size() == 1) {
       const detail::Params centre{0.0, plan.w_grid[plan.w_search[0]], plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]};
       Eigen::MatrixXcd q(plan.n_sensors, 1);
       shared.emplace(detail::compress(plan, r, centre, 0.0, block, q.data()));
-      sp_shared = detail::steering_peak(plan, plan, q);
+      sp = detail::steering_peak(plan, plan, q);
+    } else {
+      sp = detail::steering_search(plan, plan, r, plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]);
     }
-    const detail::SteeringPeak sp =
-        sp_shared ? *sp_shared : detail::steering_search(plan, plan, r, plan.v_grid[rp->i_v], plan.a_grid[rp->i_a]);
     index = {sp.i_theta, sp.i_omega, rp->i_v, rp->i_a};
     est.beam_theta_deg = plan.beam_deg[rp->beam];
     start = plan.grid_params(index);
