@@ -110,6 +110,43 @@ bool bench_fft(const char* label, const std::vector<int>& lengths, int repeats, 
   return ok;
 }
 
+// Four transforms side by side (FftPlan::forward_lanes, lane layout) against four forward() calls.
+template <class T>
+bool bench_lanes(const char* label, const std::vector<int>& lengths, int repeats, double tol) {
+  bool ok = true;
+  std::printf("\n%s: 4 forward FFTs, one call of forward_lanes vs four of forward (one thread, median of %d)\n",
+              label, repeats);
+  std::printf("%6s %10s %12s %12s %10s %10s\n", "n", "path", "lanes[us]", "4 x one[us]", "ratio", "rel.diff");
+  for (int n : lengths) {
+    const dsrsic::detail::FftPlan<T> plan(n);
+    std::vector<std::vector<std::complex<T>>> x, one(4, std::vector<std::complex<T>>(n));
+    std::vector<T> in(static_cast<std::size_t>(8) * n), out(in.size()), lscratch(plan.lanes_scratch_size());
+    for (int l = 0; l < 4; ++l) {
+      x.push_back(random_vector<T>(n, 31u + 4u * static_cast<unsigned>(n) + static_cast<unsigned>(l)));
+      for (int j = 0; j < n; ++j) {
+        in[8 * j + l] = x[l][j].real();
+        in[8 * j + 4 + l] = x[l][j].imag();
+      }
+    }
+    std::vector<std::complex<T>> scratch(plan.scratch_size());
+    const auto t = time_interleaved({[&] { plan.forward_lanes(in.data(), out.data(), lscratch.data()); },
+                                     [&] {
+                                       for (int l = 0; l < 4; ++l) plan.forward(x[l].data(), one[l].data(), scratch.data());
+                                     }},
+                                    repeats);
+    double d = 0.0;
+    for (int l = 0; l < 4; ++l) {
+      std::vector<std::complex<T>> got(n);
+      for (int j = 0; j < n; ++j) got[j] = std::complex<T>(out[8 * j + l], out[8 * j + 4 + l]);
+      d = std::max(d, rel_diff(got.data(), one[l].data(), n));
+    }
+    ok = ok && d <= tol;
+    std::printf("%6d %10s %12.2f %12.2f %10.2f %10.1e%s\n", n, plan.uses_bluestein() ? "bluestein" : "stockham",
+                t[0], t[1], t[1] / t[0], d, d <= tol ? "" : "  FAIL");
+  }
+  return ok;
+}
+
 bool bench_czt(int repeats) {
   bool ok = true;
   const double kPi = 3.14159265358979323846;
@@ -158,6 +195,8 @@ int main(int argc, char** argv) {
   const std::vector<int> lengths = {125, 500, 1000, 2048, 4000, 4096, 1009};
   bool ok = bench_fft<double>("double", lengths, repeats, 1e-12);
   ok = bench_fft<float>("float", lengths, repeats, 1e-4) && ok;
+  ok = bench_lanes<double>("double", lengths, repeats, 1e-12) && ok;
+  ok = bench_lanes<float>("float", lengths, repeats, 1e-4) && ok;
   ok = bench_czt(repeats) && ok;
   std::printf("\n%s\n", ok ? "OVERALL PASS (all results agree)" : "OVERALL FAIL (a result disagrees)");
   return ok ? 0 : 1;

@@ -20,6 +20,93 @@ namespace {
 using Index = std::ptrdiff_t;
 
 // ---------------------------------------------------------------------------------------------------------
+// Lane vectors: four sequences transformed side by side (FftPlan::forward_lanes / inverse_lanes), one value
+// of each sequence per lane. With the GCC/Clang vector extension a vector of four T with the alignment of
+// T (any T buffer can hold lane data; loads are unaligned), else a struct with the same element-wise
+// operations. ScalarOf<V> is the element type: butterfly constants and twiddles stay scalars, broadcast
+// into the lanes by the products.
+// ---------------------------------------------------------------------------------------------------------
+template <class T>
+struct ScalarOf {
+  using type = T;
+};
+
+#ifdef DSRSIC_HAVE_VECTOR_EXT
+// The vector is wrapped in a struct: attributes of a vector typedef (the alignment of T) are dropped where
+// the type is a template argument.
+typedef double LaneVecD __attribute__((vector_size(32), aligned(8)));
+typedef float LaneVecF __attribute__((vector_size(16), aligned(4)));
+#define DSRSIC_FFT_LANE(Name, S, V)                                                                            \
+  struct __attribute__((may_alias)) Name {                                                                   \
+    V v;                                                                                                       \
+  };                                                                                                           \
+  DSRSIC_ALWAYS_INLINE Name operator+(Name a, Name b) { return {a.v + b.v}; }                                  \
+  DSRSIC_ALWAYS_INLINE Name operator-(Name a, Name b) { return {a.v - b.v}; }                                  \
+  DSRSIC_ALWAYS_INLINE Name operator*(Name a, Name b) { return {a.v * b.v}; }                                  \
+  DSRSIC_ALWAYS_INLINE Name operator-(Name a) { return {-a.v}; }                                               \
+  DSRSIC_ALWAYS_INLINE Name operator*(S s, Name a) { return {s * a.v}; }                                       \
+  DSRSIC_ALWAYS_INLINE Name operator*(Name a, S s) { return {a.v * s}; }                                       \
+  template <>                                                                                                  \
+  struct ScalarOf<Name> {                                                                                      \
+    using type = S;                                                                                            \
+  };
+DSRSIC_FFT_LANE(LaneD, double, LaneVecD)
+DSRSIC_FFT_LANE(LaneF, float, LaneVecF)
+#undef DSRSIC_FFT_LANE
+template <class T>
+struct LaneOf;
+template <>
+struct LaneOf<double> {
+  using type = LaneD;
+};
+template <>
+struct LaneOf<float> {
+  using type = LaneF;
+};
+#else
+template <class T>
+struct Lane4 {
+  T v[4];
+};
+template <class T>
+inline Lane4<T> lanewise(const Lane4<T>& a, const Lane4<T>& b, T (*f)(T, T)) {
+  return {{f(a.v[0], b.v[0]), f(a.v[1], b.v[1]), f(a.v[2], b.v[2]), f(a.v[3], b.v[3])}};
+}
+template <class T>
+inline Lane4<T> operator+(const Lane4<T>& a, const Lane4<T>& b) {
+  return lanewise<T>(a, b, [](T x, T y) { return x + y; });
+}
+template <class T>
+inline Lane4<T> operator-(const Lane4<T>& a, const Lane4<T>& b) {
+  return lanewise<T>(a, b, [](T x, T y) { return x - y; });
+}
+template <class T>
+inline Lane4<T> operator*(const Lane4<T>& a, const Lane4<T>& b) {
+  return lanewise<T>(a, b, [](T x, T y) { return x * y; });
+}
+template <class T>
+inline Lane4<T> operator-(const Lane4<T>& a) {
+  return {{-a.v[0], -a.v[1], -a.v[2], -a.v[3]}};
+}
+template <class T>
+inline Lane4<T> operator*(T s, const Lane4<T>& a) {
+  return {{s * a.v[0], s * a.v[1], s * a.v[2], s * a.v[3]}};
+}
+template <class T>
+inline Lane4<T> operator*(const Lane4<T>& a, T s) {
+  return {{a.v[0] * s, a.v[1] * s, a.v[2] * s, a.v[3] * s}};
+}
+template <class T>
+struct ScalarOf<Lane4<T>> {
+  using type = T;
+};
+template <class T>
+struct LaneOf {
+  using type = Lane4<T>;
+};
+#endif
+
+// ---------------------------------------------------------------------------------------------------------
 // Butterflies: b_k = sum_{j<P} a_j exp(-+2 pi i j k / P) (minus sign forward, plus sign for Inv).
 // ---------------------------------------------------------------------------------------------------------
 template <class T, int P, bool Inv>
@@ -38,10 +125,11 @@ struct Butterfly<T, 2, Inv> {
 template <class T, bool Inv>
 struct Butterfly<T, 3, Inv> {
   static DSRSIC_ALWAYS_INLINE void run(const T* ar, const T* ai, T* br, T* bi) {
-    constexpr T s = T(0.86602540378443864676);  // sin(2 pi / 3)
+    using S = typename ScalarOf<T>::type;
+    constexpr S s = S(0.86602540378443864676);  // sin(2 pi / 3)
     const T tr = ar[1] + ar[2], ti = ai[1] + ai[2];
     const T dr = ar[1] - ar[2], di = ai[1] - ai[2];
-    const T mr = ar[0] - T(0.5) * tr, mi = ai[0] - T(0.5) * ti;
+    const T mr = ar[0] - S(0.5) * tr, mi = ai[0] - S(0.5) * ti;
     br[0] = ar[0] + tr;
     bi[0] = ai[0] + ti;
     // forward: b1 = m - i s d, b2 = m + i s d
@@ -75,10 +163,11 @@ struct Butterfly<T, 4, Inv> {
 template <class T, bool Inv>
 struct Butterfly<T, 5, Inv> {
   static DSRSIC_ALWAYS_INLINE void run(const T* ar, const T* ai, T* br, T* bi) {
-    constexpr T c1 = T(0.30901699437494742410);   // cos(2 pi / 5)
-    constexpr T c2 = T(-0.80901699437494742410);  // cos(4 pi / 5)
-    constexpr T s1 = T(0.95105651629515357212);   // sin(2 pi / 5)
-    constexpr T s2 = T(0.58778525229247312917);   // sin(4 pi / 5)
+    using S = typename ScalarOf<T>::type;
+    constexpr S c1 = S(0.30901699437494742410);   // cos(2 pi / 5)
+    constexpr S c2 = S(-0.80901699437494742410);  // cos(4 pi / 5)
+    constexpr S s1 = S(0.95105651629515357212);   // sin(2 pi / 5)
+    constexpr S s2 = S(0.58778525229247312917);   // sin(4 pi / 5)
     const T t1r = ar[1] + ar[4], t1i = ai[1] + ai[4];
     const T t2r = ar[2] + ar[3], t2i = ai[2] + ai[3];
     const T d1r = ar[1] - ar[4], d1i = ai[1] - ai[4];
@@ -108,13 +197,15 @@ struct Butterfly<T, 5, Inv> {
 // at stride s (n = n_cur s):
 //   a_j = x[q + s (p + j m)],  b = butterfly(a),  y[q + s (P p + k)] = b_k w^{k p},  w = exp(-+2 pi i / n_cur)
 // for p < m, q < s; tw holds w^{k p} at tw[2 ((P - 1) p + k - 1)] (forward sign; conjugated for Inv).
-// The inner loop runs over q with unit stride. m == 1 (the last pass) has no twiddles.
+// The inner loop runs over q with unit stride. m == 1 (the last pass) has no twiddles. T is a real type or
+// a lane vector (x, y then hold a re vector and an im vector per value); the twiddles are scalars.
 // ---------------------------------------------------------------------------------------------------------
 template <class T, int P, bool Inv, bool Twiddle>
-DSRSIC_ALWAYS_INLINE void pass(int m, int s, const T* __restrict tw, const T* __restrict x, T* __restrict y) {
+DSRSIC_ALWAYS_INLINE void pass(int m, int s, const typename ScalarOf<T>::type* __restrict tw, const T* __restrict x,
+                               T* __restrict y) {
   const Index sm = static_cast<Index>(s) * m;
   for (int p = 0; p < m; ++p) {
-    T wr[P], wi[P];
+    typename ScalarOf<T>::type wr[P], wi[P];
     if (Twiddle) {
       for (int k = 1; k < P; ++k) {
         wr[k] = tw[2 * ((P - 1) * p + k - 1)];
@@ -147,7 +238,7 @@ DSRSIC_ALWAYS_INLINE void pass(int m, int s, const T* __restrict tw, const T* __
 }
 
 template <class T, int P, bool Inv>
-DSRSIC_ALWAYS_INLINE void pass_any(int m, int s, const T* tw, const T* x, T* y) {
+DSRSIC_ALWAYS_INLINE void pass_any(int m, int s, const typename ScalarOf<T>::type* tw, const T* x, T* y) {
   if (m == 1)
     pass<T, P, Inv, false>(m, s, tw, x, y);
   else
@@ -155,7 +246,7 @@ DSRSIC_ALWAYS_INLINE void pass_any(int m, int s, const T* tw, const T* x, T* y) 
 }
 
 template <class T, bool Inv>
-DSRSIC_ALWAYS_INLINE void run_pass(int radix, int m, int s, const T* tw, const T* x, T* y) {
+DSRSIC_ALWAYS_INLINE void run_pass(int radix, int m, int s, const typename ScalarOf<T>::type* tw, const T* x, T* y) {
   switch (radix) {
     case 4: pass_any<T, 4, Inv>(m, s, tw, x, y); break;
     case 2: pass_any<T, 2, Inv>(m, s, tw, x, y); break;
@@ -176,6 +267,31 @@ DSRSIC_TARGET_CLONES void pass_fwd_f(int r, int m, int s, const float* tw, const
 }
 DSRSIC_TARGET_CLONES void pass_inv_f(int r, int m, int s, const float* tw, const float* x, float* y) {
   run_pass<float, true>(r, m, s, tw, x, y);
+}
+
+// The same on lane data (4 sequences; x, y hold 8 values of T per element).
+template <class T, bool Inv>
+DSRSIC_ALWAYS_INLINE void run_lane_pass(int r, int m, int s, const T* tw, const T* x, T* y) {
+  using L = typename LaneOf<T>::type;
+  run_pass<L, Inv>(r, m, s, tw, reinterpret_cast<const L*>(x), reinterpret_cast<L*>(y));
+}
+DSRSIC_TARGET_CLONES void lane_pass_fwd_d(int r, int m, int s, const double* tw, const double* x, double* y) {
+  run_lane_pass<double, false>(r, m, s, tw, x, y);
+}
+DSRSIC_TARGET_CLONES void lane_pass_inv_d(int r, int m, int s, const double* tw, const double* x, double* y) {
+  run_lane_pass<double, true>(r, m, s, tw, x, y);
+}
+DSRSIC_TARGET_CLONES void lane_pass_fwd_f(int r, int m, int s, const float* tw, const float* x, float* y) {
+  run_lane_pass<float, false>(r, m, s, tw, x, y);
+}
+DSRSIC_TARGET_CLONES void lane_pass_inv_f(int r, int m, int s, const float* tw, const float* x, float* y) {
+  run_lane_pass<float, true>(r, m, s, tw, x, y);
+}
+inline void run_lane_pass_t(bool inv, int r, int m, int s, const double* tw, const double* x, double* y) {
+  inv ? lane_pass_inv_d(r, m, s, tw, x, y) : lane_pass_fwd_d(r, m, s, tw, x, y);
+}
+inline void run_lane_pass_t(bool inv, int r, int m, int s, const float* tw, const float* x, float* y) {
+  inv ? lane_pass_inv_f(r, m, s, tw, x, y) : lane_pass_fwd_f(r, m, s, tw, x, y);
 }
 
 inline void run_pass_t(bool inv, int r, int m, int s, const double* tw, const double* x, double* y) {
@@ -382,6 +498,80 @@ void FftPlan<T>::forward(const Complex* in, Complex* out) const {
 template <class T>
 void FftPlan<T>::inverse(const Complex* in, Complex* out, FftScale scale) const {
   inverse(in, out, thread_scratch<T>(scratch_size_), scale);
+}
+
+template <class T>
+int FftPlan<T>::lanes_scratch_size() const {
+  // direct path: one lane buffer of n values; Bluestein: two single sequences and their scratch
+  return conv_len_ > 0 ? 4 * n_ + 2 * scratch_size_ : 2 * kFftLanes * n_;
+}
+
+template <class T>
+void FftPlan<T>::lanes_transform(const T* in, T* out, T* scratch, bool inv) const {
+  constexpr int W = 2 * kFftLanes;  // values of T per element
+  if (conv_len_ > 0) {
+    Complex* a = reinterpret_cast<Complex*>(scratch);
+    Complex* b = a + n_;
+    Complex* work = b + n_;
+    for (int l = 0; l < kFftLanes; ++l) {  // lane l is read whole before it is written (in == out)
+      for (Index j = 0; j < n_; ++j) a[j] = Complex(in[W * j + l], in[W * j + kFftLanes + l]);
+      bluestein(a, b, work, inv);
+      for (Index j = 0; j < n_; ++j) {
+        out[W * j + l] = b[j].real();
+        out[W * j + kFftLanes + l] = b[j].imag();
+      }
+    }
+    return;
+  }
+  const int n_st = static_cast<int>(stages_.size());
+  if (n_st == 0) {  // n == 1
+    if (out != in) std::copy(in, in + W, out);
+    return;
+  }
+  const T* src = in;
+  if (in == out && n_st % 2 == 1) {  // the first pass must not write where it reads
+    std::copy(in, in + W * static_cast<Index>(n_), scratch);
+    src = scratch;
+  }
+  for (int i = 0; i < n_st; ++i) {
+    const Stage& st = stages_[i];
+    T* dst = ((n_st - 1 - i) % 2 == 0) ? out : scratch;  // the last pass lands in out
+    run_lane_pass_t(inv, st.radix, st.m, st.stride, reinterpret_cast<const T*>(twiddles_.data() + st.tw), src, dst);
+    src = dst;
+  }
+}
+
+template <class T>
+void FftPlan<T>::forward_lanes(const T* in, T* out, T* scratch) const {
+  lanes_transform(in, out, scratch, false);
+}
+
+template <class T>
+void FftPlan<T>::inverse_lanes(const T* in, T* out, T* scratch, FftScale scale) const {
+  lanes_transform(in, out, scratch, true);
+  if (scale == FftScale::ByLength) {
+    const T s = T(1) / static_cast<T>(n_);
+    for (Index i = 0; i < 2 * kFftLanes * static_cast<Index>(n_); ++i) out[i] *= s;
+  }
+}
+
+namespace {
+template <class T>
+T* thread_lane_scratch(int size) {
+  thread_local std::vector<T> buf;
+  if (static_cast<int>(buf.size()) < size) buf.resize(static_cast<std::size_t>(size));
+  return buf.data();
+}
+}  // namespace
+
+template <class T>
+void FftPlan<T>::forward_lanes(const T* in, T* out) const {
+  forward_lanes(in, out, thread_lane_scratch<T>(lanes_scratch_size()));
+}
+
+template <class T>
+void FftPlan<T>::inverse_lanes(const T* in, T* out, FftScale scale) const {
+  inverse_lanes(in, out, thread_lane_scratch<T>(lanes_scratch_size()), scale);
 }
 
 // -------------------------------------------------------------------------------------------------------------

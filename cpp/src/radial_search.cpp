@@ -7,7 +7,8 @@
 // and the beams follow from the small product beam_conj (N_b x M) * Z_a (M x N_v).
 // Z_a is computed either
 //   * by one FFT per sensor when the v_r grid maps onto DFT bins of the stream (Plan::fft_len > 0):
-//     Z_a[m, i] = post[i] * sum_n (z[n] pre[n]) exp(+2 pi i i n / L), O(M L log L); or
+//     Z_a[m, i] = post[i] * sum_n (z[n] pre[n]) exp(+2 pi i i n / L), O(M L log L), four rows side by side
+//     (FftPlan::inverse_lanes); or
 //   * as a matrix product with the Doppler phasor table (or phasors generated on the fly), O(M K'' N_v).
 // Only the a_r points of Plan::a_search are evaluated (the others are unresolvable, section 3 of
 // docs/algorithm.md). Work is split into fixed tasks, each summed in a fixed order by one thread, so the
@@ -35,26 +36,41 @@ inline std::complex<double> cmul(std::complex<double> a, std::complex<double> b)
   return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
 }
 
-// out[i] = sum_n z[n] exp(+i k0 v_i tau_n) for every v_i of the grid (z: one stream row), by one L-point FFT
-// (the plan's FftPlan, immutable and shared; its scratch is the calling thread's buffer).
+// out(l, i) = sum_n z_l[n] exp(+i k0 v_i tau_n) for every v_i of the grid and the rows z_0 .. z_{rows-1}
+// (rows <= kFftLanes stream rows), by one L-point FFT of the four rows side by side (FftPlan::inverse_lanes;
+// the plan is immutable and shared, the lane buffer the calling thread's). Unused lanes are zero. Every row
+// goes through this path, so a row's spectrum does not depend on the rows beside it (lanes never mix).
 template <class Out>
-void transform(const RadialView& plan, const std::complex<double>* z, Out&& out) {
+void transform_rows(const RadialView& plan, const std::complex<double>* const* z, int rows, Out&& out) {
+  constexpr int W = 2 * kFftLanes;  // doubles per element in lane layout
   const int Ks = plan.tables.stream.n_out, L = plan.tables.fft_len, Nv = static_cast<int>(plan.tables.v_grid.size());
-  thread_local std::vector<std::complex<double>> in, res;
-  thread_local int zero_from = 0;  // in[zero_from ..) is known to be zero
-  if (static_cast<int>(in.size()) != L) {
-    in.assign(L, 0.0);
-    res.resize(L);
+  thread_local std::vector<double> in_buf, res_buf;
+  thread_local int zero_from = 0;  // in_buf's elements [zero_from ..) are known to be zero
+  if (static_cast<int>(in_buf.size()) != W * L) {
+    in_buf.assign(static_cast<std::size_t>(W) * L, 0.0);
+    res_buf.resize(static_cast<std::size_t>(W) * L);
     zero_from = 0;
   }
+  double* const in = in_buf.data();
+  double* const res = res_buf.data();
   const std::complex<double>* pre = plan.tables.fft_pre.data();
   const std::complex<double>* post = plan.tables.fft_post.data();
-  for (int n = 0; n < Ks; ++n) in[n] = cmul(z[n], pre[n]);
-  if (zero_from > Ks) std::fill(in.begin() + Ks, in.begin() + zero_from, std::complex<double>(0.0));
+  if (zero_from > Ks) std::fill(in + W * static_cast<std::ptrdiff_t>(Ks), in + W * static_cast<std::ptrdiff_t>(zero_from), 0.0);
+  for (int n = 0; n < Ks; ++n) {
+    double* e = in + W * static_cast<std::ptrdiff_t>(n);
+    for (int l = 0; l < kFftLanes; ++l) {
+      const std::complex<double> v = l < rows ? cmul(z[l][n], pre[n]) : std::complex<double>(0.0);
+      e[l] = v.real();
+      e[kFftLanes + l] = v.imag();
+    }
+  }
   zero_from = Ks;
-  plan.tables.fft_plan->inverse(in.data(), res.data());  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
-  for (int i = 0, bin = 0; i < Nv; ++i, bin = bin + 1 == L ? 0 : bin + 1)  // bin = i mod L, no division
-    out(i) = cmul(res[bin], post[i]);
+  plan.tables.fft_plan->inverse_lanes(in, res);  // unscaled: res[i] = sum_n in[n] exp(+2 pi i i n / L)
+  for (int l = 0; l < rows; ++l)
+    for (int i = 0, bin = 0; i < Nv; ++i, bin = bin + 1 == L ? 0 : bin + 1) {  // bin = i mod L, no division
+      const double* e = res + W * static_cast<std::ptrdiff_t>(bin);
+      out(l, i) = cmul(std::complex<double>(e[l], e[kFftLanes + l]), post[i]);
+    }
 }
 
 // The search stream of every row of `rows` (K' columns -> K'' columns), one row per task (each row is a
@@ -75,14 +91,23 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   return out;
 }
 
+// The rows [r0, r0 + rows) of `src` (rows <= kFftLanes) through transform_rows into rows r0 .. of dst.
+template <class Dst>
+void transform_group(const RadialView& plan, const CMatrix& src, int r0, int rows, Dst& dst) {
+  const std::complex<double>* z[kFftLanes] = {};
+  for (int l = 0; l < rows; ++l) z[l] = src.row(r0 + l).data();
+  transform_rows(plan, z, rows, [&](int l, int i) -> std::complex<double>& { return dst(r0 + l, i); });
+}
+
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
-  const int tw = (team_tasks()) ? team_pieces(Na * M) : 1;
+  const int groups = (M + kFftLanes - 1) / kFftLanes;  // rows side by side in one lane transform
+  const int tw = (team_tasks()) ? team_pieces(Na * groups) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int task = piece_begin(pk, tw, Na * M); task < piece_begin(pk + 1, tw, Na * M); ++task) {
-      const int ka = task / M, m = task % M;
-      transform(plan, dechirped[ka]->row(m).data(), [&](int i) -> std::complex<double>& { return z[ka](m, i); });
+    for (int task = piece_begin(pk, tw, Na * groups); task < piece_begin(pk + 1, tw, Na * groups); ++task) {
+      const int ka = task / groups, r0 = (task % groups) * kFftLanes;
+      transform_group(plan, *dechirped[ka], r0, std::min(kFftLanes, M - r0), z[ka]);
     }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
@@ -328,11 +353,12 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-  const int tw = (team_tasks()) ? team_pieces(Na * nt) : 1;
+  const int groups = (nt + kFftLanes - 1) / kFftLanes;  // terms side by side in one lane transform
+  const int tw = (team_tasks()) ? team_pieces(Na * groups) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int task = piece_begin(pk, tw, Na * nt); task < piece_begin(pk + 1, tw, Na * nt); ++task) {
-      const int ka = task / nt, n = task % nt;
-      transform(plan, terms[ka].row(n).data(), [&](int i) -> std::complex<double>& { return f[ka](n, i); });
+    for (int task = piece_begin(pk, tw, Na * groups); task < piece_begin(pk + 1, tw, Na * groups); ++task) {
+      const int ka = task / groups, r0 = (task % groups) * kFftLanes;
+      transform_group(plan, terms[ka], r0, std::min(kFftLanes, nt - r0), f[ka]);
     }
   };
   DSRSIC_TEAM_PIECES(tw, piece);

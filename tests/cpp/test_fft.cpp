@@ -16,6 +16,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -229,6 +230,91 @@ TYPED_TEST(FftTyped, AgreesWithEigenFft) {
     plan.inverse(x.data(), ours.data(), FftScale::Unscaled);
     eig.inv(theirs.data(), x.data(), n);
     EXPECT_LE(rel_err(ours, theirs), 2 * tol_for<T>(n));
+  }
+}
+
+// Lane layout helpers: sequence l of four, value j at (8 j + l, 8 j + 4 + l).
+template <class T>
+std::vector<T> to_lanes(const std::vector<std::vector<std::complex<T>>>& seqs, int n) {
+  std::vector<T> out(static_cast<std::size_t>(8) * n, T(0));
+  for (std::size_t l = 0; l < seqs.size(); ++l)
+    for (int j = 0; j < n; ++j) {
+      out[8 * j + l] = seqs[l][j].real();
+      out[8 * j + 4 + l] = seqs[l][j].imag();
+    }
+  return out;
+}
+
+template <class T>
+std::vector<std::complex<T>> lane(const std::vector<T>& data, int l, int n) {
+  std::vector<std::complex<T>> out(n);
+  for (int j = 0; j < n; ++j) out[j] = std::complex<T>(data[8 * j + l], data[8 * j + 4 + l]);
+  return out;
+}
+
+TYPED_TEST(FftTyped, LanesMatchDirectDftAndSingleTransforms) {
+  using T = TypeParam;
+  for (int n : kLengths) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    const FftPlan<T> plan(n);
+    std::vector<std::vector<std::complex<T>>> x;
+    for (int l = 0; l < 4; ++l) x.push_back(random_vector<T>(n, 8000 + 10 * n + l));
+    const std::vector<T> in = to_lanes(x, n);
+    for (const bool inv : {false, true}) {
+      SCOPED_TRACE(inv ? "inverse" : "forward");
+      std::vector<T> out(in.size()), in_place = in, own(in.size()), scratch(plan.lanes_scratch_size());
+      if (inv) {
+        plan.inverse_lanes(in.data(), out.data());
+        plan.inverse_lanes(in_place.data(), in_place.data());
+        plan.inverse_lanes(in.data(), own.data(), scratch.data());
+      } else {
+        plan.forward_lanes(in.data(), out.data());
+        plan.forward_lanes(in_place.data(), in_place.data());
+        plan.forward_lanes(in.data(), own.data(), scratch.data());
+      }
+      for (int l = 0; l < 4; ++l) {
+        SCOPED_TRACE("lane " + std::to_string(l));
+        const auto got = lane(out, l, n);
+        EXPECT_LE(rel_err(got, direct_dft(x[l], inv ? +1 : -1)), tol_for<T>(n));
+        std::vector<std::complex<T>> single(n);
+        inv ? plan.inverse(x[l].data(), single.data()) : plan.forward(x[l].data(), single.data());
+        EXPECT_LE(rel_err(got, single), 2 * tol_for<T>(n));
+        if (plan.uses_bluestein()) {  // each lane through the one-sequence path: the same bits
+          for (int k = 0; k < n; ++k) ASSERT_EQ(got[k], single[k]) << "k = " << k;
+        }
+      }
+      for (std::size_t i = 0; i < out.size(); ++i) {  // in place and caller scratch: the same bits
+        ASSERT_EQ(in_place[i], out[i]) << "i = " << i;
+        ASSERT_EQ(own[i], out[i]) << "i = " << i;
+      }
+    }
+  }
+}
+
+TYPED_TEST(FftTyped, LanesAreIndependentAndScaleByLength) {
+  using T = TypeParam;
+  for (int n : {1, 5, 125, 500, 1009}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    const FftPlan<T> plan(n);
+    const auto x = random_vector<T>(n, 9000 + n);
+    // the same sequence in lane 2 beside zeros and beside other data: bit-identical results in lane 2
+    const std::vector<std::complex<T>> zero(n, std::complex<T>(0, 0));
+    std::vector<T> a = to_lanes<T>({zero, zero, x, zero}, n);
+    std::vector<T> b = to_lanes<T>({random_vector<T>(n, 1), random_vector<T>(n, 2), x, random_vector<T>(n, 3)}, n);
+    plan.inverse_lanes(a.data(), a.data());
+    plan.inverse_lanes(b.data(), b.data());
+    const auto la = lane(a, 2, n), lb = lane(b, 2, n);
+    for (int k = 0; k < n; ++k) ASSERT_EQ(la[k], lb[k]) << "k = " << k;
+    for (int l : {0, 1, 3})
+      for (const auto& v : lane(a, l, n)) ASSERT_EQ(v, std::complex<T>(0, 0));
+    // ByLength is the unscaled inverse divided by n
+    std::vector<T> c = to_lanes<T>({zero, zero, x, zero}, n), d(c.size());
+    plan.inverse_lanes(c.data(), d.data(), FftScale::ByLength);
+    const auto ld2 = lane(d, 2, n);
+    for (int k = 0; k < n; ++k) {
+      EXPECT_NEAR(ld2[k].real(), la[k].real() / n, 4 * std::numeric_limits<T>::epsilon() * std::abs(la[k]) / n + 1e-30);
+      EXPECT_NEAR(ld2[k].imag(), la[k].imag() / n, 4 * std::numeric_limits<T>::epsilon() * std::abs(la[k]) / n + 1e-30);
+    }
   }
 }
 

@@ -44,6 +44,9 @@ enum class FftScale {
   ByLength,  ///< s = 1/n (Eigen::FFT default)
 };
 
+/// Sequences transformed side by side by FftPlan::forward_lanes / inverse_lanes.
+inline constexpr int kFftLanes = 4;
+
 /// Plan for the length-n DFT, T = float or double (explicitly instantiated in fft.cpp).
 template <class T>
 class FftPlan {
@@ -68,6 +71,21 @@ class FftPlan {
   void forward(const Complex* in, Complex* out) const;
   void inverse(const Complex* in, Complex* out, FftScale scale = FftScale::Unscaled) const;
 
+  /// kFftLanes = 4 transforms side by side, in lane layout: value j of sequence l is
+  /// (re, im) = (data[8 j + l], data[8 j + 4 + l]) (8 n values of T per call). Every pass runs once on
+  /// four-lane vectors (one AVX2 register of double in the x86-64-v3 clone): about twice the throughput of
+  /// four forward() calls (benchmarks/bench_fft.cpp). Each lane equals the one-sequence transform to
+  /// rounding, not bit for bit (the compiler vectorises the one-sequence passes differently); lanes never
+  /// mix, so a lane's result does not depend on what the other lanes hold. A Bluestein length runs each
+  /// lane through the one-sequence path. in == out allowed, otherwise no overlap. scratch:
+  /// lanes_scratch_size() values of T.
+  void forward_lanes(const T* in, T* out, T* scratch) const;
+  void inverse_lanes(const T* in, T* out, T* scratch, FftScale scale = FftScale::Unscaled) const;
+  /// As above with the calling thread's internal lane buffer.
+  void forward_lanes(const T* in, T* out) const;
+  void inverse_lanes(const T* in, T* out, FftScale scale = FftScale::Unscaled) const;
+  int lanes_scratch_size() const;  ///< values of T (not Complex) per *_lanes call
+
  private:
   struct Stage {
     int radix;   // 2, 3, 4 or 5
@@ -79,6 +97,7 @@ class FftPlan {
   void transform(const Complex* in, Complex* out, Complex* scratch, bool inv) const;
   void stockham(const Complex* in, Complex* out, Complex* scratch, bool inv) const;
   void bluestein(const Complex* in, Complex* out, Complex* scratch, bool inv) const;
+  void lanes_transform(const T* in, T* out, T* scratch, bool inv) const;
 
   int n_ = 0;
   int scratch_size_ = 0;
