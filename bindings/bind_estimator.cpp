@@ -172,6 +172,7 @@ void bind_estimator(py::module_& m) {
             return estimate_batch_typed<double>(est, x, n_targets);
           },
           py::arg("X"), py::arg("n_targets"))
+      .def_property_readonly("n_threads", &Estimator::n_threads)
       .def_property_readonly("decimation", &Estimator::decimation)
       .def_property_readonly("search_decimation", &Estimator::search_decimation)
       .def_property_readonly("search_loss_db", &Estimator::search_loss_db)

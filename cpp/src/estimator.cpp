@@ -409,8 +409,12 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
   std::vector<std::optional<std::array<long long, 2>>> non_finite(batch);  // (sensor, sample) of a NonFiniteInput
   detail::RegionInterrupt stop;
   // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
-  // results are identical to one-by-one calls because no stage depends on the thread count.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(plan.n_threads)
+  // results are identical to one-by-one calls because no stage depends on the thread count. Never more
+  // threads than CPIs: a batch of one CPI runs on the calling thread alone (dsrsic_cpp.stream hands CPIs
+  // to its workers one at a time).
+  const int threads = std::max(1, std::min(plan.n_threads, batch));
+  (void)threads;  // used by the pragma only (a serial build ignores it)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int b = 0; b < batch; ++b) {
     if (stop.poll()) continue;
     try {
@@ -528,6 +532,7 @@ const Ula& Estimator::ula() const { return plan_->ula; }
 const Sampling& Estimator::sampling() const { return plan_->sampling; }
 const SearchGrid& Estimator::grid() const { return plan_->grid; }
 const Options& Estimator::options() const { return plan_->options; }
+int Estimator::n_threads() const { return plan_->n_threads; }
 int Estimator::decimation() const { return plan_->decimation; }
 int Estimator::search_decimation() const { return plan_->stream.factor; }
 double Estimator::search_loss_db() const { return plan_->stream.loss_db; }

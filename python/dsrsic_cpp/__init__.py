@@ -251,6 +251,11 @@ class Estimator:
         return self._impl.sampling
 
     @property
+    def n_threads(self) -> int:
+        """OpenMP threads in use: the ``n_threads`` option, 0 resolved to OpenMP's default."""
+        return self._impl.n_threads
+
+    @property
     def decimation(self) -> int:
         """Block-sum factor D in use (1 = exact full rate)."""
         return self._impl.decimation

@@ -135,6 +135,7 @@ class Result:
     reference_element: float
 
 class Estimator:
+    n_threads: int
     decimation: int
     search_decimation: int
     search_loss_db: float

@@ -300,3 +300,114 @@ def test_stream_prefetch_errors_in_order_and_early_close(tmp_path, rng, fmt):
     assert threading.active_count() == before
     with pytest.raises(TypeError, match="prefetch"):
         stream.stream(rec, est, 1, prefetch="yes")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# stream_batches: an iterable of (B, M, K) arrays through worker threads that take one CPI at a time
+# ----------------------------------------------------------------------------------------------------------
+
+
+def _cpis(rng, ula, sampling, n, dtype=np.complex128):
+    out = []
+    for _ in range(n):
+        tg = ds.Target(float(rng.uniform(-40, 40)), 0.0, float(rng.uniform(-4000, 4000)), 0.0,
+                       complex(3.0 * np.exp(2j * np.pi * rng.uniform())))
+        out.append(ds.simulate(ula, sampling, [tg], noise_power=1.0, seed=int(rng.integers(2**32))))
+    return np.stack(out).astype(dtype)
+
+
+@pytest.mark.parametrize("n_threads", [1, 2])
+@pytest.mark.parametrize("dtype", [np.complex64, np.complex128])
+def test_stream_batches_equal_estimate_per_cpi(rng, n_threads, dtype):
+    """Arrays of 3, 1, 4 and 2 CPIs: one Result per CPI, in order, each estimate() of its CPI; the estimator's
+    n_threads is the worker count, and Estimator.n_threads reports it."""
+    ula, sampling = small_setup(K=1000)
+    X = _cpis(rng, ula, sampling, 10, dtype)
+    est = ds.Estimator(ula, sampling, small_grid(), beam_spacing_deg=10.0, n_threads=n_threads)
+    assert est.n_threads == n_threads
+    cuts = [0, 3, 4, 8, 10]
+    out = list(stream.stream_batches((X[a:b] for a, b in zip(cuts, cuts[1:])), est, n_targets=1))
+    assert len(out) == len(X)
+    for r, x in zip(out, X):
+        _same(r, est.estimate(x, n_targets=1))
+    assert list(stream.stream_batches([], est, 1)) == []
+
+
+def test_estimator_n_threads_resolves_the_default():
+    ula, sampling = small_setup(K=500)
+    assert ds.Estimator(ula, sampling, small_grid(), n_threads=0).n_threads >= 1
+
+
+def test_stream_batches_holds_at_most_two_arrays(rng):
+    """When array n is taken from the iterable, array n - 2 is no longer referenced (a producer may cycle two
+    buffers), and the results are still those of estimate()."""
+    import gc
+    import weakref
+
+    ula, sampling = small_setup(K=500)
+    X = _cpis(rng, ula, sampling, 12)
+    est = ds.Estimator(ula, sampling, small_grid(), n_threads=2)
+    refs, alive = [], []
+
+    def produce():
+        for n in range(6):
+            gc.collect()
+            alive.append(sum(r() is not None for r in refs))
+            a = X[2 * n:2 * n + 2].copy()
+            refs.append(weakref.ref(a))
+            yield a
+            del a
+
+    out = list(stream.stream_batches(produce(), est, 1))
+    assert max(alive) <= 2, alive
+    for r, x in zip(out, X):
+        _same(r, est.estimate(x, n_targets=1))
+
+
+@pytest.mark.parametrize("n_threads", [1, 2])
+def test_stream_batches_errors_in_order_and_early_close(rng, n_threads):
+    """A NaN CPI (CPI 1 of array 2) raises NonFiniteInputError after the 5 CPIs before it were yielded, with
+    cpi its index in the array; an error of the iterable itself after the CPIs before it; closing the
+    generator early ends the workers."""
+    import threading
+
+    ula, sampling = small_setup(K=500)
+    X = _cpis(rng, ula, sampling, 8)
+    bad = X.copy()
+    bad[5, 3, 17] = np.nan
+    est = ds.Estimator(ula, sampling, small_grid(), n_threads=n_threads)
+    before = threading.active_count()
+    got = []
+    with pytest.raises(ds.NonFiniteInputError) as info:
+        for r in stream.stream_batches((bad[i:i + 2] for i in range(0, 8, 2)), est, 1):
+            got.append(r)
+    assert len(got) == 5 and info.value.cpi == 1 and str(info.value).startswith("X[1]:")
+    assert (info.value.sensor, info.value.sample) == (3, 17)
+
+    def failing():
+        yield X[:3]
+        raise OSError("the disk went away")
+
+    got = []
+    with pytest.raises(OSError, match="went away"):
+        for r in stream.stream_batches(failing(), est, 1):
+            got.append(r)
+    assert len(got) == 3
+    it = stream.stream_batches((X[i:i + 4] for i in (0, 4)), est, 1)
+    next(it)
+    it.close()  # CPIs in flight finish, the others are cancelled, the workers end
+    assert threading.active_count() == before
+
+
+@pytest.mark.parametrize(("kw", "err", "match"), [
+    ({"estimator": object()}, TypeError, "estimator"),
+    ({"n_targets": -1}, ValueError, "n_targets"),
+    ({"batches": [np.zeros((8, 500), complex)]}, ValueError, "batches: expected arrays of shape"),
+])
+def test_stream_batches_argument_errors(rng, kw, err, match):
+    ula, sampling = small_setup(K=500)
+    args = {"batches": [_cpis(rng, ula, sampling, 1)], "estimator": ds.Estimator(ula, sampling, small_grid()),
+            "n_targets": 1}
+    args.update(kw)
+    with pytest.raises(err, match=match):
+        list(stream.stream_batches(args["batches"], args["estimator"], args["n_targets"]))

@@ -58,6 +58,7 @@ class Estimator {
   const Sampling& sampling() const;
   const SearchGrid& grid() const;
   const Options& options() const;
+  int n_threads() const;                       ///< OpenMP threads in use (Options::n_threads, 0 resolved)
   int decimation() const;                      ///< block-sum factor D in use
   int search_decimation() const;               ///< Step-1 search-stream factor D2 in use (1 = off)
   double search_loss_db() const;               ///< worst-case matched-filter loss of the search stream [dB]
