@@ -50,9 +50,13 @@ double cells_apart(const Plan& plan, const Params& u0, const Params& u) {
 
 Compression compress(const Plan& plan, CMatrix& r, const Params& centre, std::complex<double> beta0, int block,
                      std::complex<double>* sensor_sums) {
-  // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c.
-  Compression cmp{TimeAxis(plan.ula, plan.sampling, plan.decimation * block, 1), CMatrix(), centre, {}};
-  cmp.c_centre = atom_compress(plan, r, centre, beta0, block, cmp.axis, cmp.data, sensor_sums);
+  // The block centres tau_b = t0 + dt (b D_c + (D_c - 1) / 2) are the time axis of decimation D D_c (the
+  // plan keeps the one of its default block).
+  Compression cmp{block == plan.compressed_block && plan.compressed_axis
+                      ? plan.compressed_axis
+                      : std::make_shared<const TimeAxis>(plan.ula, plan.sampling, plan.decimation * block, 1),
+                  CMatrix(), centre, {}};
+  cmp.c_centre = atom_compress(plan, r, centre, beta0, block, *cmp.axis, cmp.data, sensor_sums);
   return cmp;
 }
 
@@ -60,7 +64,7 @@ Refinement refine_compressed(const Plan& plan, CMatrix& r, const Compression& cm
                              double step_tol, bool polish) {
   LmSettings settings = refine_settings(plan.options, step_tol);
   settings.strict = true;  // the compressed start and the polishing start may be far from the optimum
-  Refinement coarse = refine_on(cmp.axis, cmp.data, start, plan.lower, plan.upper, settings, true);
+  Refinement coarse = refine_on(*cmp.axis, cmp.data, start, plan.lower, plan.upper, settings, true);
   const double norm = static_cast<double>(plan.n_sensors) * plan.n_work;
   // Without polishing (the SIC pass when backfitting refines the target again on the working data): the
   // compressed optimum and its c, unless the compressed J fell below J(centre) or the optimum lies more

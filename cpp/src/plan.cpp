@@ -1,6 +1,7 @@
 // Estimator plan: automatic decimation (docs/algorithm.md section 2), the thinned coarse-search subsets
 // (section 3) and the composition of the plan parts (detail/plan.hpp).
 #include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/stages.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -167,6 +168,9 @@ Plan::Plan(const Ula& ula_, const Sampling& sampling_, const SearchGrid& grid_, 
   constexpr double kDeg = kDegToRad;
   lower = {std::sin(grid.theta0_deg.lo * kDeg), grid.omega_e.lo, grid.v_r.lo, grid.a_r.lo};
   upper = {std::sin(grid.theta0_deg.hi * kDeg), grid.omega_e.hi, grid.v_r.hi, grid.a_r.hi};
+  compressed_block = compression_block(*this, options.refine_compression);
+  if (compressed_block > 1)
+    compressed_axis = std::make_shared<const TimeAxis>(ula, sampling, decimation * compressed_block, 1);
 }
 
 Params Plan::grid_params(const std::array<int, 4>& index) const {

@@ -18,19 +18,20 @@ CostDerivatives cost_derivatives(const TimeAxis& axis, const CMatrix& r, const P
   std::complex<double> mu[3][5];
   atom_moments(axis, r, u, mu);
   const double k0 = axis.k0, d = axis.ula.spacing, norm = static_cast<double>(M) * Kw;
+  const double d_pow[3] = {1.0, d, d * d};  // d^dexp (dexp <= 1 per basis function, <= 2 per product)
   const std::complex<double> I(0.0, 1.0);
   CostDerivatives out;
   out.c = mu[0][0];
   out.cost = std::norm(out.c) / norm;
   for (int p = 0; p < 4; ++p) {
     const PhaseBasis& b = kPhaseBasis[p];
-    out.dc(p) = I * (k0 * std::pow(d, b.dexp) * b.f) * mu[b.i][b.l];
+    out.dc(p) = I * (k0 * d_pow[b.dexp] * b.f) * mu[b.i][b.l];
   }
   for (int p = 0; p < 4; ++p) {
     out.grad(p) = 2.0 * std::real(std::conj(out.c) * out.dc(p)) / norm;
     for (int q = 0; q < 4; ++q) {
       const PhaseBasis &bp = kPhaseBasis[p], &bq = kPhaseBasis[q];
-      const std::complex<double> d2c = -(k0 * k0 * std::pow(d, bp.dexp + bq.dexp) * bp.f * bq.f) *
+      const std::complex<double> d2c = -(k0 * k0 * d_pow[bp.dexp + bq.dexp] * bp.f * bq.f) *
                                        mu[bp.i + bq.i][bp.l + bq.l];
       out.d2c(p, q) = d2c;
       out.hess(p, q) = 2.0 * std::real(std::conj(out.dc(p)) * out.dc(q) + std::conj(out.c) * d2c) / norm;

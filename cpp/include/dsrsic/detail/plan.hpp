@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "dsrsic/geometry.hpp"
@@ -29,6 +30,10 @@ struct Plan : TimeAxis, BeamTables, SteeringTables, RadialTables {
   SearchGrid grid;
   Options options;
   Params lower{}, upper{};  // refinement box
+  // The compressed refinement's time axis (block centres, decimation D D_c) for the default block length
+  // D_c = compression_block(Options::refine_compression), built once; null when the compression is off.
+  int compressed_block = 1;
+  std::shared_ptr<const TimeAxis> compressed_axis;
 
   Plan(const Ula& ula, const Sampling& sampling, const SearchGrid& grid, const Options& options);
 

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <complex>
+#include <memory>
 
 #include "dsrsic/result.hpp"
 #include "dsrsic/types.hpp"
@@ -150,7 +151,7 @@ Refinement refine_compressed(const Plan& plan, CMatrix& r, const Params& u0, std
 /// The compressed data of the refinement: R_c on the block centres (atom_compress), its de-rotation centre
 /// and c there, c_centre = <A(centre), R + beta0 A(centre)>_F.
 struct Compression {
-  TimeAxis axis;  // the block centres (decimation D D_c)
+  std::shared_ptr<const TimeAxis> axis;  // the block centres (decimation D D_c): the Plan's for its block
   CMatrix data;   // R_c, M x B
   Params centre{};
   std::complex<double> c_centre{};
