@@ -500,11 +500,14 @@ std::complex<double> atom_compress(const TimeAxis& plan, CMatrix& r, const Param
       const V4 blr = simd::splat(br), bli = simd::splat(bi);
       const int b_end = std::min(nb, (ig + 1) * blocks_per_group);
       const int j_end = b_end * bs;
-      // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4
-      // (plain double storage: std::vector does not keep the vector type's alignment)
-      std::vector<double> acc(8 * static_cast<std::size_t>(Ms), 0.0), z(8 * static_cast<std::size_t>(Ms));
-      double* const ap = acc.data();
-      double* const zp = z.data();
+      // per sensor: the running sum of the current block and the tile's products z, (re, im) lanes of 4; on
+      // the stack up to kStackSensors sensors (no allocation per group: 5 groups per Table-1 pass)
+      constexpr int kStackSensors = 32;
+      alignas(32) double stack_buf[2 * 8 * kStackSensors];
+      std::vector<double> heap_buf(Ms > kStackSensors ? 16 * static_cast<std::size_t>(Ms) : 0);
+      double* const ap = Ms > kStackSensors ? heap_buf.data() : stack_buf;
+      double* const zp = ap + 8 * static_cast<std::ptrdiff_t>(Ms);
+      std::fill(ap, ap + 8 * static_cast<std::ptrdiff_t>(Ms), 0.0);
       // the block of the current tile's first sample and the sample where the next block starts, advanced
       // tile by tile (no division per tile)
       int b_cur = ig * blocks_per_group, next_edge = (b_cur + 1) * bs;

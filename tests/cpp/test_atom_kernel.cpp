@@ -95,7 +95,9 @@ TEST(AtomKernel, CompressMatchesDirectBlockSumsAndWritesTheAddBack) {
   struct Case {
     int M, K, block;
   };
-  const Case cases[] = {{16, 1000, 25}, {3, 21, 3}, {2, 10, 5}, {5, 14, 7}, {1, 8, 2}, {16, 1000, 8}, {3, 1200, 300}};
+  // M = 33: more sensors than the kernel's stack accumulators hold (its heap path)
+  const Case cases[] = {{16, 1000, 25}, {3, 21, 3}, {2, 10, 5}, {5, 14, 7}, {1, 8, 2}, {16, 1000, 8}, {3, 1200, 300},
+                        {33, 100, 25}, {32, 100, 25}};
   const cd beta(0.4, 0.9);
   for (const Case& cs : cases) {
     const Ula ula(cs.M, 0.1, 0.2);
