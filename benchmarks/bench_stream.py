@@ -7,12 +7,10 @@ free space is checked first and the script refuses when short). Formats (``--for
 ``npy64 npy128``):
 
 * ``npy64`` / ``npy128``: one raw ``.npy`` array of shape (n_cpis, M, K), complex64 (3.2 GB for 1000 CPIs)
-  or complex128 (6.4 GB). Read by memory map: windows of ``--batch`` CPIs mapped with ``numpy.memmap``
-  (C-contiguous, so the compiled estimator reads the mapped pages directly, without a copy) go through
-  ``dsrsic_cpp.stream.stream_batches`` (worker threads take one CPI at a time; at most two windows mapped);
-  a window is unmapped when its CPIs are done, so the resident mapped pages, and with them the peak RSS,
-  are bounded by the batch. ``--compare-batch`` adds runs with one ``estimate_batch`` call per window
-  (what this benchmark did before 2026-12-25: both threads wait at the end of every call for the slower). (Mapping each window with ``MAP_POPULATE`` instead was tried on
+  or complex128 (6.4 GB). Read by memory map: each ``estimate_batch`` call gets a window of ``--batch`` CPIs
+  mapped with ``numpy.memmap`` (C-contiguous, so the compiled estimator reads the mapped pages directly,
+  without a copy); the window is unmapped after its batch, so the resident mapped pages, and with them the
+  peak RSS, are bounded by the batch. (Mapping each window with ``MAP_POPULATE`` instead was tried on
   2026-12-22: the read-only pass took 0.13 s instead of 0.08 s for 1000 complex64 CPIs and the peak RSS
   rose by ~30 MB, so the page faults on first touch stay.)
 * ``sigmf16`` / ``sigmf32``: a SigMF recording (``ci16_le`` scaled by ``--scale`` and rounded, 1.6 MB per
@@ -132,8 +130,7 @@ def _npy_batches(path: str, batch: int):
         del window
 
 
-_MODE_NAMES = {"estimate": "estimate", "estimate-convert": "convert+estimate", "estimate-serial": "no prefetch",
-               "estimate-batch": "estimate_batch"}
+_MODE_NAMES = {"estimate": "estimate", "estimate-convert": "convert+estimate", "estimate-serial": "no prefetch"}
 
 
 def _summarise(rows: list[dict]) -> list[dict]:
@@ -201,13 +198,10 @@ def _child(path: str, threads: int, batch: int, mode: str) -> None:
                 rec.block(s, s + K, out=buf)
                 n += 1
     else:
-        if npy and mode == "estimate-batch":  # one estimate_batch call per window (threads wait at its end)
+        if npy:
             for _, w in _npy_batches(path, batch):
                 for r in est.estimate_batch(w, n_targets=4):
                     record(r)
-        elif npy:  # the windows through stream_batches: workers take one CPI at a time
-            for r in stream.stream_batches((w for _, w in _npy_batches(path, batch)), est, n_targets=4):
-                record(r)
         else:
             for _, r in stream.stream(rec, est, n_targets=4, batch=batch, prefetch=mode != "estimate-serial"):
                 record(r)
@@ -241,8 +235,6 @@ def main() -> int:
                    help="sigmf32: also run the conversion path (deinterleave) instead of the in-place read")
     p.add_argument("--compare-prefetch", action="store_true",
                    help="sigmf formats: also stream with prefetch=False (read, then estimate, on one thread)")
-    p.add_argument("--compare-batch", action="store_true",
-                   help="npy formats: also run one estimate_batch call per window (the path before 2026-12-25)")
     p.add_argument("--out", default=str(HERE / "results" / "bench_stream.json"))
     p.add_argument("--child", nargs=4, metavar=("PATH", "THREADS", "BATCH", "MODE"), help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -280,8 +272,6 @@ def main() -> int:
                     configs += [("estimate-convert", t) for t in args.threads]
                 if args.compare_prefetch and fmt.startswith("sigmf"):
                     configs += [("estimate-serial", t) for t in args.threads]
-                if args.compare_batch and fmt.startswith("npy"):
-                    configs += [("estimate-batch", t) for t in args.threads]
                 for mode, threads in configs:
                     out = subprocess.run([sys.executable, __file__, "--child", str(path), str(threads),
                                           str(args.batch), mode], capture_output=True, text=True, check=True)

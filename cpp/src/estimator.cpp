@@ -410,8 +410,7 @@ std::vector<Result> estimate_many(const detail::Plan& plan, int batch, const Cpi
   detail::RegionInterrupt stop;
   // One CPI per thread; inside, every stage runs single-threaded (nested regions are inactive), and the
   // results are identical to one-by-one calls because no stage depends on the thread count. Never more
-  // threads than CPIs: a batch of one CPI runs on the calling thread alone (dsrsic_cpp.stream hands CPIs
-  // to its workers one at a time).
+  // threads than CPIs: a batch of one CPI runs on the calling thread alone (an idle member would spin).
   const int threads = std::max(1, std::min(plan.n_threads, batch));
   (void)threads;  // used by the pragma only (a serial build ignores it)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)

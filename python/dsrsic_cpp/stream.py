@@ -7,27 +7,22 @@ over CPIs, GIL released), so the memory in use is one batch (two with ``prefetch
 working set, whatever the length of the file. Back-to-back CPIs (``hop = K``) of complex samples stored time-major (SigMF ``cf32`` /
 ``cf64``, Fortran-order ``.npy``) whose selected channels are consecutive are read as file rows, one ``preadv``
 per batch into a reused page-aligned buffer, and the estimator reads them in place (no layout conversion);
-other recordings are converted into a reused (batch, M, K) buffer. With ``prefetch`` (default) the CPIs
-are estimated by ``estimator.n_threads`` worker threads, each taking the next CPI as soon as it is free,
-while the calling thread reads the next batch (two buffers): no worker waits at the end of a batch for
-another's last CPI, as the threads of one ``estimate_batch`` call do. :func:`stream_batches` does the same
-for any iterable of (B, M, K) arrays, e.g. memory-mapped windows of a ``.npy`` stack of CPIs. Each CPI is
-checked for NaN/Inf before it is estimated. Every estimate is exactly what
+other recordings are converted into a reused (batch, M, K) buffer. With ``prefetch`` (default) the next
+batch is read on a background thread while the current one is estimated (two buffers). Each CPI is checked
+for NaN/Inf before it is estimated. Every estimate is exactly what
 ``estimator.estimate(recording.block(s, s + K), n_targets)`` gives.
 """
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 
 import numpy as np
 
 from ._errors import NonFiniteInputError
 from .io import Recording, _page_aligned_empty
 
-__all__ = ["stream", "stream_batches", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer",
-           "MAX_BUFFER_BYTES"]
+__all__ = ["stream", "cpi_starts", "estimator_geometry", "check_compatible", "check_buffer", "MAX_BUFFER_BYTES"]
 
 #: Largest read buffer (batch x M x K samples) :func:`stream` allocates [bytes]; beyond it the batch (or the
 #: CPI) is too large for a bounded-memory stream and :func:`check_buffer` refuses it.
@@ -94,8 +89,9 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     hop : int or None
         Samples between CPI starts, >= 1 (default K: back-to-back CPIs; < K overlaps them).
     batch : int
-        CPIs read per batch, >= 1. Memory grows linearly with it (``batch * M * K`` complex samples, at most
-        :data:`MAX_BUFFER_BYTES`).
+        CPIs read and estimated per ``estimate_batch`` call, >= 1. Memory grows linearly with it
+        (``batch * M * K`` complex samples, at most :data:`MAX_BUFFER_BYTES`), throughput saturates around
+        2 x the thread count.
     first : int
         Index of the first CPI to yield, >= 0 (CPI ``i`` starts at sample ``i * hop``).
     count : int or None
@@ -104,11 +100,10 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     progress : bool
         Show a tqdm progress bar (on stderr) counting CPIs.
     prefetch : bool
-        Estimate on ``estimator.n_threads`` worker threads, one CPI at a time each, while the calling
-        thread reads (and, where needed, converts) the next batch: two buffers instead of one (only when both
-        fit in :data:`MAX_BUFFER_BYTES`), the read (~0.4 ms per Table-1 CPI of cf32 from the page cache) runs
-        beside the estimator, and no worker waits at the end of a batch for another's last CPI.
-        ``False``: read, then ``estimate_batch``, on the calling thread. Same results either way.
+        Read (and, where needed, convert) the next batch on a background thread while the current one is
+        estimated: two buffers instead of one (only when both fit in :data:`MAX_BUFFER_BYTES`), and the read
+        (~0.4 ms per Table-1 CPI of cf32 from the page cache) runs beside the estimator, on another core
+        where there is one. ``False``: read, then estimate, on the calling thread. Same results either way.
 
     Yields
     ------
@@ -140,140 +135,6 @@ def stream(recording, estimator, n_targets=None, hop=None, batch=8, *, first=0, 
     if not isinstance(prefetch, (bool, np.bool_)):
         raise TypeError(f"prefetch: expected a bool, got {type(prefetch).__name__}")
     return _generate(recording, estimator, n_targets, starts, first, stop, batch, K, progress, bool(prefetch))
-
-
-class _Failed:
-    """A batch whose production (read, map, conversion) raised: the error, raised in the batch's turn."""
-
-    def __init__(self, error: BaseException):
-        self.error = error
-
-
-def _in_order(estimator, batches: Iterable, n_targets, on_error=None) -> Iterator[tuple[int, int, object]]:
-    """``(n, b, Result)`` for CPI ``b`` of batch ``n`` of ``batches`` (an iterable of (B, M, K) arrays), in order.
-
-    Every CPI is a task of a pool of ``estimator.n_threads`` threads, which take the next CPI as soon as they
-    are free (``estimate_batch`` of one CPI runs on the thread that calls it), so no thread waits at the end
-    of a batch for another's last CPI. The next batch is produced (``next`` of the iterable: a read, a memory
-    map) on the calling thread while the current one is estimated, once the batch before the current one is
-    finished: at most two batches are referenced at a time, and a producer may cycle two buffers. An error
-    of the production of batch n is raised after every CPI before it was yielded (``on_error(n, None, e)``
-    may translate it, as it may a CPI's error ``on_error(n, b, e)``; it returns the exception to raise or
-    None for ``e`` itself). Closing the generator cancels the CPIs not started and waits for the others.
-    """
-    from concurrent.futures import ThreadPoolExecutor
-
-    def one(x, b):
-        return estimator.estimate_batch(x[b:b + 1], n_targets)[0]
-
-    def raise_(n, b, e):
-        t = on_error(n, b, e) if on_error is not None else None
-        if t is None:
-            raise e
-        raise t from None
-
-    it = iter(batches)
-    window = deque()  # (n, batch, futures) in flight, at most two
-    workers = max(1, int(getattr(estimator, "n_threads", 1)))
-    pool = ThreadPoolExecutor(workers, thread_name_prefix="dsrsic-stream")
-    counter = 0
-
-    def push() -> bool:
-        nonlocal counter
-        try:
-            x = next(it)
-        except StopIteration:
-            return False
-        except Exception as e:  # raised in this batch's turn, after the batches before it
-            window.append((counter, _Failed(e), ()))
-            counter += 1
-            return False
-        window.append((counter, x, [pool.submit(one, x, b) for b in range(len(x))]))
-        counter += 1
-        return True
-
-    try:
-        more = push()
-        while window:
-            if more and len(window) == 1:
-                more = push()  # the next batch queued behind the current one
-            n, x, futures = window.popleft()
-            if isinstance(x, _Failed):
-                raise_(n, None, x.error)
-            for b, f in enumerate(futures):
-                try:
-                    r = f.result()
-                except Exception as e:
-                    raise_(n, b, e)
-                yield n, b, r
-            del x, futures  # the batch is finished: its buffer may be reused
-    finally:
-        for _, _, futures in window:
-            for f in futures:
-                f.cancel()
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def stream_batches(batches: Iterable, estimator, n_targets=None) -> Iterator[object]:
-    """Yield the Result of every CPI of ``batches``, an iterable of (B, M, K) arrays, in order.
-
-    With ``estimator.n_threads > 1`` the CPIs are estimated by that many worker threads, each taking the next
-    CPI as soon as it is free, while the calling thread takes the next array from ``batches`` (e.g. makes
-    the next memory map of a long ``.npy`` stack of CPIs): no thread waits at the end of an array for
-    another's last CPI, as the threads of one ``estimate_batch`` call do (``benchmarks/bench_stream.py
-    --compare-batch``); at most two arrays are referenced at a time. With one thread each array is one
-    ``estimate_batch`` call on the calling thread. Every Result is exactly
-    ``estimator.estimate(X[b], n_targets)``.
-
-    Parameters
-    ----------
-    batches : iterable of array_like, each (B, M, K)
-        CPIs as for :meth:`Estimator.estimate_batch` (B may differ from one array to the next).
-    estimator : Estimator
-    n_targets : int or None
-        Targets per CPI (>= 0), or ``None`` for the automatic count.
-
-    Raises
-    ------
-    NonFiniteInputError, ValueError
-        As :meth:`Estimator.estimate_batch` for a bad CPI, after every CPI before it was yielded; ``cpi``
-        of a NonFiniteInputError is then the CPI's index within its array.
-    """
-    estimator_geometry(estimator)  # argument errors at the call, not at the first next()
-    if n_targets is not None:
-        n_targets = _int(n_targets, "n_targets", 0)
-    return _results(estimator, batches, n_targets)
-
-
-def _results(estimator, batches, n_targets):
-    def arrays():
-        for x in batches:
-            x = x if isinstance(x, np.ndarray) else np.asarray(x)
-            if x.ndim != 3:
-                raise ValueError(f"batches: expected arrays of shape (CPIs, sensors, snapshots), got {x.ndim} "
-                                 f"dimension(s)")
-            yield x
-
-    if int(getattr(estimator, "n_threads", 1)) <= 1:  # nothing to keep busy: one call per array, here
-        for x in arrays():
-            try:
-                results = estimator.estimate_batch(x, n_targets)
-            except NonFiniteInputError as e:  # the CPIs before the bad one first, as with workers
-                if e.cpi:
-                    yield from estimator.estimate_batch(x[:e.cpi], n_targets)
-                raise
-            yield from results
-        return
-
-    def on_error(n, b, e):  # a CPI's error as estimate_batch of its whole array reports it
-        if b is not None and isinstance(e, NonFiniteInputError):
-            return NonFiniteInputError(str(e).replace("X[0]:", f"X[{b}]:", 1), b, e.sensor, e.sample)
-        if b is not None and isinstance(e, ValueError) and str(e).startswith("X[0]:"):
-            return ValueError(str(e).replace("X[0]:", f"X[{b}]:", 1))
-        return None
-
-    for _, _, r in _in_order(estimator, arrays(), n_targets, on_error):
-        yield r
 
 
 def _rows_in_place(recording, hop: int, K: int, n_buf: int = 1) -> int | None:
@@ -331,23 +192,20 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
         from tqdm import tqdm
 
         bar = tqdm(total=stop - first, unit="CPI", desc="dsrsic", leave=False)
+    pool = None
     try:
         if two and len(batches) > 1:
-            # workers estimate batch n while this thread reads batch n + 1 into the other buffer (the one
-            # batch n - 1 used, which _in_order has finished by then)
-            def on_error(n, b, e):
-                if b is not None and isinstance(e, NonFiniteInputError):
-                    return _bad_cpi(batches[n][b], starts, recording.fs, overflow=e.sensor is None)
-                return None
+            from concurrent.futures import ThreadPoolExecutor
 
-            produced = (fill(bufs[n % 2], idx) for n, idx in enumerate(batches))
-            for n, b, r in _in_order(estimator, produced, n_targets, on_error):
-                yield starts[batches[n][b]] / recording.fs, r
-                if bar is not None:
-                    bar.update(1)
-            return
-        for idx in batches:
-            x = fill(bufs[0], idx)
+            pool = ThreadPoolExecutor(1, thread_name_prefix="dsrsic-stream-read")
+            pending = pool.submit(fill, bufs[0], batches[0]) if batches else None
+        for n, idx in enumerate(batches):
+            if pool is None:
+                x = fill(bufs[0], idx)
+            else:
+                # batch n was read into bufs[n % 2]; batch n + 1 goes into the other buffer meanwhile
+                x = pending.result()
+                pending = pool.submit(fill, bufs[(n + 1) % 2], batches[n + 1]) if n + 1 < len(batches) else None
             results = estimate(x, idx)
             del x
             for i, r in zip(idx, results):
@@ -355,5 +213,7 @@ def _generate(recording, estimator, n_targets, starts, first, stop, batch, K, pr
             if bar is not None:
                 bar.update(len(idx))
     finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)  # a read in flight ends before its buffer goes
         if bar is not None:
             bar.close()

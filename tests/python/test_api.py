@@ -421,3 +421,10 @@ def test_fast_result_builders_make_the_objects_of_the_dataclass_constructors():
     assert build(1.0, 2.0, 3.0, 4.0, 5.0, 6.0) == ds.TargetCrb(1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
     with pytest.raises(TypeError):
         build(1.0, 2.0)
+
+
+def test_estimator_n_threads_reports_the_resolved_count():
+    """Estimator.n_threads: the option, with 0 resolved to OpenMP's default (>= 1)."""
+    ula, sampling = ds.ULA(4, 0.1, 0.2), ds.Sampling(1e6, 500)
+    assert ds.Estimator(ula, sampling, n_threads=2).n_threads == 2
+    assert ds.Estimator(ula, sampling, n_threads=0).n_threads >= 1
