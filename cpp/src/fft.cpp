@@ -69,20 +69,16 @@ struct Lane4 {
   T v[4];
 };
 template <class T>
-inline Lane4<T> lanewise(const Lane4<T>& a, const Lane4<T>& b, T (*f)(T, T)) {
-  return {{f(a.v[0], b.v[0]), f(a.v[1], b.v[1]), f(a.v[2], b.v[2]), f(a.v[3], b.v[3])}};
-}
-template <class T>
 inline Lane4<T> operator+(const Lane4<T>& a, const Lane4<T>& b) {
-  return lanewise<T>(a, b, [](T x, T y) { return x + y; });
+  return {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2], a.v[3] + b.v[3]}};
 }
 template <class T>
 inline Lane4<T> operator-(const Lane4<T>& a, const Lane4<T>& b) {
-  return lanewise<T>(a, b, [](T x, T y) { return x - y; });
+  return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2], a.v[3] - b.v[3]}};
 }
 template <class T>
 inline Lane4<T> operator*(const Lane4<T>& a, const Lane4<T>& b) {
-  return lanewise<T>(a, b, [](T x, T y) { return x * y; });
+  return {{a.v[0] * b.v[0], a.v[1] * b.v[1], a.v[2] * b.v[2], a.v[3] * b.v[3]}};
 }
 template <class T>
 inline Lane4<T> operator-(const Lane4<T>& a) {
