@@ -1,6 +1,8 @@
 // Small dense complex products (dsrsic/detail/small_products.hpp).
 #include "dsrsic/detail/small_products.hpp"
 
+#include <vector>
+
 #include "dsrsic/detail/check.hpp"
 #include "dsrsic/detail/multiversion.hpp"
 #include "dsrsic/detail/openmp.hpp"
@@ -13,7 +15,7 @@ namespace {
 using simd::V4;
 
 // y[i] += c x[i] on interleaved (re, im) arrays of n complex numbers; c = (cr, ci).
-DSRSIC_TARGET_CLONES void caxpy_d(int n, double cr, double ci, const double* x, double* y) {
+DSRSIC_ALWAYS_INLINE void caxpy_body(int n, double cr, double ci, const double* x, double* y) {
   const V4 vr = simd::splat(cr);
   const V4 vi = V4{-ci, ci, -ci, ci};  // (cr + i ci)(xr + i xi) = (cr xr - ci xi) + i (cr xi + ci xr)
   int i = 0;
@@ -27,6 +29,20 @@ DSRSIC_TARGET_CLONES void caxpy_d(int n, double cr, double ci, const double* x, 
     y[2 * i] += cr * xr + (-ci) * xi;
     y[2 * i + 1] += cr * xi + ci * xr;
   }
+}
+
+DSRSIC_TARGET_CLONES void caxpy_d(int n, double cr, double ci, const double* x, double* y) {
+  caxpy_body(n, cr, ci, x, y);
+}
+
+// rank_update's columns [c0, c1): b(:, c) += coef[k + nk c] g(:, k) for k = 0, 1, ... in order, each term as
+// caxpy_d (the same operations on every element, so the same bits), without a call per (column, term).
+DSRSIC_TARGET_CLONES void rank_update_d(int n, int nk, int c0, int c1, const double* coef, const double* g,
+                                        std::ptrdiff_t ldg, double* b, std::ptrdiff_t ldb) {
+  for (int c = c0; c < c1; ++c)
+    for (int k = 0; k < nk; ++k)
+      caxpy_body(n, coef[2 * (k + static_cast<std::ptrdiff_t>(nk) * c)],
+                 coef[2 * (k + static_cast<std::ptrdiff_t>(nk) * c) + 1], g + 2 * k * ldg, b + 2 * c * ldb);
 }
 
 // sum_j x[j] y[j]: lanes of a = x * re(y), b = x * im(y) in two interleaved sets (even / odd pairs of samples).
@@ -93,15 +109,22 @@ DSRSIC_TARGET_CLONES void combine_row_d(int M, int L, const double* a, const dou
 void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble alpha, Eigen::MatrixXcd& b) {
   DSRSIC_CHECK(g.cols() == f.rows() && g.rows() == b.rows() && f.cols() == b.cols(), "rank_update: shapes (",
                b.rows(), " x ", b.cols(), ") += (", g.rows(), " x ", g.cols(), ") (", f.rows(), " x ", f.cols(), ")");
-  // column by column, term by term: b(:, c) += (alpha f(k, c)) g(:, k), k = 0, 1, ...
+  // column by column, term by term: b(:, c) += (alpha f(k, c)) g(:, k), k = 0, 1, ...; the coefficients
+  // alpha f(k, c) first (here, outside the cloned kernel, so that their rounding is the same in every clone)
   const int n = static_cast<int>(g.rows());
   const int cols = static_cast<int>(f.cols()), nk = static_cast<int>(g.cols());
+  thread_local std::vector<cdouble> coef;
+  coef.resize(static_cast<std::size_t>(nk) * cols);
+  for (int c = 0; c < cols; ++c)
+    for (int k = 0; k < nk; ++k) coef[static_cast<std::size_t>(k) + static_cast<std::size_t>(nk) * c] = alpha * f(k, c);
+  const double* cf = reinterpret_cast<const double*>(coef.data());
+  const double* gp = reinterpret_cast<const double*>(g.data());
+  double* bp = reinterpret_cast<double*>(b.data());
   // in pieces of columns inside a CPI's team (each column alone: the result does not depend on the threads)
   const int tw = (team_tasks() && static_cast<long long>(cols) * nk * n >= 4096) ? team_pieces(cols) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int c = piece_begin(pk, tw, cols); c < piece_begin(pk + 1, tw, cols); ++c) {
-      for (int k = 0; k < nk; ++k) caxpy(n, alpha * f(k, c), g.col(k).data(), b.col(c).data());
-    }
+    rank_update_d(n, nk, piece_begin(pk, tw, cols), piece_begin(pk + 1, tw, cols), cf, gp, g.outerStride(), bp,
+                  b.outerStride());
   };
   DSRSIC_TEAM_PIECES(tw, piece);
 }
