@@ -131,7 +131,8 @@ bool bench_lanes(const char* label, const std::vector<int>& lengths, int repeats
     std::vector<std::complex<T>> scratch(plan.scratch_size());
     const auto t = time_interleaved({[&] { plan.forward_lanes(in.data(), out.data(), lscratch.data()); },
                                      [&] {
-                                       for (int l = 0; l < 4; ++l) plan.forward(x[l].data(), one[l].data(), scratch.data());
+                                       for (int l = 0; l < 4; ++l)
+                                         plan.forward(x[l].data(), one[l].data(), scratch.data());
                                      }},
                                     repeats);
     double d = 0.0;

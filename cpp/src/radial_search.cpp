@@ -55,7 +55,8 @@ void transform_rows(const RadialView& plan, const std::complex<double>* const* z
   double* const res = res_buf.data();
   const std::complex<double>* pre = plan.tables.fft_pre.data();
   const std::complex<double>* post = plan.tables.fft_post.data();
-  if (zero_from > Ks) std::fill(in + W * static_cast<std::ptrdiff_t>(Ks), in + W * static_cast<std::ptrdiff_t>(zero_from), 0.0);
+  if (zero_from > Ks)
+    std::fill(in + W * static_cast<std::ptrdiff_t>(Ks), in + W * static_cast<std::ptrdiff_t>(zero_from), 0.0);
   for (int n = 0; n < Ks; ++n) {
     double* e = in + W * static_cast<std::ptrdiff_t>(n);
     for (int l = 0; l < kFftLanes; ++l) {

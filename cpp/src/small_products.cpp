@@ -116,7 +116,8 @@ void rank_update(const Eigen::MatrixXcd& g, const Eigen::MatrixXcd& f, cdouble a
   thread_local std::vector<cdouble> coef;
   coef.resize(static_cast<std::size_t>(nk) * cols);
   for (int c = 0; c < cols; ++c)
-    for (int k = 0; k < nk; ++k) coef[static_cast<std::size_t>(k) + static_cast<std::size_t>(nk) * c] = alpha * f(k, c);
+    for (int k = 0; k < nk; ++k)
+      coef[static_cast<std::size_t>(k) + static_cast<std::size_t>(nk) * c] = alpha * f(k, c);
   const double* cf = reinterpret_cast<const double*>(coef.data());
   const double* gp = reinterpret_cast<const double*>(g.data());
   double* bp = reinterpret_cast<double*>(b.data());
