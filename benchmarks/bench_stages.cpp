@@ -10,8 +10,10 @@
 // their refinements and 4 cancellations, 4 backfit refinements with their cancellations); the last line
 // times the whole Estimator::estimate on the same CPIs for comparison (the sum of the stages leaves out the
 // small steps: LS amplitude, result assembly). Stages that restore their input copy it into a kept buffer
-// (~3 us, the "copy" line), so that no stage times an allocation; bench_stages does not pin glibc's malloc
-// thresholds (benchmarks/README.md: the whole CPI can move with the heap's state).
+// (~3 us, the "copy" line), so that no stage times an allocation. glibc's malloc thresholds are pinned as the
+// Python benchmarks pin them (mmap threshold 32 MiB, trim threshold 128 MiB: the steady state of a
+// long-running process), because otherwise the whole CPI moves with the heap's state (benchmarks/README.md);
+// --malloc-default leaves glibc's own.
 // With --threads N > 1 every stage runs inside a team of N as in the estimator; the whole CPI is also timed
 // on 1 thread and with the members taken as near and as far, next to the N-thread call at every repeat
 // (the paired speed-up lines), and the cache-line round trip between the caller and a team member is
@@ -32,6 +34,10 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "bench_common.hpp"
 #include "dsrsic/estimator.hpp"
@@ -55,7 +61,12 @@ int main(int argc, char** argv) {
   int repeats = 31, threads = 1;
   std::string only;  // --only TEXT: time only the stages whose name contains TEXT (for perf record)
   bool team_profile = false;  // --team-profile: the per-loop table of a DSRSIC_TEAM_PROFILE build
+  bool malloc_default = false;  // --malloc-default: glibc's own thresholds (not pinned)
   for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--malloc-default") == 0) {
+      malloc_default = true;
+      continue;
+    }
     if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
       only = argv[++i];
       continue;
@@ -69,10 +80,17 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
       if (!bench::parse_int("bench_stages", "--threads", argv[++i], 1, 256, threads)) return 2;
     } else {
-      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--threads N (default 1)] [--only TEXT] [--team-profile]\n");
+      std::fprintf(stderr, "usage: bench_stages [--repeats N (default 31)] [--threads N (default 1)] [--only TEXT] "
+                           "[--team-profile] [--malloc-default]\n");
       return 2;
     }
   }
+#if defined(__GLIBC__)
+  if (!malloc_default) {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  }
+#endif
   // The reference array and the Table-1 targets (experiments/table1.py), SNR -5 / -10 / -10 / -15 dB.
   const dsrsic::Ula ula(16, 0.1, 0.2);
   const dsrsic::Sampling sampling(25e6, 25000);
@@ -264,6 +282,8 @@ int main(int argc, char** argv) {
               plan.decimation, plan.stream.factor, plan.stream.taps.size(), plan.stream.n_out, plan.fft_len,
               static_cast<int>(plan.a_search.size()), plan.v_grid.size(), plan.map_terms, plan.beams_first ? 1 : 0,
               block);
+  std::printf("malloc: %s\n", malloc_default ? "glibc's default thresholds (--malloc-default)"
+                                              : "mmap threshold 32 MiB, trim threshold 128 MiB (pinned)");
   std::printf("%-46s %10s %10s %8s %12s\n", "stage", "us / call", "min us", "calls", "us per CPI");
   double sum = 0.0;
   bool summed = false;
