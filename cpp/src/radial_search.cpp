@@ -92,14 +92,6 @@ CMatrix to_stream(const RadialView& plan, const CMatrix& rows) {
   return out;
 }
 
-// The rows [r0, r0 + rows) of `src` (rows <= kFftLanes) through transform_rows into rows r0 .. of dst.
-template <class Dst>
-void transform_group(const RadialView& plan, const CMatrix& src, int r0, int rows, Dst& dst) {
-  const std::complex<double>* z[kFftLanes] = {};
-  for (int l = 0; l < rows; ++l) z[l] = src.row(r0 + l).data();
-  transform_rows(plan, z, rows, [&](int l, int i) -> std::complex<double>& { return dst(r0 + l, i); });
-}
-
 void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dechirped, std::vector<Eigen::MatrixXcd>& z) {
   const int M = static_cast<int>(dechirped.empty() ? 0 : dechirped[0]->rows());  // sensors or beams
   const int Na = static_cast<int>(dechirped.size());
@@ -107,8 +99,10 @@ void spectra_fft(const RadialView& plan, const std::vector<const CMatrix*>& dech
   const int tw = (team_tasks()) ? team_pieces(Na * groups) : 1;
   const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
     for (int task = piece_begin(pk, tw, Na * groups); task < piece_begin(pk + 1, tw, Na * groups); ++task) {
-      const int ka = task / groups, r0 = (task % groups) * kFftLanes;
-      transform_group(plan, *dechirped[ka], r0, std::min(kFftLanes, M - r0), z[ka]);
+      const int ka = task / groups, r0 = (task % groups) * kFftLanes, rows = std::min(kFftLanes, M - r0);
+      const std::complex<double>* src[kFftLanes] = {};
+      for (int l = 0; l < rows; ++l) src[l] = dechirped[ka]->row(r0 + l).data();
+      transform_rows(plan, src, rows, [&](int l, int i) -> std::complex<double>& { return z[ka](r0 + l, i); });
     }
   };
   DSRSIC_TEAM_PIECES(tw, piece);
@@ -354,15 +348,9 @@ void RadialMap::add_atom(const Params& u, std::complex<double> alpha) {
     }
     terms[ka] = plan.tables.stream.factor > 1 ? to_stream(plan, seq) : std::move(seq);
   }
-  const int groups = (nt + kFftLanes - 1) / kFftLanes;  // terms side by side in one lane transform
-  const int tw = (team_tasks()) ? team_pieces(Na * groups) : 1;
-  const auto piece = [&](int pk) DSRSIC_INLINE_LAMBDA {
-    for (int task = piece_begin(pk, tw, Na * groups); task < piece_begin(pk + 1, tw, Na * groups); ++task) {
-      const int ka = task / groups, r0 = (task % groups) * kFftLanes;
-      transform_group(plan, terms[ka], r0, std::min(kFftLanes, nt - r0), f[ka]);
-    }
-  };
-  DSRSIC_TEAM_PIECES(tw, piece);
+  std::vector<const CMatrix*> term_rows(Na);
+  for (int ka = 0; ka < Na; ++ka) term_rows[ka] = &terms[ka];
+  spectra_fft(plan, term_rows, f);  // the terms' rows, four per lane transform, as the map's own rows
   for (int ka = 0; ka < Na; ++ka) rank_update(g, f[ka], alpha, b_[ka]);  // B[ka] += alpha G F[ka]
 }
 
