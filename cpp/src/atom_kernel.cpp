@@ -90,7 +90,7 @@ DSRSIC_ALWAYS_INLINE void next_sensor(const Phasors& ph, int len, double* wr, do
 // Tiles of four time samples in lane order (dsrsic/detail/simd4.hpp). A chunk is processed tile by tile,
 // and within a tile sensor by sensor with the phasor w = E P^m, the data and the accumulators in registers:
 // one read (and for the updates one write) of each working sample per pass, no per-sensor arrays.
-constexpr int kTile = 4;
+constexpr int kTile = simd::kLanes;
 
 // The phasors E, P of a chunk in lane order; samples past the chunk's end (the last, partial tile) are 0,
 // so that they contribute nothing (their data are read as 0 from a padded copy).
@@ -298,12 +298,8 @@ void atom_moments(const TimeAxis& plan, const CMatrix& r, const Params& u, std::
       const Chunk c{ic * kChunk, std::min(kChunk, plan.n_work - ic * kChunk)};
       LanePhasors lp;
       make_lane_phasors(plan, u, c, lp);
-      alignas(64) double tp[5][kChunk];  // t^l in lane order (0 past the chunk's end)
-      for (int l = 0; l < 5; ++l)
-        for (int i = 0; i < lp.n_tiles * kTile; ++i) {
-          const int n = (i / kTile) * kTile + simd::kLaneSample[i % kTile];
-          tp[l][i] = n < c.len ? plan.t_pow(l, c.j0 + n) : 0.0;
-        }
+      const double* tp[5];  // t^l of the chunk in lane order (0 past the axis's end)
+      for (int l = 0; l < 5; ++l) tp[l] = plan.t_pow_lanes.row(l).data() + c.j0;
       V4 ar[3][5], ai[3][5];
       for (int q = 0; q < 3; ++q)
         for (int l = 0; l < 5; ++l) ar[q][l] = ai[q][l] = simd::splat(0.0);

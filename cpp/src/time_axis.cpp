@@ -2,6 +2,7 @@
 #include "dsrsic/detail/time_axis.hpp"
 
 #include "dsrsic/detail/plan.hpp"
+#include "dsrsic/detail/simd4.hpp"
 
 namespace dsrsic::detail {
 
@@ -22,10 +23,12 @@ TimeAxis::TimeAxis(const Ula& ula_, const Sampling& sampling_, int decimation_, 
     double p = 1.0;
     for (int q = 0; q < kCentredPowers; ++q, p *= time(j) - t_centre) tau_pow(q, j) = p;
   }
-  t_pow.resize(5, Kw);
-  for (int j = 0; j < Kw; ++j) {
+  const int n_tiles = (Kw + simd::kLanes - 1) / simd::kLanes;
+  t_pow_lanes.setZero(5, simd::kLanes * n_tiles);
+  for (int i = 0; i < simd::kLanes * n_tiles; ++i) {
+    const int j = (i / simd::kLanes) * simd::kLanes + simd::kLaneSample[i % simd::kLanes];
     double p = 1.0;
-    for (int l = 0; l < 5; ++l, p *= time(j)) t_pow(l, j) = p;
+    for (int l = 0; l < 5 && j < Kw; ++l, p *= time(j)) t_pow_lanes(l, i) = p;
   }
 }
 

@@ -22,7 +22,8 @@
 
 namespace dsrsic::detail::simd {
 
-inline constexpr int kLaneSample[4] = {0, 2, 1, 3};
+inline constexpr int kLanes = 4;  // lanes of a V4 (samples of a tile)
+inline constexpr int kLaneSample[kLanes] = {0, 2, 1, 3};
 
 #ifdef DSRSIC_HAVE_VECTOR_EXT
 typedef double V4 __attribute__((vector_size(32)));

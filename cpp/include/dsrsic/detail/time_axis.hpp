@@ -35,7 +35,10 @@ struct TimeAxis {
   // shared by the Step-1 map series and the per-target CRB's cross moments.
   double t_centre = 0.0;
   Eigen::MatrixXd tau_pow;  // (kCentredPowers, K')
-  RowMatrix<double> t_pow;  // (5, K'): t_j^l, l = 0..4 (refinement moments)
+  // (5, 4 ceil(K'/4)): the powers t_j^l, l = 0..4, of the refinement moments (atom_moments), in lane order
+  // (dsrsic/detail/simd4.hpp): column 4 i + k holds sample j = 4 i + kLaneSample[k], and 0 for j >= K', so
+  // that the kernel loads a tile's four powers as one vector.
+  RowMatrix<double> t_pow_lanes;
 
   /// decimation D divides K (checked by the Plan); n_threads >= 1.
   TimeAxis(const Ula& ula, const Sampling& sampling, int decimation, int n_threads);
