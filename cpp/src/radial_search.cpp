@@ -213,8 +213,9 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
   cells.resize(per_a * Na);
   inv_norm.resize(Nv);
   for (int iv = 0; iv < Nv; ++iv) inv_norm[iv] = 1.0 / cell_norm[iv];  // N_v divisions, not one per cell
-  // cell = (re re + im im) g, 4 beams at a time; the last Nb % 4 beams of a row from a zero-padded copy,
-  // so that every cell comes from the same operations (the x86-64-v3 clone may fuse products and sum into
+  // cell = (re re + im im) g, 4 beams at a time; the last Nb % 4 beams of a row as the row's last four
+  // (recomputing up to three cells, which get the same value), or from a zero-padded copy when Nb < 4, so
+  // that every cell comes from the same operations (the x86-64-v3 clone may fuse products and sum into
   // FMAs: a last-bit difference to the default clone, as in the other kernels). NaN cells never win.
   using simd::V4;
   const auto cells4 = [](const double* zk, V4 g4) DSRSIC_INLINE_LAMBDA {
@@ -240,7 +241,11 @@ RadialPeak map_peak(const RadialView& plan, const std::vector<Eigen::MatrixXcd>&
         top4 = simd::max(top4, x);
       }
       double t = -1.0;
-      if (ib < Nb) {
+      if (ib < Nb && Nb >= 4) {  // the last Nb % 4 cells: the last four of the row again (same operations)
+        const V4 x = cells4(z + 2 * (k0 + Nb - 4), g4);
+        simd::store(c + k0 + Nb - 4, x);
+        top4 = simd::max(top4, x);
+      } else if (ib < Nb) {
         const int rest = Nb - ib;
         alignas(32) double zp[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, xp[4];
         std::copy(z + 2 * (k0 + ib), z + 2 * (k0 + Nb), zp);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "dsrsic/detail/check.hpp"
@@ -147,7 +148,8 @@ void SearchStream::apply(const std::complex<double>* in, std::complex<double>* o
   };
   while (p != 0 && j < n_in && q < Q) one();  // up to the first whole group of F samples
   for (; j + F <= n_in && q < Q; j += F, ++q)  // whole groups: sample r of the group to phase r, no branch
-    for (int r = 0; r < F; ++r) buf[static_cast<std::ptrdiff_t>(r) * Q + q] = in[j + r];
+    for (int r = 0; r < F; ++r)  // one 16-byte copy per sample (a complex assignment took two 8-byte moves)
+      std::memcpy(static_cast<void*>(buf + static_cast<std::ptrdiff_t>(r) * Q + q), in + j + r, sizeof *in);
   while (j < n_in && q < Q) one();  // the rest
   // zero extension: phase r holds record samples from q0 (r >= p0) or q0 + 1 (r < p0) to q inclusive
   // (r < p) or q - 1 (r >= p), (p, q) being where the pass stopped; the rest of each phase is zero

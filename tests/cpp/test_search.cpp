@@ -8,6 +8,8 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <optional>
+#include <random>
 #include <vector>
 
 #include "dsrsic/dsrsic.hpp"
@@ -93,6 +95,48 @@ TEST(Search, RadialSearchFindsPlantedRangeRateAndAcceleration) {
     const double ref = direct_p1(plan, r, 0.0, plan.v_grid[rp.i_v], plan.a_grid[rp.i_a]);
     EXPECT_NEAR(rp.value, ref, 1e-10 * ref);
   }
+}
+
+TEST(Search, RadialSearchIsTheLargestCellForEveryBeamCount) {
+  // N_b = 1 .. 9 beams (the map's cells go 4 beams at a time, the last N_b % 4 of a row separately), a
+  // target in the direction of the last beam plus Gaussian noise: the reported peak is the largest P1 over
+  // every beam, kept a_r and v_r by direct sums (relative 1e-10), at the same cell, in the last beam.
+  std::mt19937_64 gen(2026);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<int> counts;
+  for (std::optional<double> spacing : {std::optional<double>(), std::optional<double>(40.0),
+                                        std::optional<double>(20.0), std::optional<double>(14.0),
+                                        std::optional<double>(10.0), std::optional<double>(8.0),
+                                        std::optional<double>(7.0), std::optional<double>(6.0),
+                                        std::optional<double>(5.0)}) {
+    const detail::Plan plan(kUla, kSampling, small_grid(), full_rate(spacing));
+    const int n_beams = static_cast<int>(plan.beam_deg.size());
+    counts.push_back(n_beams);
+    const Target t(plan.beam_deg.back(), 0.0, plan.v_grid[3], plan.a_grid[1], cd(0.3, 0.2));
+    CMatrix r = simulate(plan.ula, plan.sampling, {t}, 0.0, 0, 1);
+    for (int m = 0; m < r.rows(); ++m)
+      for (int j = 0; j < r.cols(); ++j) r(m, j) += cd(g(gen), g(gen));
+    double best = -1.0;
+    int best_b = -1, best_v = -1, best_a = -1;
+    for (int b = 0; b < n_beams; ++b)
+      for (int ia : plan.a_search)
+        for (int iv = 0; iv < static_cast<int>(plan.v_grid.size()); ++iv) {
+          const double p1 = direct_p1(plan, r, plan.beam_deg[b], plan.v_grid[iv], plan.a_grid[ia]);
+          if (p1 > best) {
+            best = p1;
+            best_b = b;
+            best_v = iv;
+            best_a = ia;
+          }
+        }
+    EXPECT_EQ(best_b, n_beams - 1) << n_beams << " beams";
+    const detail::RadialPeak rp = detail::radial_search(plan, r);
+    EXPECT_NEAR(rp.value, best, 1e-10 * best) << n_beams << " beams";
+    EXPECT_EQ(rp.beam, best_b) << n_beams << " beams";
+    EXPECT_EQ(rp.i_v, best_v) << n_beams << " beams";
+    EXPECT_EQ(rp.i_a, best_a) << n_beams << " beams";
+  }
+  EXPECT_EQ(counts, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9}));
 }
 
 TEST(Search, RadialSearchFindsPlantedRangeRateWithDrift) {
