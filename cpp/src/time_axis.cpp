@@ -27,8 +27,9 @@ TimeAxis::TimeAxis(const Ula& ula_, const Sampling& sampling_, int decimation_, 
   t_pow_lanes.setZero(5, simd::kLanes * n_tiles);
   for (int i = 0; i < simd::kLanes * n_tiles; ++i) {
     const int j = (i / simd::kLanes) * simd::kLanes + simd::kLaneSample[i % simd::kLanes];
+    if (j >= Kw) continue;  // past the axis's end: 0
     double p = 1.0;
-    for (int l = 0; l < 5 && j < Kw; ++l, p *= time(j)) t_pow_lanes(l, i) = p;
+    for (int l = 0; l < 5; ++l, p *= time(j)) t_pow_lanes(l, i) = p;
   }
 }
 

@@ -104,11 +104,8 @@ TEST(Search, RadialSearchIsTheLargestCellForEveryBeamCount) {
   std::mt19937_64 gen(2026);
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<int> counts;
-  for (std::optional<double> spacing : {std::optional<double>(), std::optional<double>(40.0),
-                                        std::optional<double>(20.0), std::optional<double>(14.0),
-                                        std::optional<double>(10.0), std::optional<double>(8.0),
-                                        std::optional<double>(7.0), std::optional<double>(6.0),
-                                        std::optional<double>(5.0)}) {
+  const std::vector<std::optional<double>> spacings = {std::nullopt, 40.0, 20.0, 14.0, 10.0, 8.0, 7.0, 6.0, 5.0};
+  for (const std::optional<double>& spacing : spacings) {
     const detail::Plan plan(kUla, kSampling, small_grid(), full_rate(spacing));
     const int n_beams = static_cast<int>(plan.beam_deg.size());
     counts.push_back(n_beams);
